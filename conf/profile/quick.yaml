@@ -8,7 +8,7 @@ env:
   curriculum:
     max_init_level: 0
 teacher:
-  iterations: 120
+  iterations: 450
   num_steps_per_env: 24
   save_interval: 20
   actor_hidden: [128, 128, 128]

@@ -91,6 +91,9 @@ class ParkourEnv(VecEnv):
         self.episode_sums: dict[str, np.ndarray] = {k: np.zeros(n) for k in env.rewards.scales()}
         self.episode_return = np.zeros(n)
         self.unstable_resets = 0
+        self.type_names = sorted(set(self.layout.types))
+        self._type_of_col = np.array([self.type_names.index(t) for t in self.layout.types])
+        self.finished = {k: np.zeros(len(self.type_names)) for k in ("episodes", "success", "fall", "time_out")}
         self.state: RobotState
         self.reset()
 
@@ -202,12 +205,27 @@ class ParkourEnv(VecEnv):
         log["Episode/success"] = float(np.mean(success[ids]))
         log["Episode/fall"] = float(np.mean(fell[ids]))
         log["Episode/goals_reached"] = float(np.mean(np.minimum(self.goals.index[ids], self.goals.num_goals)))
-        types = np.asarray(self.layout.types)[self.curriculum.col[ids]]
-        for kind in sorted(set(types)):
-            mask = types == kind
-            log[f"Success/{kind}"] = float(np.mean(success[ids][mask]))
-            log[f"Level/{kind}"] = float(np.mean(self.curriculum.level[ids][mask]))
+        types = self._type_of_col[self.curriculum.col[ids]]
+        for key, flag in (("episodes", np.ones(len(ids), bool)), ("success", success[ids]), ("fall", fell[ids])):
+            np.add.at(self.finished[key], types, flag)
+        np.add.at(self.finished["time_out"], types, ~success[ids] & ~fell[ids])
+        for t, kind in enumerate(self.type_names):
+            mask = types == t
+            if mask.any():
+                log[f"Success/{kind}"] = float(np.mean(success[ids][mask]))
         return log
+
+    def drain_episode_stats(self) -> dict[str, dict[str, float]]:
+        """Per terrain type: episodes finished since the last call, their success and fall rates, mean level."""
+        stats = {}
+        level_col = self._type_of_col[self.curriculum.col]
+        for t, kind in enumerate(self.type_names):
+            n = self.finished["episodes"][t]
+            stats[kind] = {"episodes": float(n), "level": float(np.mean(self.curriculum.level[level_col == t])),
+                           **{k: float(self.finished[k][t] / n) if n else float("nan") for k in ("success", "fall", "time_out")}}
+        for v in self.finished.values():
+            v[:] = 0.0
+        return stats
 
     def _reset_envs(self, ids: np.ndarray) -> None:
         """Place robots ``ids`` at the start of their (level, column) track with fresh randomisation."""

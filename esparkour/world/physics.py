@@ -42,6 +42,8 @@ class BatchedPhysics:
         self.actuator_force = self.batch.bind("actuator_force")
         self.cfrc_ext = self.batch.bind("cfrc_ext")
         self.sensordata = self.batch.bind("sensordata")
+        self.time = self.batch.bind("time")
+        self.blown_up = np.zeros(num_envs, dtype=bool)  # MuJoCo reset or refused these during the last step
 
     def expand(self, name: str) -> np.ndarray:
         """Per-environment values of a model field (for domain randomisation)."""
@@ -58,9 +60,16 @@ class BatchedPhysics:
         self.ctrl[:] = targets
         dt = self.model.opt.timestep
         energy = np.zeros(self.num_envs)
+        self.blown_up[:] = False
         for _ in range(substeps):
             joint_vel = self.qvel[:, 6:].copy()  # torques of a substep act at its starting velocity
-            self.batch.step()
+            time_before = self.time.copy()
+            try:
+                self.batch.step()
+            except mujoco.batch.SimulationError as err:
+                self.blown_up[np.asarray(getattr(err, "ids", []), dtype=np.int64)] = True
+            # MuJoCo silently resets a diverged simulation to the model defaults (time back to 0)
+            self.blown_up |= self.time < time_before + 0.5 * dt
             energy += np.abs(self.actuator_force * joint_vel).sum(axis=1) * dt
         return energy, self.actuator_force.copy()
 
@@ -79,4 +88,4 @@ class BatchedPhysics:
         finite = np.isfinite(self.qpos).all(axis=1) & np.isfinite(self.qvel).all(axis=1)
         with np.errstate(invalid="ignore"):
             fast = np.abs(self.qvel).max(axis=1) > limit
-        return ~finite | fast
+        return ~finite | fast | self.blown_up

@@ -13,15 +13,15 @@
       </default>
       <default class="foot_site"><site type="sphere" size="0.03" group="4"/></default>
       <default class="hip">
-        <joint axis="1 0 0" range="-0.863 0.863" armature="0.00403"/>
+        <joint axis="1 0 0" range="-0.863 0.863" armature="0.00403" solreflimit="0.01 1"/>
         <position kp="40" kv="1" forcerange="-23.7 23.7" ctrlrange="-0.863 0.863"/>
       </default>
       <default class="thigh">
-        <joint axis="0 1 0" range="-0.686 4.501" armature="0.00403"/>
+        <joint axis="0 1 0" range="-0.686 4.501" armature="0.00403" solreflimit="0.01 1"/>
         <position kp="40" kv="1" forcerange="-23.7 23.7" ctrlrange="-0.686 4.501"/>
       </default>
       <default class="calf">
-        <joint axis="0 1 0" range="-2.818 -0.888" armature="0.00906"/>
+        <joint axis="0 1 0" range="-2.818 -0.888" armature="0.00906" solreflimit="0.01 1"/>
         <position kp="40" kv="1" forcerange="-35.55 35.55" ctrlrange="-2.818 -0.888"/>
       </default>
     </default>

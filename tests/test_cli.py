@@ -1,0 +1,67 @@
+"""The esparkour command line: stages, typed overrides, one-line errors with exit code 2."""
+
+import subprocess
+import sys
+
+import pytest
+import yaml
+
+from esparkour.cli import STAGES
+
+
+def esparkour(*args: str, cwd=None) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "esparkour.cli", *args], capture_output=True, text=True, timeout=120, cwd=cwd)
+
+
+def test_help_lists_every_stage():
+    out = esparkour("--help")
+    assert out.returncode == 0
+    for stage in ("train-teacher", "distill", "evaluate", "energy-report", "pipeline", "terrain-preview"):
+        assert stage in out.stdout
+
+
+@pytest.mark.parametrize("args, needle", [
+    (["fly"], "unknown stage 'fly'"),
+    (["train-teacher", "num_envs=abc"], "num_envs=abc"),
+    (["train-teacher", "terrain=lava"], "terrain/lava"),
+    (["train-teacher", "no_such_key=1"], "no_such_key"),
+    (["train-teacher", "teacher.iterations=1.5"], "teacher.iterations"),
+    (["train-teacher", "num_envs=1,2"], "add -m"),
+])
+def test_bad_input_prints_one_line_and_exits_2(args, needle):
+    out = esparkour(*args)
+    assert out.returncode == 2, out.stderr
+    lines = [ln for ln in out.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and needle in lines[0], out.stderr
+    assert "Traceback" not in out.stderr
+
+
+def test_bad_value_inside_a_sweep_is_caught_before_any_job_runs():
+    out = esparkour("train-teacher", "-m", "num_envs=8,oops")
+    assert out.returncode == 2 and "oops" in out.stderr
+
+
+def test_cfg_job_shows_the_composed_config_with_overrides():
+    out = esparkour("train-teacher", "--cfg", "job", "terrain=gap", "timestep=8", "seed=3")
+    assert out.returncode == 0, out.stderr
+    cfg = yaml.safe_load(out.stdout)
+    assert cfg["terrain"]["types"] == ["gap"] and cfg["timestep"] == 8 and cfg["seed"] == 3
+    assert cfg["teacher"]["actor_hidden"] == [512, 256, 128]
+
+
+def test_profile_group_switches_settings():
+    out = esparkour("train-teacher", "--cfg", "job", "profile=quick")
+    cfg = yaml.safe_load(out.stdout)
+    assert cfg["profile"] == "quick" and cfg["teacher"]["actor_hidden"] == [128, 128, 128]
+
+
+def test_stages_not_built_yet_say_so_and_fail():
+    for stage, (module, _) in STAGES.items():
+        if module is None:
+            out = esparkour(stage)
+            assert out.returncode != 0 and "not built yet" in out.stderr
+
+
+def test_missing_checkpoint_is_a_clear_error(tmp_path):
+    out = esparkour("train-teacher", "num_envs=2", f"checkpoint={tmp_path}/nope.pt", f"hydra.run.dir={tmp_path}/run")
+    assert out.returncode == 2 and "checkpoint not found" in out.stderr

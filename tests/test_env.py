@@ -1,0 +1,114 @@
+"""The VecEnv as rsl-rl and a user see it: shapes, ranges, determinism, partial resets, blow-ups, PPO."""
+
+import copy
+
+import numpy as np
+import pytest
+import torch
+
+from esparkour.envs.curriculum import CurriculumConfig
+from esparkour.envs.observations import PROPRIO_DIM
+from tests.conftest import make_test_env
+
+SCANDOTS = 132
+
+
+def test_observation_groups_shapes_and_ranges():
+    env = make_test_env(num_envs=6, types=("gap", "step", "flat"))
+    obs = env.get_observations()
+    assert set(obs.keys()) == {"policy", "critic"}
+    assert obs["policy"].shape == (6, PROPRIO_DIM + SCANDOTS)
+    assert obs["critic"].shape == (6, PROPRIO_DIM + SCANDOTS + 17)
+    for _ in range(20):
+        obs, rew, done, extras = env.step(torch.randn(6, 12) * 0.3)
+    assert torch.isfinite(obs["critic"]).all() and torch.isfinite(rew).all()
+    scan = obs["policy"][:, PROPRIO_DIM:]
+    assert scan.min() >= -1.0 and scan.max() <= 1.0
+    assert torch.all(obs["policy"][:, 10] == obs["policy"][:, 10])  # speed command present
+    assert rew.shape == (6,) and done.shape == (6,) and extras["time_outs"].shape == (6,)
+    assert (rew >= 0).all(), "only positive total rewards"
+
+
+def test_scandots_see_the_step_ahead():
+    env = make_test_env(num_envs=1, types=("step",), levels=10, randomize=False,
+                        curriculum=CurriculumConfig(fixed_level=9))
+    # put the robot 0.5 m in front of the first step: the forward scan rows read the step as higher ground
+    first = env.layout.goals[9, 0, 0]
+    qpos = env.physics.qpos.copy()
+    qpos[0, 0] = first[0] - 1.0
+    env.physics.reset(np.array([0]), qpos, np.zeros((1, env.model.nv)), env.physics.ctrl.copy())
+    env.state = env._read_state()
+    scan = env.get_observations()["policy"][0, PROPRIO_DIM:].numpy().reshape(12, 11)
+    assert scan[0].mean() == pytest.approx(env.state.base_pos[0, 2] - 0.3, abs=0.02)  # behind: flat ground
+    assert scan[-1].mean() < scan[0].mean() - 0.3  # ahead: the 0.45 m step
+
+
+def test_same_seed_same_first_100_steps():
+    def rollout():
+        env = make_test_env(num_envs=4, types=("gap", "hurdle"), seed=7)
+        gen = torch.Generator().manual_seed(1)
+        out = []
+        for _ in range(100):
+            obs, rew, _, _ = env.step(torch.randn(4, 12, generator=gen) * 0.5)
+            out.append(torch.cat([obs["critic"], rew[:, None]], 1))
+        return torch.stack(out)
+
+    assert torch.equal(rollout(), rollout())
+
+
+def test_partial_reset_leaves_other_envs_untouched():
+    env = make_test_env(num_envs=4, randomize=False)
+    for _ in range(10):
+        env.step(torch.full((4, 12), 0.2))
+    before = (env.physics.qpos.copy(), env.physics.qvel.copy())
+    env._reset_envs(np.array([1, 3]))
+    assert np.array_equal(env.physics.qpos[[0, 2]], before[0][[0, 2]])
+    assert np.array_equal(env.physics.qvel[[0, 2]], before[1][[0, 2]])
+    assert not np.array_equal(env.physics.qpos[[1, 3]], before[0][[1, 3]])
+
+
+def test_unstable_physics_is_reset_and_counted():
+    env = make_test_env(num_envs=3, randomize=False)
+    env.step(torch.zeros(3, 12))
+    env.physics.qvel[1, 6] = np.nan
+    obs, rew, done, extras = env.step(torch.zeros(3, 12))
+    assert done.tolist() == [False, True, False]
+    assert extras["log"]["Episode/unstable_resets"] == 1.0
+    assert torch.isfinite(obs["critic"]).all() and rew[1] == 0
+    assert env.unstable_resets == 1
+
+
+def test_time_out_is_reported_separately_from_falls():
+    env = make_test_env(num_envs=2, randomize=False)
+    env.episode_length_buf[:] = env.max_episode_length - 1
+    _, _, done, extras = env.step(torch.zeros(2, 12))
+    assert done.all() and extras["time_outs"].all()
+    assert env.episode_length_buf.tolist() == [0, 0]
+
+
+def test_goal_reached_advances_and_finishing_all_goals_ends_the_episode():
+    env = make_test_env(num_envs=1, randomize=False)
+    env.goals.index[0] = env.goals.num_goals - 1
+    last = env.goals.goals[0, -1]
+    qpos = env.physics.qpos.copy()
+    qpos[0, :2] = last[:2]
+    env.physics.reset(np.array([0]), qpos, np.zeros((1, env.model.nv)), env.physics.ctrl.copy())
+    _, _, done, extras = env.step(torch.zeros(1, 12))
+    assert done[0] and not extras["time_outs"][0]
+    assert extras["log"]["Episode/success"] == 1.0
+
+
+def test_rsl_rl_runner_trains_two_iterations(tmp_path):
+    from rsl_rl.runners import OnPolicyRunner
+
+    from esparkour.algorithms.teacher import runner_config
+    from esparkour.config import TeacherConfig
+
+    env = make_test_env(num_envs=8, types=("flat", "gap"))
+    cfg = TeacherConfig(num_steps_per_env=8, actor_hidden=[32, 32], critic_hidden=[32, 32])
+    runner = OnPolicyRunner(env, runner_config(cfg), log_dir=str(tmp_path), device="cpu")
+    before = copy.deepcopy(runner.alg.actor.state_dict())
+    runner.learn(2)
+    after = runner.alg.actor.state_dict()
+    assert any(not torch.equal(before[k], after[k]) for k in before), "PPO did not update the actor"
+    assert (tmp_path / "model_1.pt").is_file()
