@@ -88,7 +88,8 @@ class ParkourEnv(VecEnv):
         self.last_torques = np.zeros_like(self.torques)
         self.origin = np.zeros((n, 3))
         self.motor_energy = np.zeros(n)
-        self.episode_sums: dict[str, np.ndarray] = {k: np.zeros(n) for k in env.rewards.scales()}
+        self.reward_scales = env.rewards.scales()
+        self.episode_sums: dict[str, np.ndarray] = {k: np.zeros(n) for k in self.reward_scales}
         self.episode_return = np.zeros(n)
         self.unstable_resets = 0
         self.type_names = sorted(set(self.layout.types))
@@ -149,7 +150,7 @@ class ParkourEnv(VecEnv):
             speed_command=self.goals.speed, actions=self.actions, last_actions=self.last_actions, last_dof_vel=self.last_dof_vel,
             torques=self.torques, last_torques=self.last_torques, default_pose=self.default_pose, hip_ids=self.hip_ids,
             feet_on_edge=self.layout.heightmap.on_edge(self.state.foot_pos[..., :2]), dt=self.dt)
-        reward, terms = compute_rewards(self.env_cfg.rewards, data)
+        reward, terms = compute_rewards(self.reward_scales, self.env_cfg.rewards.only_positive, data)
         reward[unstable] = 0.0
         for k, v in terms.items():
             self.episode_sums[k] += v

@@ -123,10 +123,10 @@ TERMS: dict[str, Callable[[StepData], np.ndarray]] = {
 }
 
 
-def compute_rewards(cfg: RewardConfig, data: StepData) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def compute_rewards(scales: dict[str, float], only_positive: bool, data: StepData) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Total reward (N,) and each scaled term (N,), both already multiplied by dt."""
-    terms = {name: scale * data.dt * TERMS[name](data) for name, scale in cfg.scales().items()}
+    terms = {name: scale * data.dt * TERMS[name](data) for name, scale in scales.items()}
     total = np.sum(list(terms.values()), axis=0) if terms else np.zeros(data.actions.shape[0])
-    if cfg.only_positive:
+    if only_positive:
         total = np.maximum(total, 0.0)
     return total, terms

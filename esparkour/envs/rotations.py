@@ -8,8 +8,17 @@ import numpy as np
 def rotate_inverse(quat: np.ndarray, vec: np.ndarray) -> np.ndarray:
     """World vectors (N, 3) expressed in the body frames given by ``quat`` (N, 4)."""
     w, xyz = quat[:, :1], quat[:, 1:]
-    t = 2.0 * np.cross(xyz, vec)
-    return vec - w * t + np.cross(xyz, t)
+    t = 2.0 * _cross(xyz, vec)
+    return vec - w * t + _cross(xyz, t)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """np.cross for (N, 3) arrays without its axis-juggling overhead (it dominates at small N)."""
+    out = np.empty(np.broadcast_shapes(a.shape, b.shape))
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
 
 
 def euler_rpy(quat: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -44,6 +44,7 @@ class BatchedPhysics:
         self.sensordata = self.batch.bind("sensordata")
         self.time = self.batch.bind("time")
         self.blown_up = np.zeros(num_envs, dtype=bool)  # MuJoCo reset or refused these during the last step
+        self._record: dict | None = None
 
     def expand(self, name: str) -> np.ndarray:
         """Per-environment values of a model field (for domain randomisation)."""
@@ -59,19 +60,23 @@ class BatchedPhysics:
         """
         self.ctrl[:] = targets
         dt = self.model.opt.timestep
-        energy = np.zeros(self.num_envs)
+        start_vel = self.qvel[:, 6:].copy()
+        time_before = self.time.copy()
         self.blown_up[:] = False
-        for _ in range(substeps):
-            joint_vel = self.qvel[:, 6:].copy()  # torques of a substep act at its starting velocity
-            time_before = self.time.copy()
-            try:
-                self.batch.step()
-            except mujoco.batch.SimulationError as err:
-                self.blown_up[np.asarray(getattr(err, "ids", []), dtype=np.int64)] = True
-            # MuJoCo silently resets a diverged simulation to the model defaults (time back to 0)
-            self.blown_up |= self.time < time_before + 0.5 * dt
-            energy += np.abs(self.actuator_force * joint_vel).sum(axis=1) * dt
-        return energy, self.actuator_force.copy()
+        try:  # one call for all substeps, recording what the energy sum needs after each of them
+            self._record = self.batch.rollout(substeps, record=("actuator_force", "qvel"), out=self._record)
+        except mujoco.batch.SimulationError as err:
+            self.blown_up[np.asarray(getattr(err, "ids", []), dtype=np.int64)] = True
+            self._record = None
+            return np.zeros(self.num_envs), self.actuator_force.copy()
+        force, vel = self._record["actuator_force"], self._record["qvel"][:, :, 6:]
+        # torques of substep k act at the velocity it started from: the start, then the records before k
+        energy = np.abs(force[:, 0] * start_vel).sum(axis=1)
+        if substeps > 1:
+            energy += np.abs(force[:, 1:] * vel[:, :-1]).sum(axis=(1, 2))
+        # a diverged simulation stops stepping (rollout) or is reset to time 0 (MuJoCo): time falls behind
+        self.blown_up |= self.time < time_before + (substeps - 0.5) * dt
+        return energy * dt, force[:, -1].copy()
 
     def reset(self, ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray) -> None:
         """Overwrite the state of simulations ``ids`` (sorted, unique) and recompute their derived fields."""

@@ -89,21 +89,23 @@ class HeightMap:
     origin: np.ndarray  # (2,) world xy of cell (0, 0)
     resolution: float
 
-    def _index(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        ij = np.rint((xy - self.origin) / self.resolution).astype(np.int64)
-        inside = (ij[..., 0] >= 0) & (ij[..., 0] < self.heights.shape[0]) & (ij[..., 1] >= 0) & (ij[..., 1] < self.heights.shape[1])
-        i = np.clip(ij[..., 0], 0, self.heights.shape[0] - 1)
-        j = np.clip(ij[..., 1], 0, self.heights.shape[1] - 1)
-        return i, j, inside
+    def __post_init__(self) -> None:
+        # A one-cell floor border lets lookups clip indices instead of masking points off the map.
+        self._padded = np.pad(self.heights, 1, constant_values=FLOOR_Z)
+        self._padded_edges = np.pad(self.edges, 1, constant_values=False)
+        self._limit = np.array(self._padded.shape) - 1
+
+    def _index(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        ij = ((xy - self.origin) * (1.0 / self.resolution) + 1.5).astype(np.int64)  # +1 border, +0.5 rounding
+        np.clip(ij, 0, self._limit, out=ij)
+        return ij[..., 0], ij[..., 1]
 
     def height(self, xy: np.ndarray) -> np.ndarray:
         """Nearest-cell height at world points ``xy`` (..., 2); the floor outside the map."""
-        i, j, inside = self._index(xy)
-        return np.where(inside, self.heights[i, j], FLOOR_Z)
+        return self._padded[self._index(xy)]
 
     def on_edge(self, xy: np.ndarray) -> np.ndarray:
-        i, j, inside = self._index(xy)
-        return self.edges[i, j] & inside
+        return self._padded_edges[self._index(xy)]
 
 
 @dataclass
@@ -281,8 +283,8 @@ def _top_height(x0, x1, y0, y1, z1, roll, ys: np.ndarray) -> np.ndarray:
 def _rasterise(boxes: list[tuple], shape: tuple[int, int], res: float, with_roughness: bool) -> np.ndarray:
     hmap = np.full(shape, FLOOR_Z, dtype=np.float32)
     for x0, x1, y0, y1, _z0, z1, roll, rough in boxes:
-        i0, i1 = int(np.ceil(x0 / res - 1e-6)), int(np.floor(x1 / res - 1e-6)) + 1
-        j0, j1 = int(np.ceil(y0 / res - 1e-6)), int(np.floor(y1 / res - 1e-6)) + 1
+        i0, i1 = int(np.ceil(x0 / res - 1e-6)), int(np.floor(x1 / res + 1e-6)) + 1  # cells on a face count as inside
+        j0, j1 = int(np.ceil(y0 / res - 1e-6)), int(np.floor(y1 / res + 1e-6)) + 1
         i0, j0 = max(i0, 0), max(j0, 0)
         i1, j1 = min(i1, shape[0]), min(j1, shape[1])
         if i1 <= i0 or j1 <= j0:

@@ -1,0 +1,71 @@
+"""VecEnv.step throughput against bare mujoco.batch stepping of the same model, in one run.
+
+For each size, both are timed over the same number of physics steps, in alternating chunks so
+that drifting machine load hits both alike. Prints one JSON line per size; the last line holds
+all sizes. Usage: python bench/sim_throughput.py [--envs 32 256] [--steps 200] [--terrain mixed]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+
+import mujoco.batch
+import numpy as np
+import torch
+
+from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
+from esparkour.world.physics import SimConfig
+from esparkour.world.robot import RobotConfig
+from esparkour.world.terrain import TERRAIN_TYPES, TerrainConfig
+
+
+def measure(num_envs: int, steps: int, chunks: int, types: list[str]) -> dict:
+    sim = SimConfig()
+    env = ParkourEnv(num_envs, EnvConfig(), RobotConfig(), TerrainConfig(types=types), sim, seed=0)
+    raw = mujoco.batch.Batch(env.model, num_envs, nthread=sim.nthread)
+    raw.bind("qpos")[:] = env.physics.qpos
+    raw_ctrl = raw.bind("ctrl")
+    raw.forward()
+    gen = torch.Generator().manual_seed(0)
+    rng = np.random.default_rng(0)
+    env_t = raw_t = 0.0
+    per_chunk = max(1, steps // chunks)
+    for _ in range(chunks):
+        actions = [torch.randn(num_envs, 12, generator=gen) * 0.5 for _ in range(per_chunk)]
+        t = time.perf_counter()
+        for a in actions:
+            env.step(a)
+        env_t += time.perf_counter() - t
+        targets = [env.default_pose + 0.125 * rng.standard_normal((num_envs, 12)) for _ in range(per_chunk)]
+        t = time.perf_counter()
+        for tgt in targets:
+            raw_ctrl[:] = tgt
+            for _ in range(sim.decimation):
+                raw.step()
+        raw_t += time.perf_counter() - t
+    n = per_chunk * chunks * num_envs
+    return {"envs": num_envs, "env_steps_per_s": round(n / env_t, 1), "raw_steps_per_s": round(n / raw_t, 1),
+            "ratio": round(raw_t / env_t, 3)}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--envs", type=int, nargs="+", default=[32, 256])
+    p.add_argument("--steps", type=int, default=300, help="policy steps per size")
+    p.add_argument("--chunks", type=int, default=6)
+    p.add_argument("--terrain", default="mixed", help="a terrain type or 'mixed'")
+    args = p.parse_args()
+    torch.set_num_threads(1)
+    types = list(TERRAIN_TYPES) if args.terrain == "mixed" else [args.terrain]
+    results = []
+    for n in args.envs:
+        r = measure(n, args.steps, args.chunks, types)
+        results.append(r)
+        print(json.dumps(r), flush=True)
+    print(json.dumps({"bench": "sim_throughput", "terrain": args.terrain, "results": results}))
+
+
+if __name__ == "__main__":
+    main()
