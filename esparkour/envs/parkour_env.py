@@ -31,6 +31,7 @@ from esparkour.world.terrain import TerrainConfig, TerrainLayout, generate_terra
 class TerminationConfig:
     max_roll_pitch: float = 1.5  # rad
     min_base_height: float = -0.25  # m, relative to the track surface (z = 0)
+    trunk_contact: bool = True  # end the episode when the trunk hits the ground or an obstacle
 
 
 @dataclass
@@ -180,12 +181,13 @@ class ParkourEnv(VecEnv):
     def _read_state(self) -> RobotState:
         p = self.physics
         return RobotState.read(p.qpos, p.qvel, self.xpos, p.cfrc_ext, p.sensordata[:, self.touch_adr],
-                               self.foot_bodies, self.penalised_bodies)
+                               self.foot_bodies, self.penalised_bodies, self.trunk_body)
 
     def _fell(self) -> np.ndarray:
         t = self.env_cfg.termination
         s = self.state
-        return (np.abs(s.roll) > t.max_roll_pitch) | (np.abs(s.pitch) > t.max_roll_pitch) | (s.base_pos[:, 2] < t.min_base_height)
+        fell = (np.abs(s.roll) > t.max_roll_pitch) | (np.abs(s.pitch) > t.max_roll_pitch) | (s.base_pos[:, 2] < t.min_base_height)
+        return fell | (s.trunk_contact & t.trunk_contact)
 
     def course_length(self, ids: np.ndarray) -> np.ndarray:
         """Straight-line distance from each robot's origin to its last goal."""

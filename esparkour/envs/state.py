@@ -28,10 +28,11 @@ class RobotState:
     foot_force: np.ndarray  # (N, 4, 3) world-frame contact force on each foot
     foot_contact: np.ndarray  # (N, 4) bool
     body_contact: np.ndarray  # (N,) number of penalised bodies touching something
+    trunk_contact: np.ndarray  # (N,) bool: the trunk itself touches something
 
     @staticmethod
     def read(qpos: np.ndarray, qvel: np.ndarray, xpos: np.ndarray, cfrc_ext: np.ndarray, touch: np.ndarray,
-             foot_bodies: np.ndarray, penalised_bodies: np.ndarray, contact_threshold: float = 1.0) -> "RobotState":
+             foot_bodies: np.ndarray, penalised_bodies: np.ndarray, trunk_body: int, contact_threshold: float = 1.0) -> "RobotState":
         quat = qpos[:, 3:7]
         lin_world = qvel[:, 0:3]
         n = qpos.shape[0]
@@ -53,4 +54,5 @@ class RobotState:
             foot_force=cfrc_ext[:, foot_bodies, 3:6].copy(),
             foot_contact=touch > contact_threshold,
             body_contact=(body_force > 0.1).sum(axis=1),
+            trunk_contact=np.linalg.norm(cfrc_ext[:, trunk_body, 3:6], axis=-1) > contact_threshold,
         )

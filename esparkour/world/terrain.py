@@ -42,6 +42,7 @@ class TerrainConfig:
     num_goals: int = 8
     seed: int = 0
     resolution: float = 0.05  # height map cell size (m)
+    border: float = 3.0  # flat ground around the grid, so a robot that strays off the edge does not fall off the world
     # Roughness: walking surfaces are tiled and each tile raised by U[-a, a], a = lerp(roughness, d).
     # Off by default: Extreme Parkour's [0.02, 0.06] needs ~12k tile boxes, which cut physics
     # throughput 4.5x on 2 cores (measured: 13.8k -> 3.0k policy steps/s at 256 envs).
@@ -306,6 +307,15 @@ def _edges(smooth: np.ndarray, res: float, step: float = 0.08) -> np.ndarray:
     return jump
 
 
+def _border_boxes(length: float, width: float, border: float) -> Boxes:
+    """Four ground slabs (top z = 0) framing the grid [0, length] x [0, width]."""
+    lo = np.array([[-border, -border], [length, -border], [0.0, -border], [0.0, width]])
+    hi = np.array([[0.0, width + border], [length + border, width + border], [length, 0.0], [length, width + border]])
+    center = np.concatenate([(lo + hi) / 2, np.full((4, 1), FLOOR_Z / 2)], 1)
+    half = np.concatenate([(hi - lo) / 2, np.full((4, 1), -FLOOR_Z / 2)], 1)
+    return Boxes(center=center, half=half, roll=np.zeros(4), rough=np.zeros(4))
+
+
 def generate_terrain(cfg: TerrainConfig) -> TerrainLayout:
     """Generate the full grid, deterministic in ``cfg.seed``."""
     unknown = [t for t in cfg.types if t not in BUILDERS]
@@ -318,9 +328,12 @@ def generate_terrain(cfg: TerrainConfig) -> TerrainLayout:
     n_rows, n_cols = cfg.num_levels, len(types)
     res = cfg.resolution
     local_shape = (int(round(cfg.length / res)) + 1, int(round(cfg.width / res)) + 1)
-    heights = np.full((n_rows * (local_shape[0] - 1) + 1, n_cols * (local_shape[1] - 1) + 1), FLOOR_Z, np.float32)
+    pad = int(round(cfg.border / res))
+    grid = (n_rows * (local_shape[0] - 1) + 1, n_cols * (local_shape[1] - 1) + 1)
+    heights = np.zeros((grid[0] + 2 * pad, grid[1] + 2 * pad), np.float32)  # the border is ground at z = 0
+    heights[pad:pad + grid[0], pad:pad + grid[1]] = FLOOR_Z
     edges = np.zeros(heights.shape, bool)
-    world_boxes: list[Boxes] = []
+    world_boxes = [_border_boxes(n_rows * cfg.length, n_cols * cfg.width, pad * res)] if pad else []
     origins = np.zeros((n_rows, n_cols, 3))
     goals = np.zeros((n_rows, n_cols, cfg.num_goals, 3))
     features = []
@@ -333,7 +346,7 @@ def generate_terrain(cfg: TerrainConfig) -> TerrainLayout:
             offset = np.array([r * cfg.length, c * cfg.width])
             tile = _rasterise(track.boxes, local_shape, res, with_roughness=True)
             smooth = _rasterise(track.boxes, local_shape, res, with_roughness=False)
-            i0, j0 = r * (local_shape[0] - 1), c * (local_shape[1] - 1)
+            i0, j0 = pad + r * (local_shape[0] - 1), pad + c * (local_shape[1] - 1)
             view = (slice(i0, i0 + local_shape[0]), slice(j0, j0 + local_shape[1]))
             heights[view] = np.maximum(heights[view], tile)
             edges[view] |= _edges(smooth, res)
@@ -346,5 +359,5 @@ def generate_terrain(cfg: TerrainConfig) -> TerrainLayout:
             origins[r, c] = (offset[0] + min(1.0, cfg.start_platform / 2), offset[1] + cfg.width / 2, 0.0)
             g = np.asarray(track.goals[: cfg.num_goals])
             goals[r, c] = g + np.array([offset[0], offset[1], 0.0])
-    hmap = HeightMap(heights=heights, edges=edges, origin=np.zeros(2), resolution=res)
+    hmap = HeightMap(heights=heights, edges=edges, origin=np.full(2, -pad * res), resolution=res)
     return TerrainLayout(cfg, Boxes.concat(world_boxes), hmap, types, origins, goals, features)
