@@ -47,7 +47,7 @@ class TeacherConfig:
     actor_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
     critic_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
     activation: str = "elu"
-    init_noise_std: float = 1.0
+    init_noise_std: float = 0.5  # 1.0 (Extreme Parkour) drowns every reward in the action-rate penalty at our batch size
     obs_normalization: bool = True
     ppo: PPOConfig = field(default_factory=PPOConfig)
     torch_threads: int = 2

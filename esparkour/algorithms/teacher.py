@@ -52,6 +52,7 @@ class TeacherRunner(OnPolicyRunner):
     def __init__(self, env, cfg: TeacherConfig, run_dir: Path, config_snapshot: dict):
         self.teacher_cfg = cfg
         self.run_dir = Path(run_dir)
+        self.run_dir.mkdir(parents=True, exist_ok=True)
         obs = env.get_observations()
         self.signature = shape_signature(cfg, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
         self.config_snapshot = config_snapshot

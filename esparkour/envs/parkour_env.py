@@ -165,6 +165,7 @@ class ParkourEnv(VecEnv):
         done_ids = np.flatnonzero(done)
         if len(done_ids):
             extras["log"] = self._episode_log(done_ids, fell, success)
+            extras["episode_end"] = self._episode_outcome(done_ids, fell, success, time_out)
             self._finish_episodes(done_ids, fell)
             self._reset_envs(done_ids)
             ep_len[done_ids] = 0
@@ -196,10 +197,16 @@ class ParkourEnv(VecEnv):
     def distance_travelled(self, ids: np.ndarray) -> np.ndarray:
         return np.linalg.norm(self.physics.qpos[ids, :2] - self.origin[ids, :2], axis=1)
 
+    def _episode_outcome(self, ids: np.ndarray, fell: np.ndarray, success: np.ndarray, time_out: np.ndarray) -> dict[str, np.ndarray]:
+        """What evaluation needs of each episode that just ended, before its robot is reset."""
+        return {"ids": ids, "success": success[ids], "fall": fell[ids], "time_out": time_out[ids],
+                "goals_reached": np.minimum(self.goals.index[ids], self.goals.num_goals),
+                "distance_m": self.distance_travelled(ids), "motor_energy_j": self.motor_energy[ids].copy(),
+                "length_s": self.episode_length_buf.numpy()[ids] * self.dt, "type": np.asarray(self.layout.types)[self.curriculum.col[ids]],
+                "level": self.curriculum.level[ids].copy()}
+
     def _finish_episodes(self, ids: np.ndarray, fell: np.ndarray) -> None:
-        elapsed = self.episode_length_buf.numpy()[ids] * self.dt
         expected = np.minimum(self.goals.speed[ids] * self.sim_cfg.episode_length_s, self.course_length(ids))
-        del elapsed
         self.curriculum.update(ids, self.distance_travelled(ids), expected, fell[ids])
 
     def _episode_log(self, ids: np.ndarray, fell: np.ndarray, success: np.ndarray) -> dict[str, float]:

@@ -24,6 +24,16 @@ class SimConfig:
         return self.dt * self.decimation
 
 
+def motor_energy(torques: np.ndarray, start_vel: np.ndarray, vel_after: np.ndarray, dt: float) -> np.ndarray:
+    """Joint motor energy sum_k sum_j |tau_kj * qdot_kj| dt over substeps k (DESIGN section 9).
+
+    ``torques`` (N, S, J) are those of each substep, which act at the velocity the substep started
+    from: ``start_vel`` (N, J) for the first, ``vel_after`` (N, S, J) of the previous one after that.
+    """
+    vel_at_torque = np.concatenate([start_vel[:, None], vel_after[:, :-1]], axis=1)
+    return np.abs(torques * vel_at_torque).sum(axis=(1, 2)) * dt
+
+
 class BatchedPhysics:
     """Live (N, ...) views of the state of N simulations, and substep-accurate motor power.
 
@@ -70,13 +80,9 @@ class BatchedPhysics:
             self._record = None
             return np.zeros(self.num_envs), self.actuator_force.copy()
         force, vel = self._record["actuator_force"], self._record["qvel"][:, :, 6:]
-        # torques of substep k act at the velocity it started from: the start, then the records before k
-        energy = np.abs(force[:, 0] * start_vel).sum(axis=1)
-        if substeps > 1:
-            energy += np.abs(force[:, 1:] * vel[:, :-1]).sum(axis=(1, 2))
         # a diverged simulation stops stepping (rollout) or is reset to time 0 (MuJoCo): time falls behind
         self.blown_up |= self.time < time_before + (substeps - 0.5) * dt
-        return energy * dt, force[:, -1].copy()
+        return motor_energy(force, start_vel, vel, dt), force[:, -1].copy()
 
     def reset(self, ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray) -> None:
         """Overwrite the state of simulations ``ids`` (sorted, unique) and recompute their derived fields."""

@@ -1,0 +1,88 @@
+"""Teacher training state and evaluation metrics: resume, refusing bad checkpoints, hand-checked numbers."""
+
+import numpy as np
+import pytest
+import torch
+
+from esparkour.algorithms.checkpoint import check_match
+from esparkour.algorithms.teacher import TeacherRunner, load_teacher_checkpoint, load_teacher_policy
+from esparkour.config import TeacherConfig
+from esparkour.errors import UserError
+from esparkour.stages.evaluate import run_episodes, summarise
+from esparkour.world.physics import SimConfig, motor_energy
+from tests.conftest import make_test_env
+
+TINY = dict(num_steps_per_env=4, actor_hidden=[16, 16], critic_hidden=[16, 16], save_interval=1)
+
+
+def _runner(tmp_path, env=None):
+    env = env or make_test_env(num_envs=4, types=("flat", "gap"))
+    return TeacherRunner(env, TeacherConfig(**TINY), tmp_path, {"teacher": {"obs_normalization": True}})
+
+
+def test_resume_continues_iteration_and_optimizer_state(tmp_path):
+    first = _runner(tmp_path / "a")
+    first.learn(2)
+    saved = load_teacher_checkpoint(tmp_path / "a" / "latest.pt")
+    assert saved["iter"] == 1 and saved["infos"]["env_steps"] == 2 * 4 * 4
+    second = _runner(tmp_path / "b")
+    second.resume_from(tmp_path / "a" / "latest.pt", saved)
+    assert second.current_learning_iteration == 2
+    opt_a, opt_b = first.alg.optimizer.state_dict(), second.alg.optimizer.state_dict()
+    for k, state in opt_a["state"].items():
+        assert torch.equal(state["exp_avg"], opt_b["state"][k]["exp_avg"])
+    second.learn(1)
+    rows = (tmp_path / "b" / "metrics.csv").read_text().splitlines()
+    assert [r.split(",")[0] for r in rows[1:]] == ["0", "1", "2"], "the training log continues across the resume"
+
+
+def test_truncated_checkpoint_is_refused_with_its_name(tmp_path):
+    runner = _runner(tmp_path)
+    runner.learn(1)
+    good = (tmp_path / "latest.pt").read_bytes()
+    bad = tmp_path / "truncated.pt"
+    bad.write_bytes(good[: len(good) // 2])
+    with pytest.raises(UserError, match="truncated.pt.*corrupt or truncated"):
+        load_teacher_checkpoint(bad)
+    with pytest.raises(UserError, match="not found"):
+        load_teacher_checkpoint(tmp_path / "missing.pt")
+
+
+def test_mismatched_checkpoint_names_the_mismatch(tmp_path):
+    runner = _runner(tmp_path)
+    runner.learn(1)
+    saved = load_teacher_checkpoint(tmp_path / "latest.pt")
+    other = TeacherRunner(make_test_env(num_envs=4), TeacherConfig(**{**TINY, "actor_hidden": [32]}), tmp_path / "o", {})
+    with pytest.raises(UserError, match="actor_hidden"):
+        other.resume_from(tmp_path / "latest.pt", saved)
+    with pytest.raises(UserError, match="obs_dims"):
+        check_match("x.pt", saved["infos"], {"obs_dims": {"policy": 3}})
+
+
+def test_loaded_policy_acts_like_the_trained_actor(tmp_path):
+    env = make_test_env(num_envs=4)
+    runner = _runner(tmp_path, env)
+    runner.learn(1)
+    obs = env.get_observations()
+    actor, _ = load_teacher_policy(tmp_path / "latest.pt", {"policy": obs["policy"].shape[1]}, 12)
+    with torch.inference_mode():
+        assert torch.allclose(actor(obs), runner.get_inference_policy()(obs))
+
+
+def test_a_robot_that_cannot_move_scores_zero():
+    env = make_test_env(num_envs=4, types=("flat", "gap"), randomize=False)
+    env.sim_cfg = SimConfig(episode_length_s=1.0)
+    env.max_episode_length = 50
+    table = summarise(run_episodes(env, lambda obs: torch.zeros(obs.batch_size[0], 12), env.max_episode_length))
+    for row in table.values():
+        assert row["success_rate"] == 0.0 and row["distance_m"] < 0.05 and row["falls"] == 0
+        assert row["time_outs"] == row["episodes"] == 2
+
+
+def test_motor_energy_matches_a_hand_computed_trace():
+    # 1 env, 2 substeps, 2 joints, dt 0.005: |2*1| + |-3*0.5| then |1*(-2)| + |4*0| (velocities of the step before)
+    torques = np.array([[[2.0, -3.0], [1.0, 4.0]]])
+    start = np.array([[1.0, 0.5]])
+    after = np.array([[[-2.0, 0.0], [9.0, 9.0]]])
+    expected = (2.0 + 1.5 + 2.0 + 0.0) * 0.005
+    assert motor_energy(torques, start, after, 0.005) == pytest.approx([expected])
