@@ -65,3 +65,21 @@ def test_stages_not_built_yet_say_so_and_fail():
 def test_missing_checkpoint_is_a_clear_error(tmp_path):
     out = esparkour("train-teacher", "num_envs=2", f"checkpoint={tmp_path}/nope.pt", f"hydra.run.dir={tmp_path}/run")
     assert out.returncode == 2 and "checkpoint not found" in out.stderr
+
+
+def test_evaluate_without_a_teacher_says_how_to_get_one(tmp_path):
+    out = esparkour("evaluate", f"checkpoint={tmp_path}/none.pt", f"hydra.run.dir={tmp_path}/run")
+    assert out.returncode == 2 and "checkpoint not found" in out.stderr and "none.pt" in out.stderr
+
+
+def test_terrain_preview_writes_a_png_and_the_sampled_sizes(tmp_path):
+    from PIL import Image
+
+    out = esparkour("terrain-preview", "terrain=gap", "terrain.num_levels=3", f"hydra.run.dir={tmp_path}")
+    assert out.returncode == 0, out.stderr
+    with Image.open(tmp_path / "terrain.png") as img:
+        assert img.format == "PNG" and img.size[0] > 500
+    import json
+
+    features = json.loads((tmp_path / "terrain.json").read_text())
+    assert len(features) == 6 and all(f["type"] == "gap" for f in features)

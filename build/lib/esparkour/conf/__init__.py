@@ -1,0 +1,1 @@
+"""Shipped Hydra configs (installed as the ``esparkour.conf`` package)."""

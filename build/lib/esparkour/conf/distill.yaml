@@ -1,0 +1,7 @@
+# esparkour distill
+defaults:
+  - common
+  - profile: full
+  - _self_
+
+stage: distill

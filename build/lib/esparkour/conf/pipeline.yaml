@@ -1,0 +1,7 @@
+# esparkour pipeline
+defaults:
+  - common
+  - profile: full
+  - _self_
+
+stage: pipeline

@@ -1,0 +1,91 @@
+"""Typed configuration schema: one dataclass tree for every stage, registered with Hydra's ConfigStore.
+
+YAML files in ``conf/`` fill it in; the schema makes Hydra reject unknown keys and badly typed
+values at composition time, before any work starts.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any, List, Optional
+
+from hydra.core.config_store import ConfigStore
+
+from esparkour.envs.parkour_env import EnvConfig
+from esparkour.world.physics import SimConfig
+from esparkour.world.robot import RobotConfig
+from esparkour.world.terrain import TerrainConfig
+
+
+@dataclass
+class PPOConfig:
+    """rsl-rl PPO keyword arguments; DESIGN section 4 defaults."""
+
+    learning_rate: float = 2.0e-4
+    schedule: str = "adaptive"
+    desired_kl: float = 0.01
+    clip_param: float = 0.2
+    entropy_coef: float = 0.01
+    num_learning_epochs: int = 5
+    num_mini_batches: int = 4
+    gamma: float = 0.99
+    lam: float = 0.95
+    value_loss_coef: float = 1.0
+    max_grad_norm: float = 1.0
+    use_clipped_value_loss: bool = True
+
+
+@dataclass
+class TeacherConfig:
+    """The privileged ANN teacher and how train-teacher trains it."""
+
+    iterations: int = 3000
+    num_steps_per_env: int = 24
+    save_interval: int = 20
+    actor_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
+    critic_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
+    activation: str = "elu"
+    init_noise_std: float = 0.5  # 1.0 (Extreme Parkour) drowns every reward in the action-rate penalty at our batch size
+    obs_normalization: bool = True
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    torch_threads: int = 2
+
+
+@dataclass
+class EvaluateConfig:
+    policy: str = "teacher"
+    level: int = 3
+    episodes: int = 32  # per terrain type
+    speed: float = 1.0  # commanded m/s
+    terrain_seed: int = 1000  # a terrain not used in training
+
+
+@dataclass
+class ExperimentConfig:
+    """Root of every stage's config: the world, the models and what the stage should do."""
+
+    stage: str = "???"
+    profile: str = "full"
+    seed: int = 0
+    num_envs: int = 512
+    timestep: int = 4  # SNN time steps T
+    checkpoint: Optional[str] = None
+    resume: bool = False
+    terrain: TerrainConfig = field(default_factory=TerrainConfig)
+    robot: RobotConfig = field(default_factory=RobotConfig)
+    sim: SimConfig = field(default_factory=SimConfig)
+    env: EnvConfig = field(default_factory=EnvConfig)
+    teacher: TeacherConfig = field(default_factory=TeacherConfig)
+    evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
+    extra: Any = None  # free-form notes a user wants to keep with the run
+
+
+def config_dir() -> Path:
+    """Directory of the shipped YAML configs (``conf/`` in the repository, ``esparkour/conf`` when installed)."""
+    return Path(str(resources.files("esparkour.conf")))
+
+
+def register_schema() -> None:
+    ConfigStore.instance().store(name="experiment_schema", node=ExperimentConfig)

@@ -1,0 +1,1 @@
+"""The parkour VecEnv and the parts it is made of (goals, rewards, curriculum, randomisation, observations)."""

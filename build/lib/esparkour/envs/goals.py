@@ -1,0 +1,71 @@
+"""Speed commands and the goal sequence each robot follows along its track (yaw targets come from it)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List, Optional
+
+import numpy as np
+
+
+@dataclass
+class CommandConfig:
+    """DESIGN section 4: cmd vx ~ U[0, 1.5], zeroed below 0.2; goal reached within 0.2 m."""
+
+    speed_range: List[float] = field(default_factory=lambda: [0.0, 1.5])
+    zero_below: float = 0.2
+    fixed_speed: Optional[float] = None  # evaluation uses one speed for every robot
+    goal_radius: float = 0.2
+
+
+class GoalTracker:
+    """Per-environment goal index, commanded speed and the targets derived from them."""
+
+    def __init__(self, cfg: CommandConfig, num_envs: int, num_goals: int):
+        self.cfg = cfg
+        self.goals = np.zeros((num_envs, num_goals, 3))
+        self.index = np.zeros(num_envs, dtype=np.int64)
+        self.speed = np.zeros(num_envs)
+        self.rows = np.arange(num_envs)
+
+    @property
+    def num_goals(self) -> int:
+        return self.goals.shape[1]
+
+    def reset(self, ids: np.ndarray, goals: np.ndarray, rng: np.random.Generator) -> None:
+        self.goals[ids] = goals
+        self.index[ids] = 0
+        if self.cfg.fixed_speed is not None:
+            self.speed[ids] = self.cfg.fixed_speed
+        else:
+            speed = rng.uniform(*self.cfg.speed_range, size=len(ids))
+            self.speed[ids] = np.where(speed < self.cfg.zero_below, 0.0, speed)
+
+    def _goal(self, offset: int) -> np.ndarray:
+        return self.goals[self.rows, np.minimum(self.index + offset, self.num_goals - 1)]
+
+    def target(self) -> np.ndarray:
+        return self._goal(0)
+
+    def next_target(self) -> np.ndarray:
+        return self._goal(1)
+
+    def update(self, base_xy: np.ndarray) -> np.ndarray:
+        """Advance robots within the goal radius to their next goal; returns who advanced (N,)."""
+        close = np.linalg.norm(self.target()[:, :2] - base_xy, axis=1) < self.cfg.goal_radius
+        reached = close & (self.index < self.num_goals)
+        self.index += reached
+        return reached
+
+    def finished(self) -> np.ndarray:
+        return self.index >= self.num_goals
+
+    def yaw_targets(self, base_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """World yaw towards the current and the next goal."""
+        to_goal = self.target()[:, :2] - base_xy
+        to_next = self.next_target()[:, :2] - base_xy
+        return np.arctan2(to_goal[:, 1], to_goal[:, 0]), np.arctan2(to_next[:, 1], to_next[:, 0])
+
+    def goal_direction(self, base_xy: np.ndarray) -> np.ndarray:
+        to_goal = self.target()[:, :2] - base_xy
+        return to_goal / (np.linalg.norm(to_goal, axis=1, keepdims=True) + 1e-6)

@@ -1,0 +1,276 @@
+"""The parkour VecEnv: N Go1 robots on a terrain grid, stepped together, implementing rsl-rl's VecEnv.
+
+Data flows one way each step: physics -> RobotState -> goals -> rewards / terminations -> resets
+(curriculum, randomisation) -> observations. Everything is vectorised over environments.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from esparkour.envs import observations as obs_terms
+from esparkour.envs.curriculum import CurriculumConfig, TerrainCurriculum
+from esparkour.envs.goals import CommandConfig, GoalTracker
+from esparkour.envs.randomization import DomainRandomizer, RandomizationConfig
+from esparkour.envs.rewards import RewardConfig, StepData, compute_rewards
+from esparkour.envs.rotations import yaw_quat
+from esparkour.envs.state import RobotState
+from esparkour.world.physics import BatchedPhysics, SimConfig
+from esparkour.world.robot import JOINTS, LEGS, RobotConfig
+from esparkour.world.scene import build_scene
+from esparkour.world.terrain import TerrainConfig, TerrainLayout, generate_terrain
+
+
+@dataclass
+class TerminationConfig:
+    max_roll_pitch: float = 1.5  # rad
+    min_base_height: float = -0.25  # m, relative to the track surface (z = 0)
+    trunk_contact: bool = True  # end the episode when the trunk hits the ground or an obstacle
+
+
+@dataclass
+class EnvConfig:
+    """Everything about the task that is not the robot, the terrain or the physics timing."""
+
+    commands: CommandConfig = field(default_factory=CommandConfig)
+    rewards: RewardConfig = field(default_factory=RewardConfig)
+    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
+    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
+    observations: obs_terms.ObservationConfig = field(default_factory=obs_terms.ObservationConfig)
+    termination: TerminationConfig = field(default_factory=TerminationConfig)
+    spawn_xy_noise: float = 0.2  # m
+    spawn_yaw_noise: float = 0.3  # rad
+
+
+class ParkourEnv(VecEnv):
+    """rsl-rl VecEnv over ``mujoco.batch``; observation groups ``policy`` (teacher) and ``critic``."""
+
+    def __init__(self, num_envs: int, env: EnvConfig, robot: RobotConfig, terrain: TerrainConfig, sim: SimConfig,
+                 seed: int = 0, device: str = "cpu", layout: TerrainLayout | None = None):
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be at least 1, got {num_envs}")
+        self.cfg = {"env": env, "robot": robot, "terrain": terrain, "sim": sim}
+        self.env_cfg, self.robot_cfg, self.sim_cfg = env, robot, sim
+        self.num_envs = num_envs
+        self.num_actions = len(JOINTS)
+        self.device = torch.device(device)
+        self.dt = sim.policy_dt
+        self.max_episode_length = int(round(sim.episode_length_s / self.dt))
+        self.episode_length_buf = torch.zeros(num_envs, dtype=torch.long)
+        self.rng = np.random.default_rng(seed)
+
+        self.layout = layout if layout is not None else generate_terrain(terrain)
+        self.model = build_scene(robot, self.layout, sim.dt)
+        self.physics = BatchedPhysics(self.model, num_envs, nthread=sim.nthread)
+        self.xpos = self.physics.batch.bind("xpos")
+        self._index_model()
+
+        self.default_pose = robot.default_pose()
+        self.action_scale = robot.action_scale
+        self.goals = GoalTracker(env.commands, num_envs, self.layout.goals.shape[2])
+        self.curriculum = TerrainCurriculum(env.curriculum, num_envs, self.layout.num_levels, self.layout.num_cols, self.rng)
+        self.randomizer = DomainRandomizer(env.randomization, self.physics, self.foot_geoms, self.trunk_body, robot.kp, robot.kd)
+        self.scan_pattern = obs_terms.scandot_pattern(env.observations)
+        self.flat_column = np.array([t == "flat" for t in self.layout.types])
+        self.sensors: dict[str, object] = {}  # observation groups added by sensors (depth, events)
+
+        n = num_envs
+        self.actions = np.zeros((n, self.num_actions))
+        self.last_actions = np.zeros_like(self.actions)
+        self.delayed_actions = np.zeros_like(self.actions)
+        self.last_dof_vel = np.zeros((n, self.num_actions))
+        self.torques = np.zeros((n, self.num_actions))
+        self.last_torques = np.zeros_like(self.torques)
+        self.origin = np.zeros((n, 3))
+        self.motor_energy = np.zeros(n)
+        self.reward_scales = env.rewards.scales()
+        self.episode_sums: dict[str, np.ndarray] = {k: np.zeros(n) for k in self.reward_scales}
+        self.episode_return = np.zeros(n)
+        self.unstable_resets = 0
+        self.type_names = sorted(set(self.layout.types))
+        self._type_of_col = np.array([self.type_names.index(t) for t in self.layout.types])
+        self.finished = {k: np.zeros(len(self.type_names)) for k in ("episodes", "success", "fall", "time_out")}
+        self.state: RobotState
+        self.reset()
+
+    # ------------------------------------------------------------------ model bookkeeping
+    def _index_model(self) -> None:
+        m = self.model
+        for k, name in enumerate(JOINTS):
+            if m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, name)] != 7 + k:
+                raise ValueError(f"joint {name} is not at qpos[{7 + k}]: the MJCF must list legs as {LEGS}")
+        body = lambda name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, name)  # noqa: E731
+        self.trunk_body = body("trunk")
+        self.foot_bodies = np.array([body(f"{leg}_foot") for leg in LEGS])
+        self.foot_geoms = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot") for leg in LEGS])
+        names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or "" for b in range(m.nbody)]
+        self.penalised_bodies = np.array([b for b, nm in enumerate(names)
+                                          if any(nm == p or nm.endswith("_" + p) for p in self.robot_cfg.penalised_contact_bodies)])
+        touch = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, f"{leg}_touch") for leg in LEGS]
+        self.touch_adr = m.sensor_adr[touch]
+        self.hip_ids = np.arange(0, 12, 3)
+
+    # ------------------------------------------------------------------ VecEnv API
+    def get_observations(self) -> TensorDict:
+        return self._observations()
+
+    def reset(self) -> TensorDict:
+        """Reset every environment; returns the first observations."""
+        self._reset_envs(np.arange(self.num_envs))
+        self.episode_length_buf.zero_()
+        return self._observations()
+
+    def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
+        clip = self.robot_cfg.action_clip
+        self.actions = np.clip(actions.detach().cpu().numpy().astype(np.float64), -clip, clip)
+        applied = self.delayed_actions if self.env_cfg.randomization.action_delay else self.actions
+        self.delayed_actions = self.actions.copy()
+        targets = self.default_pose + self.action_scale * applied
+        energy, self.torques = self.physics.step(targets, self.sim_cfg.decimation)
+        self.motor_energy += energy
+        ep_len = self.episode_length_buf.numpy()
+        ep_len += 1
+
+        unstable = self.physics.unstable(self.sim_cfg.unstable_velocity)
+        if unstable.any():  # never let a blown-up simulation poison the batch
+            bad = np.flatnonzero(unstable)
+            self.unstable_resets += len(bad)
+            self._reset_envs(bad)
+        self.state = self._read_state()
+        self.goals.update(self.state.base_pos[:, :2])
+
+        target_yaw, _ = self.goals.yaw_targets(self.state.base_pos[:, :2])
+        data = StepData(
+            state=self.state, goal_direction=self.goals.goal_direction(self.state.base_pos[:, :2]), target_yaw=target_yaw,
+            speed_command=self.goals.speed, actions=self.actions, last_actions=self.last_actions, last_dof_vel=self.last_dof_vel,
+            torques=self.torques, last_torques=self.last_torques, default_pose=self.default_pose, hip_ids=self.hip_ids,
+            feet_on_edge=self.layout.heightmap.on_edge(self.state.foot_pos[..., :2]), dt=self.dt)
+        reward, terms = compute_rewards(self.reward_scales, self.env_cfg.rewards.only_positive, data)
+        reward[unstable] = 0.0
+        for k, v in terms.items():
+            self.episode_sums[k] += v
+        self.episode_return += reward
+
+        fell = self._fell() | unstable
+        success = self.goals.finished()
+        time_out = (ep_len >= self.max_episode_length) & ~fell & ~success
+        done = fell | success | time_out
+        extras = {"time_outs": torch.from_numpy(time_out), "log": {}}
+        done_ids = np.flatnonzero(done)
+        if len(done_ids):
+            extras["log"] = self._episode_log(done_ids, fell, success)
+            extras["episode_end"] = self._episode_outcome(done_ids, fell, success, time_out)
+            self._finish_episodes(done_ids, fell)
+            self._reset_envs(done_ids)
+            ep_len[done_ids] = 0
+        extras["log"]["Episode/unstable_resets"] = float(unstable.sum())
+
+        self.last_actions = self.actions.copy()
+        self.last_dof_vel = self.state.dof_vel.copy()
+        self.last_torques = self.torques.copy()
+        self.randomizer.push(ep_len, self.dt, self.rng)
+        obs = self._observations()
+        return obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras
+
+    # ------------------------------------------------------------------ internals
+    def _read_state(self) -> RobotState:
+        p = self.physics
+        return RobotState.read(p.qpos, p.qvel, self.xpos, p.cfrc_ext, p.sensordata[:, self.touch_adr],
+                               self.foot_bodies, self.penalised_bodies, self.trunk_body)
+
+    def _fell(self) -> np.ndarray:
+        t = self.env_cfg.termination
+        s = self.state
+        fell = (np.abs(s.roll) > t.max_roll_pitch) | (np.abs(s.pitch) > t.max_roll_pitch) | (s.base_pos[:, 2] < t.min_base_height)
+        return fell | (s.trunk_contact & t.trunk_contact)
+
+    def course_length(self, ids: np.ndarray) -> np.ndarray:
+        """Straight-line distance from each robot's origin to its last goal."""
+        return np.linalg.norm(self.goals.goals[ids, -1, :2] - self.origin[ids, :2], axis=1)
+
+    def distance_travelled(self, ids: np.ndarray) -> np.ndarray:
+        return np.linalg.norm(self.physics.qpos[ids, :2] - self.origin[ids, :2], axis=1)
+
+    def _episode_outcome(self, ids: np.ndarray, fell: np.ndarray, success: np.ndarray, time_out: np.ndarray) -> dict[str, np.ndarray]:
+        """What evaluation needs of each episode that just ended, before its robot is reset."""
+        return {"ids": ids, "success": success[ids], "fall": fell[ids], "time_out": time_out[ids],
+                "goals_reached": np.minimum(self.goals.index[ids], self.goals.num_goals),
+                "distance_m": self.distance_travelled(ids), "motor_energy_j": self.motor_energy[ids].copy(),
+                "length_s": self.episode_length_buf.numpy()[ids] * self.dt, "type": np.asarray(self.layout.types)[self.curriculum.col[ids]],
+                "level": self.curriculum.level[ids].copy()}
+
+    def _finish_episodes(self, ids: np.ndarray, fell: np.ndarray) -> None:
+        expected = np.minimum(self.goals.speed[ids] * self.sim_cfg.episode_length_s, self.course_length(ids))
+        self.curriculum.update(ids, self.distance_travelled(ids), expected, fell[ids])
+
+    def _episode_log(self, ids: np.ndarray, fell: np.ndarray, success: np.ndarray) -> dict[str, float]:
+        log = {f"Episode_Reward/{k}": float(np.mean(v[ids])) for k, v in self.episode_sums.items()}
+        log["Episode/terrain_level"] = float(np.mean(self.curriculum.level))
+        log["Episode/success"] = float(np.mean(success[ids]))
+        log["Episode/fall"] = float(np.mean(fell[ids]))
+        log["Episode/goals_reached"] = float(np.mean(np.minimum(self.goals.index[ids], self.goals.num_goals)))
+        types = self._type_of_col[self.curriculum.col[ids]]
+        for key, flag in (("episodes", np.ones(len(ids), bool)), ("success", success[ids]), ("fall", fell[ids])):
+            np.add.at(self.finished[key], types, flag)
+        np.add.at(self.finished["time_out"], types, ~success[ids] & ~fell[ids])
+        for t, kind in enumerate(self.type_names):
+            mask = types == t
+            if mask.any():
+                log[f"Success/{kind}"] = float(np.mean(success[ids][mask]))
+        return log
+
+    def drain_episode_stats(self) -> dict[str, dict[str, float]]:
+        """Per terrain type: episodes finished since the last call, their success and fall rates, mean level."""
+        stats = {}
+        level_col = self._type_of_col[self.curriculum.col]
+        for t, kind in enumerate(self.type_names):
+            n = self.finished["episodes"][t]
+            stats[kind] = {"episodes": float(n), "level": float(np.mean(self.curriculum.level[level_col == t])),
+                           **{k: float(self.finished[k][t] / n) if n else float("nan") for k in ("success", "fall", "time_out")}}
+        for v in self.finished.values():
+            v[:] = 0.0
+        return stats
+
+    def _reset_envs(self, ids: np.ndarray) -> None:
+        """Place robots ``ids`` at the start of their (level, column) track with fresh randomisation."""
+        if len(ids) == 0:
+            return
+        k = len(ids)
+        level, col = self.curriculum.level[ids], self.curriculum.col[ids]
+        origin = self.layout.origins[level, col].copy()
+        origin[:, :2] += self.rng.uniform(-self.env_cfg.spawn_xy_noise, self.env_cfg.spawn_xy_noise, (k, 2))
+        self.origin[ids] = origin
+        qpos = np.zeros((k, self.model.nq))
+        qpos[:, :3] = origin + np.array([0.0, 0.0, self.robot_cfg.spawn_height])
+        qpos[:, 2] += self.layout.heightmap.height(origin[:, :2])
+        qpos[:, 3:7] = yaw_quat(self.rng.uniform(-self.env_cfg.spawn_yaw_noise, self.env_cfg.spawn_yaw_noise, k))
+        qpos[:, 7:] = self.default_pose
+        self.randomizer.randomize(ids, self.rng)
+        self.physics.reset(ids, qpos, np.zeros((k, self.model.nv)), np.broadcast_to(self.default_pose, (k, 12)))
+        self.goals.reset(ids, self.layout.goals[level, col], self.rng)
+        for buf in (self.actions, self.last_actions, self.delayed_actions, self.last_dof_vel, self.torques, self.last_torques):
+            buf[ids] = 0.0
+        self.motor_energy[ids] = 0.0
+        self.episode_return[ids] = 0.0
+        for v in self.episode_sums.values():
+            v[ids] = 0.0
+        self.state = self._read_state()
+
+    def _observations(self) -> TensorDict:
+        s, o = self.state, self.env_cfg.observations
+        target_yaw, next_yaw = self.goals.yaw_targets(s.base_pos[:, :2])
+        flat = self.flat_column[self.curriculum.col]
+        proprio = obs_terms.proprioception(o, s, target_yaw, next_yaw, self.goals.speed, flat, self.default_pose, self.last_actions)
+        scan = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s)
+        policy = np.concatenate([proprio, scan], axis=1)
+        priv = obs_terms.privileged(o, s, self.randomizer.friction, self.randomizer.added_mass, self.randomizer.motor_strength)
+        critic = np.concatenate([policy, priv], axis=1)
+        groups = {"policy": policy, "critic": critic}
+        to_t = lambda a: torch.from_numpy(np.clip(a, -o.clip, o.clip).astype(np.float32))  # noqa: E731
+        return TensorDict({k: to_t(v) for k, v in groups.items()}, batch_size=[self.num_envs])

@@ -1,0 +1,40 @@
+"""Training curves as a PNG: reward, terrain level and success per terrain type against env steps."""
+
+from __future__ import annotations
+
+import csv
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def _column(rows: list[dict], key: str) -> list[float]:
+    return [float(r[key]) if r.get(key) not in (None, "") else float("nan") for r in rows]
+
+
+def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
+    rows = list(csv.DictReader(Path(metrics_csv).open()))
+    if not rows:
+        return
+    steps = [float(r["env_steps"]) / 1e6 for r in rows]
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4))
+    axes[0].plot(steps, _column(rows, "mean_reward"))
+    axes[0].set_title("mean episode reward")
+    keys = rows[-1].keys()
+    for k in [k for k in keys if k.startswith("level_")] or ["terrain_level"]:
+        axes[1].plot(steps, _column(rows, k), label=k.replace("level_", ""))
+    axes[1].set_title("terrain level (curriculum)")
+    axes[1].legend(fontsize=8)
+    for k in [k for k in keys if k.startswith("success_")]:
+        axes[2].plot(steps, _column(rows, k), label=k.replace("success_", ""))
+    axes[2].set_title("success of finished episodes")
+    axes[2].legend(fontsize=8)
+    for ax in axes:
+        ax.set_xlabel("env steps (M)")
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=100)
+    plt.close(fig)

@@ -1,0 +1,95 @@
+"""``esparkour evaluate``: one episode per robot at a fixed level and speed, per terrain type, no curriculum.
+
+Runs on ``evaluate.terrain_seed``, a terrain the teacher never trained on, and writes
+``results.json`` (plus ``results.md`` and ``results.csv``) to the run directory.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import torch
+from omegaconf import DictConfig, open_dict
+
+from esparkour.algorithms.teacher import load_teacher_policy
+from esparkour.envs.factory import make_env
+from esparkour.errors import UserError
+from esparkour.reports.tables import write_results
+from esparkour.stages.common import run_dir
+
+DEFAULT_TEACHER = Path("models/teacher/model.pt")
+
+
+def evaluation_config(cfg: DictConfig) -> DictConfig:
+    """The stage config with the world pinned for evaluation: fixed level, speed and nominal physics."""
+    ev = cfg.evaluate
+    cfg = cfg.copy()
+    with open_dict(cfg):
+        cfg.terrain.seed = ev.terrain_seed
+        cfg.terrain.columns_per_type = 1
+        cfg.env.curriculum.fixed_level = ev.level
+        cfg.env.commands.fixed_speed = ev.speed
+        cfg.env.randomization.push_interval_s = 0.0
+    return cfg
+
+
+def run_episodes(env, policy, max_steps: int) -> dict[str, np.ndarray]:
+    """Step until every robot has finished its first episode; returns each robot's outcome."""
+    outcome: dict[str, np.ndarray] = {}
+    recorded = np.zeros(env.num_envs, dtype=bool)
+    obs = env.get_observations()
+    with torch.inference_mode():
+        for _ in range(max_steps + 1):
+            obs, _, _, extras = env.step(policy(obs))
+            end = extras.get("episode_end")
+            if end is not None:
+                fresh = ~recorded[end["ids"]]
+                for k, v in end.items():
+                    outcome.setdefault(k, np.empty(env.num_envs, dtype=np.asarray(v).dtype))[end["ids"][fresh]] = np.asarray(v)[fresh]
+                recorded[end["ids"][fresh]] = True
+            if recorded.all():
+                break
+    if not recorded.all():
+        raise RuntimeError("some episodes did not end within the episode length")
+    return outcome
+
+
+def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
+    table = {}
+    for kind in sorted(set(outcome["type"].tolist())):
+        m = outcome["type"] == kind
+        dist, energy = outcome["distance_m"][m], outcome["motor_energy_j"][m]
+        table[kind] = {
+            "episodes": int(m.sum()),
+            "success_rate": float(outcome["success"][m].mean()),
+            "goals_reached": float(outcome["goals_reached"][m].mean()),
+            "distance_m": float(dist.mean()),
+            "falls": int(outcome["fall"][m].sum()),
+            "time_outs": int(outcome["time_out"][m].sum()),
+            "motor_energy_j": float(energy.mean()),
+            # per metre over the episodes that went somewhere, so a robot that falls at once saves nothing
+            "motor_energy_j_per_m": float(energy[dist > 0.5].sum() / dist[dist > 0.5].sum()) if (dist > 0.5).any() else float("nan"),
+        }
+    return table
+
+
+def run(cfg: DictConfig) -> None:
+    ev = cfg.evaluate
+    if ev.policy != "teacher":
+        raise UserError(f"policy={ev.policy}: only policy=teacher can be evaluated in this version (students come with distill)")
+    checkpoint = Path(cfg.checkpoint) if cfg.checkpoint else DEFAULT_TEACHER
+    if not checkpoint.is_file():
+        raise UserError(f"checkpoint not found: {checkpoint} (train one with `esparkour train-teacher` or pass checkpoint=PATH)")
+    cfg = evaluation_config(cfg)
+    num_types = len(cfg.terrain.types)
+    env = make_env(cfg, num_envs=ev.episodes * num_types)
+    obs = env.get_observations()
+    actor, _ = load_teacher_policy(checkpoint, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
+    print(f"[evaluate] {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types at {ev.speed} m/s", flush=True)
+    outcome = run_episodes(env, actor, env.max_episode_length)
+    results = {"policy": ev.policy, "checkpoint": str(checkpoint), "level": int(ev.level), "lighting": "normal",
+               "seed": int(cfg.seed), "terrain_seed": int(ev.terrain_seed), "speed": float(ev.speed), "terrains": summarise(outcome)}
+    out = run_dir()
+    write_results(out, results)
+    print((out / "results.md").read_text(), flush=True)

@@ -1,0 +1,45 @@
+"""``esparkour train-teacher``: PPO on the parkour env, with checkpoints, resume and training curves."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf
+
+from esparkour.algorithms.teacher import TeacherRunner, load_teacher_checkpoint, metrics_json
+from esparkour.envs.factory import make_env
+from esparkour.errors import UserError
+from esparkour.reports.curves import plot_training_curves
+from esparkour.stages.common import config_snapshot, run_dir
+
+
+def latest_checkpoint(root: Path = Path("runs/train-teacher")) -> Path:
+    found = sorted(root.glob("**/latest.pt"), key=lambda p: p.stat().st_mtime)
+    if not found:
+        raise UserError(f"resume=true but no checkpoint (latest.pt) under {root}/; pass checkpoint=PATH")
+    return found[-1]
+
+
+def run(cfg: DictConfig) -> None:
+    teacher = OmegaConf.to_object(cfg.teacher)
+    torch.set_num_threads(teacher.torch_threads)
+    torch.manual_seed(cfg.seed)
+    out = run_dir()
+    resume_path = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint() if cfg.resume else None)
+    payload = load_teacher_checkpoint(resume_path) if resume_path is not None else None  # fail before building anything
+    env = make_env(cfg)
+    runner = TeacherRunner(env, teacher, out, config_snapshot(cfg))
+    if resume_path is not None:
+        runner.resume_from(resume_path, payload)
+        print(f"[train-teacher] resumed from {resume_path} at iteration {runner.current_learning_iteration}", flush=True)
+    remaining = teacher.iterations - runner.current_learning_iteration
+    if remaining <= 0:
+        print(f"[train-teacher] already trained {runner.current_learning_iteration} of {teacher.iterations} iterations", flush=True)
+        return
+    print(f"[train-teacher] {env.num_envs} envs x {teacher.num_steps_per_env} steps, iterations "
+          f"{runner.current_learning_iteration}..{teacher.iterations - 1}, run dir {out}", flush=True)
+    runner.learn(remaining, init_at_random_ep_len=resume_path is None)
+    metrics_json(out / "metrics.csv")
+    plot_training_curves(out / "metrics.csv", out / "training_curves.png")
+    print(f"[train-teacher] done: {out / 'latest.pt'}", flush=True)
