@@ -1,1 +1,0 @@
-"""Shipped Hydra configs (installed as the ``esparkour.conf`` package)."""

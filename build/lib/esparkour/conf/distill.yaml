@@ -1,7 +1,0 @@
-# esparkour distill
-defaults:
-  - common
-  - profile: full
-  - _self_
-
-stage: distill

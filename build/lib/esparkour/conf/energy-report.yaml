@@ -1,7 +1,0 @@
-# esparkour energy-report
-defaults:
-  - common
-  - profile: full
-  - _self_
-
-stage: energy-report

@@ -1,7 +1,0 @@
-# esparkour evaluate: fixed-level episodes per terrain type on a terrain seed not used in training.
-defaults:
-  - common
-  - profile: full
-  - _self_
-
-stage: evaluate

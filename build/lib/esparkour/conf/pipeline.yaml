@@ -1,7 +1,0 @@
-# esparkour pipeline
-defaults:
-  - common
-  - profile: full
-  - _self_
-
-stage: pipeline

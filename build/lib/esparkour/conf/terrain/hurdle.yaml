@@ -1,3 +1,0 @@
-# Only hurdle tracks, at 10 difficulty levels.
-types: [hurdle]
-columns_per_type: 2

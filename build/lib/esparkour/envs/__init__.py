@@ -1,1 +1,0 @@
-"""The parkour VecEnv and the parts it is made of (goals, rewards, curriculum, randomisation, observations)."""

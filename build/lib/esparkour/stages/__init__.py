@@ -1,1 +1,0 @@
-"""One module per CLI stage, each exposing ``run(cfg)``."""

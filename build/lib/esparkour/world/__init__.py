@@ -1,1 +1,0 @@
-"""The simulated world: robot model, terrain, the compiled MuJoCo scene and its batched physics."""
