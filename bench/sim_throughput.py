@@ -1,7 +1,8 @@
 """VecEnv.step throughput against bare mujoco.batch stepping of the same model, in one run.
 
-For each size, both are timed over the same number of physics steps, in alternating chunks so
-that drifting machine load hits both alike. Prints one JSON line per size; the last line holds
+For each size, both are timed over the same physics steps, in alternating chunks so that drifting
+machine load hits both alike: each bare chunk starts from the env's states at the start of its
+chunk and replays the joint targets the env applied. Prints one JSON line per size; the last line holds
 all sizes. Usage: python bench/sim_throughput.py [--envs 32 256] [--steps 200] [--terrain mixed]
 """
 
@@ -12,7 +13,6 @@ import json
 import time
 
 import mujoco.batch
-import numpy as np
 import torch
 
 from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
@@ -25,25 +25,26 @@ def measure(num_envs: int, steps: int, chunks: int, types: list[str]) -> dict:
     sim = SimConfig()
     env = ParkourEnv(num_envs, EnvConfig(), RobotConfig(), TerrainConfig(types=types), sim, seed=0)
     raw = mujoco.batch.Batch(env.model, num_envs, nthread=sim.nthread)
-    raw.bind("qpos")[:] = env.physics.qpos
-    raw_ctrl = raw.bind("ctrl")
-    raw.forward()
+    raw_qpos, raw_qvel, raw_ctrl = raw.bind("qpos"), raw.bind("qvel"), raw.bind("ctrl")
     gen = torch.Generator().manual_seed(0)
-    rng = np.random.default_rng(0)
     env_t = raw_t = 0.0
     per_chunk = max(1, steps // chunks)
     for _ in range(chunks):
+        # the bare batch replays the env's chunk: same start states, same joint targets
+        start = env.physics.qpos.copy(), env.physics.qvel.copy()
         actions = [torch.randn(num_envs, 12, generator=gen) * 0.5 for _ in range(per_chunk)]
+        targets = []
         t = time.perf_counter()
         for a in actions:
             env.step(a)
+            targets.append(env.physics.ctrl.copy())
         env_t += time.perf_counter() - t
-        targets = [env.default_pose + 0.125 * rng.standard_normal((num_envs, 12)) for _ in range(per_chunk)]
+        raw_qpos[:], raw_qvel[:] = start
+        raw.forward()
         t = time.perf_counter()
-        for tgt in targets:
+        for tgt in targets:  # the least Python a bare loop can have: one call per policy step
             raw_ctrl[:] = tgt
-            for _ in range(sim.decimation):
-                raw.step()
+            raw.step(nstep=sim.decimation)
         raw_t += time.perf_counter() - t
     n = per_chunk * chunks * num_envs
     return {"envs": num_envs, "env_steps_per_s": round(n / env_t, 1), "raw_steps_per_s": round(n / raw_t, 1),

@@ -32,33 +32,36 @@ def scandot_pattern(cfg: ObservationConfig) -> np.ndarray:
     return np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
 
 
-def scandot_points(pattern: np.ndarray, base_xy: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """World xy (N, K, 2) of the scan pattern around each robot."""
+def scandot_points(pattern: np.ndarray, base_xy: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World x and y (N, K) of the scan pattern around each robot."""
     c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
     px, py = pattern[None, :, 0], pattern[None, :, 1]
-    return np.stack([base_xy[:, :1] + c * px - s * py, base_xy[:, 1:2] + s * px + c * py], axis=-1)
+    return base_xy[:, :1] + c * px - s * py, base_xy[:, 1:2] + s * px + c * py
 
 
 def scandots(cfg: ObservationConfig, pattern: np.ndarray, heightmap: HeightMap, state: RobotState) -> np.ndarray:
-    pts = scandot_points(pattern, state.base_pos[:, :2], state.yaw)
-    return np.clip(state.base_pos[:, 2:3] - cfg.scandot_offset - heightmap.height(pts), -1.0, 1.0)
+    x, y = scandot_points(pattern, state.base_pos[:, :2], state.yaw)
+    h = heightmap.height_at(x, y)
+    return np.clip(state.base_pos[:, 2:3] - cfg.scandot_offset - h, -1.0, 1.0)
 
 
 def proprioception(cfg: ObservationConfig, state: RobotState, target_yaw: np.ndarray, next_yaw: np.ndarray,
                    speed: np.ndarray, flat_terrain: np.ndarray, default_pose: np.ndarray, last_actions: np.ndarray) -> np.ndarray:
     n = state.base_pos.shape[0]
-    zeros = np.zeros((n, 1))
-    return np.concatenate([
-        state.ang_vel_body * cfg.ang_vel_scale,
-        state.roll[:, None], state.pitch[:, None],
-        zeros, wrap_angle(target_yaw - state.yaw)[:, None], wrap_angle(next_yaw - state.yaw)[:, None],
-        zeros, zeros, speed[:, None],
-        flat_terrain[:, None].astype(np.float64), (~flat_terrain)[:, None].astype(np.float64),
-        state.dof_pos - default_pose,
-        state.dof_vel * cfg.dof_vel_scale,
-        last_actions,
-        state.foot_contact.astype(np.float64) - 0.5,
-    ], axis=1)
+    out = np.zeros((n, PROPRIO_DIM))  # filled slice by slice: one allocation instead of fifteen
+    out[:, 0:3] = state.ang_vel_body * cfg.ang_vel_scale
+    out[:, 3] = state.roll
+    out[:, 4] = state.pitch
+    out[:, 6] = wrap_angle(target_yaw - state.yaw)  # out[:, 5] and out[:, 8:10] stay 0 as in Extreme Parkour
+    out[:, 7] = wrap_angle(next_yaw - state.yaw)
+    out[:, 10] = speed
+    out[:, 11] = flat_terrain
+    out[:, 12] = ~flat_terrain
+    out[:, 13:25] = state.dof_pos - default_pose
+    out[:, 25:37] = state.dof_vel * cfg.dof_vel_scale
+    out[:, 37:49] = last_actions
+    out[:, 49:53] = state.foot_contact - 0.5
+    return out
 
 
 def privileged(cfg: ObservationConfig, state: RobotState, friction: np.ndarray, added_mass: np.ndarray, motor_strength: np.ndarray) -> np.ndarray:

@@ -8,7 +8,12 @@ import numpy as np
 
 from esparkour.envs.rotations import euler_rpy, rotate_inverse
 
-GRAVITY_DIR = np.array([0.0, 0.0, -1.0])
+
+
+def gravity_in_body(quat: np.ndarray) -> np.ndarray:
+    """R^T (0, 0, -1): minus the last row of the rotation matrix, without a general rotation."""
+    w, x, y, z = quat.T
+    return -np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=1)
 
 
 @dataclass
@@ -33,26 +38,26 @@ class RobotState:
     @staticmethod
     def read(qpos: np.ndarray, qvel: np.ndarray, xpos: np.ndarray, cfrc_ext: np.ndarray, touch: np.ndarray,
              foot_bodies: np.ndarray, penalised_bodies: np.ndarray, trunk_body: int, contact_threshold: float = 1.0) -> "RobotState":
-        quat = qpos[:, 3:7]
-        lin_world = qvel[:, 0:3]
-        n = qpos.shape[0]
+        q, v = qpos.copy(), qvel.copy()  # two copies; every field below is a view of them
+        quat = q[:, 3:7]
         roll, pitch, yaw = euler_rpy(quat)
-        body_force = np.linalg.norm(cfrc_ext[:, penalised_bodies, 3:6], axis=-1)
+        pen = cfrc_ext[:, penalised_bodies, 3:6]  # fancy indexing copies
+        trunk = cfrc_ext[:, trunk_body, 3:6]
         return RobotState(
-            base_pos=qpos[:, 0:3].copy(),
-            base_quat=quat.copy(),
-            lin_vel_world=lin_world.copy(),
-            lin_vel_body=rotate_inverse(quat, lin_world),
-            ang_vel_body=qvel[:, 3:6].copy(),
-            projected_gravity=rotate_inverse(quat, np.broadcast_to(GRAVITY_DIR, (n, 3))),
+            base_pos=q[:, 0:3],
+            base_quat=quat,
+            lin_vel_world=v[:, 0:3],
+            lin_vel_body=rotate_inverse(quat, v[:, 0:3]),
+            ang_vel_body=v[:, 3:6],
+            projected_gravity=gravity_in_body(quat),
             roll=roll,
             pitch=pitch,
             yaw=yaw,
-            dof_pos=qpos[:, 7:].copy(),
-            dof_vel=qvel[:, 6:].copy(),
-            foot_pos=xpos[:, foot_bodies].copy(),
-            foot_force=cfrc_ext[:, foot_bodies, 3:6].copy(),
+            dof_pos=q[:, 7:],
+            dof_vel=v[:, 6:],
+            foot_pos=xpos[:, foot_bodies],
+            foot_force=cfrc_ext[:, foot_bodies, 3:6],
             foot_contact=touch > contact_threshold,
-            body_contact=(body_force > 0.1).sum(axis=1),
-            trunk_contact=np.linalg.norm(cfrc_ext[:, trunk_body, 3:6], axis=-1) > contact_threshold,
+            body_contact=(np.einsum("nbi,nbi->nb", pen, pen) > 0.1**2).sum(axis=1),
+            trunk_contact=np.einsum("ni,ni->n", trunk, trunk) > contact_threshold**2,
         )

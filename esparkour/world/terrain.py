@@ -96,17 +96,24 @@ class HeightMap:
         self._padded_edges = np.pad(self.edges, 1, constant_values=False)
         self._limit = np.array(self._padded.shape) - 1
 
-    def _index(self, xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        ij = ((xy - self.origin) * (1.0 / self.resolution) + 1.5).astype(np.int64)  # +1 border, +0.5 rounding
-        np.clip(ij, 0, self._limit, out=ij)
-        return ij[..., 0], ij[..., 1]
+    def cells(self, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Indices into the padded maps of the cells nearest to world points (x, y)."""
+        inv = 1.0 / self.resolution
+        i = ((x - self.origin[0]) * inv + 1.5).astype(np.intp)  # +1 border cell, +0.5 rounding
+        j = ((y - self.origin[1]) * inv + 1.5).astype(np.intp)
+        np.clip(i, 0, self._limit[0], out=i)
+        np.clip(j, 0, self._limit[1], out=j)
+        return i, j
 
     def height(self, xy: np.ndarray) -> np.ndarray:
         """Nearest-cell height at world points ``xy`` (..., 2); the floor outside the map."""
-        return self._padded[self._index(xy)]
+        return self._padded[self.cells(xy[..., 0], xy[..., 1])]
+
+    def height_at(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return self._padded[self.cells(x, y)]
 
     def on_edge(self, xy: np.ndarray) -> np.ndarray:
-        return self._padded_edges[self._index(xy)]
+        return self._padded_edges[self.cells(xy[..., 0], xy[..., 1])]
 
 
 @dataclass
