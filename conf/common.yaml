@@ -4,6 +4,7 @@ defaults:
   - terrain: mixed
   - robot: go1
   - sim: default
+  - lighting: normal
   - _self_
 
 hydra:

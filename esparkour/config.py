@@ -14,6 +14,8 @@ from typing import Any, List, Optional
 from hydra.core.config_store import ConfigStore
 
 from esparkour.envs.parkour_env import EnvConfig
+from esparkour.sensors.lighting import LightingConfig
+from esparkour.sensors.suite import SensorConfig
 from esparkour.world.physics import SimConfig
 from esparkour.world.robot import RobotConfig
 from esparkour.world.terrain import TerrainConfig
@@ -77,6 +79,8 @@ class ExperimentConfig:
     robot: RobotConfig = field(default_factory=RobotConfig)
     sim: SimConfig = field(default_factory=SimConfig)
     env: EnvConfig = field(default_factory=EnvConfig)
+    sensors: SensorConfig = field(default_factory=SensorConfig)
+    lighting: LightingConfig = field(default_factory=LightingConfig)
     teacher: TeacherConfig = field(default_factory=TeacherConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     extra: Any = None  # free-form notes a user wants to keep with the run

@@ -9,15 +9,26 @@ from esparkour.errors import UserError
 
 
 def make_env(cfg: DictConfig, num_envs: int | None = None) -> ParkourEnv:
-    """The env a stage config describes; bad values surface as a UserError naming them."""
+    """The env a stage config describes; bad values surface as a UserError naming them.
+
+    The lighting condition's ``speed_scale`` (high_speed) multiplies the commanded speeds.
+    """
+    env = OmegaConf.to_object(cfg.env)
+    lighting = OmegaConf.to_object(cfg.lighting)
+    commands = env.commands
+    commands.speed_range = [v * lighting.speed_scale for v in commands.speed_range]
+    if commands.fixed_speed is not None:
+        commands.fixed_speed *= lighting.speed_scale
     try:
         return ParkourEnv(
             num_envs=int(num_envs if num_envs is not None else cfg.num_envs),
-            env=OmegaConf.to_object(cfg.env),
+            env=env,
             robot=OmegaConf.to_object(cfg.robot),
             terrain=OmegaConf.to_object(cfg.terrain),
             sim=OmegaConf.to_object(cfg.sim),
             seed=int(cfg.seed),
+            sensors=OmegaConf.to_object(cfg.sensors),
+            lighting=lighting,
         )
     except ValueError as err:
         raise UserError(str(err)) from err

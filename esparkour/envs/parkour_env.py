@@ -21,6 +21,8 @@ from esparkour.envs.randomization import DomainRandomizer, RandomizationConfig
 from esparkour.envs.rewards import RewardConfig, StepData, compute_rewards
 from esparkour.envs.rotations import yaw_quat
 from esparkour.envs.state import RobotState
+from esparkour.sensors.lighting import LightingConfig
+from esparkour.sensors.suite import SensorConfig, SensorSuite
 from esparkour.world.physics import BatchedPhysics, SimConfig
 from esparkour.world.robot import JOINTS, LEGS, RobotConfig
 from esparkour.world.scene import build_scene
@@ -52,7 +54,8 @@ class ParkourEnv(VecEnv):
     """rsl-rl VecEnv over ``mujoco.batch``; observation groups ``policy`` (teacher) and ``critic``."""
 
     def __init__(self, num_envs: int, env: EnvConfig, robot: RobotConfig, terrain: TerrainConfig, sim: SimConfig,
-                 seed: int = 0, device: str = "cpu", layout: TerrainLayout | None = None):
+                 seed: int = 0, device: str = "cpu", layout: TerrainLayout | None = None,
+                 sensors: SensorConfig | None = None, lighting: LightingConfig | None = None):
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self.cfg = {"env": env, "robot": robot, "terrain": terrain, "sim": sim}
@@ -78,7 +81,8 @@ class ParkourEnv(VecEnv):
         self.randomizer = DomainRandomizer(env.randomization, self.physics, self.foot_geoms, self.trunk_body, robot.kp, robot.kd)
         self.scan_pattern = obs_terms.scandot_pattern(env.observations)
         self.flat_column = np.array([t == "flat" for t in self.layout.types])
-        self.sensors: dict[str, object] = {}  # observation groups added by sensors (depth, events)
+        sensors = sensors or SensorConfig()
+        self.sensors = SensorSuite(sensors, lighting or LightingConfig(), self.layout, num_envs, seed) if sensors.enabled else None
 
         n = num_envs
         self.actions = np.zeros((n, self.num_actions))
@@ -175,6 +179,8 @@ class ParkourEnv(VecEnv):
         self.last_dof_vel = self.state.dof_vel.copy()
         self.last_torques = self.torques.copy()
         self.randomizer.push(ep_len, self.dt, self.rng)
+        if self.sensors is not None:
+            self.sensors.step(self.state)
         obs = self._observations()
         return obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras
 
@@ -254,6 +260,8 @@ class ParkourEnv(VecEnv):
         self.randomizer.randomize(ids, self.rng)
         self.physics.reset(ids, qpos, np.zeros((k, self.model.nv)), np.broadcast_to(self.default_pose, (k, 12)))
         self.goals.reset(ids, self.layout.goals[level, col], self.rng)
+        if self.sensors is not None:
+            self.sensors.reset(ids)
         for buf in (self.actions, self.last_actions, self.delayed_actions, self.last_dof_vel, self.torques, self.last_torques):
             buf[ids] = 0.0
         self.motor_energy[ids] = 0.0
@@ -272,5 +280,7 @@ class ParkourEnv(VecEnv):
         priv = obs_terms.privileged(o, s, self.randomizer.friction, self.randomizer.added_mass, self.randomizer.motor_strength)
         critic = np.concatenate([policy, priv], axis=1)
         groups = {"policy": policy, "critic": critic}
+        if self.sensors is not None:
+            groups.update(self.sensors.observations())
         to_t = lambda a: torch.from_numpy(np.clip(a, -o.clip, o.clip).astype(np.float32))  # noqa: E731
         return TensorDict({k: to_t(v) for k, v in groups.items()}, batch_size=[self.num_envs])

@@ -1,0 +1,1 @@
+"""Sensors: the head depth camera, a synthetic intensity image, and event-camera simulators."""

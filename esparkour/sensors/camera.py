@@ -1,0 +1,72 @@
+"""The Go1 head camera: mount, intrinsics after Extreme Parkour's crop and resize, and per-robot poses.
+
+Extreme Parkour renders 106 x 60 at 87 deg horizontal FOV, crops ``[:-2, 4:-4]`` (58 x 98) and
+resizes to 58 x 87. We cast the rays of that final image directly: fx shrinks by 87/98, fy stays,
+and the principal point sits at row 30 of 58 because only the bottom two rows were cropped.
+Camera frame: x forward (optical axis), y left, z up, pitched down by ``pitch_deg`` about y.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import List
+
+import numpy as np
+
+
+@dataclass
+class CameraConfig:
+    width: int = 87
+    height: int = 58
+    render_width: int = 106  # before crop and resize, for the intrinsics
+    render_height: int = 60
+    crop_columns: int = 4  # cropped on each side before the resize
+    crop_bottom_rows: int = 2
+    hfov_deg: float = 87.0  # of the 106-wide render
+    mount: List[float] = field(default_factory=lambda: [0.27, 0.0, 0.03])  # trunk frame (m)
+    # Nominal downward tilt: the bottom row meets flat ground ~0.27 m ahead of the lens and the centre
+    # ray ~0.7 m ahead at standing height, so the footholds in front are in view (see tests).
+    pitch_deg: float = 25.0
+    pitch_noise_deg: float = 5.0  # uniform +- per robot, drawn at reset
+    max_depth: float = 2.0  # m; farther (or nothing) reads max_depth
+    period_steps: int = 5  # policy steps between frames: 10 Hz at a 50 Hz policy
+
+    def intrinsics(self) -> tuple[float, float, float, float]:
+        """fx, fy, cx, cy of the final image in pixels."""
+        f = (self.render_width / 2) / math.tan(math.radians(self.hfov_deg) / 2)
+        fx = f * self.width / (self.render_width - 2 * self.crop_columns)
+        return fx, f, self.width / 2, self.render_height / 2
+
+    def pixel_directions(self) -> np.ndarray:
+        """(H*W, 3) unit rays in the camera frame, row-major from the top-left pixel."""
+        fx, fy, cx, cy = self.intrinsics()
+        cols = (np.arange(self.width) + 0.5 - cx) / fx
+        rows = (np.arange(self.height) + 0.5 - cy) / fy
+        u, v = np.meshgrid(cols, rows)
+        d = np.stack([np.ones_like(u), -u, -v], axis=-1).reshape(-1, 3)
+        return d / np.linalg.norm(d, axis=1, keepdims=True)
+
+
+def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
+    """(N, 4) wxyz -> (N, 3, 3) body-to-world rotations."""
+    w, x, y, z = quat.T
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], axis=1)
+
+
+def pitch_matrix(pitch: np.ndarray) -> np.ndarray:
+    """(N, 3, 3) rotations about y that tilt the optical axis down by ``pitch`` (rad)."""
+    c, s = np.cos(pitch), np.sin(pitch)
+    z, o = np.zeros_like(c), np.ones_like(c)
+    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], axis=1)
+
+
+def camera_poses(cfg: CameraConfig, base_pos: np.ndarray, base_quat: np.ndarray, pitch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """World position (N, 3) and camera-to-world rotation (N, 3, 3) of each robot's camera."""
+    body = quat_to_matrix(base_quat)
+    origin = base_pos + body @ np.asarray(cfg.mount, dtype=np.float64)
+    return origin, body @ pitch_matrix(pitch)

@@ -1,0 +1,131 @@
+"""Event-camera simulators on plain arrays, usable outside the env.
+
+Both models emit an event of polarity p at a pixel each time its log brightness L = log(I + eps)
+moves by one contrast threshold C_p from that pixel's reference level (DVS principle):
+
+* ``LinearizedEventModel`` (the paper's, after Cao et al. 2024): from one frame and the optical
+  flow, dL ~ -grad(L) . v dt over the window; n = floor(|dL| / C_p) events of the sign of dL.
+* ``FrameDiffEventModel`` (ESIM / v2e style, the exact reference): keeps per-pixel reference
+  levels and fires on every threshold crossing between consecutive renders (several per interval).
+
+Both add per-pixel threshold mismatch, a refractory period, shot noise and leak events, and return
+count frames (N, 2, H, W): channel 0 positive, channel 1 negative events. ``event_list`` turns count
+frames into (x, y, t, p) lists for recording.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class EventCameraConfig:
+    model: str = "linearized"  # or frame_diff
+    threshold_pos: float = 0.3  # contrast threshold C+ in log units (CARLA 0.3; v2e 0.2; ESIM 0.5-1)
+    threshold_neg: float = 0.3
+    threshold_sigma: float = 0.03  # per-pixel mismatch (relative), DESIGN 0.02-0.05
+    refractory_s: float = 0.0005  # v2e
+    log_eps: float = 1.0e-4  # see README: 120 dB puts the log floor 1e-4 below normal daylight
+    dynamic_range_db: float = 120.0
+    full_scale: float = 100.0  # brightest representable intensity (normal daylight ~ 0.1-1)
+    internal_period_steps: int = 1  # frame_diff: policy steps between internal renders (50 Hz)
+    window_s: float = 0.1  # one count frame per camera period (10 Hz)
+    seed: int = 0
+
+
+def log_intensity(cfg: EventCameraConfig, intensity: np.ndarray) -> np.ndarray:
+    """Log brightness inside the sensor's dynamic range (clipped at full scale and at its dark floor)."""
+    floor = cfg.full_scale * 10 ** (-cfg.dynamic_range_db / 20)
+    return np.log(np.clip(intensity, floor, cfg.full_scale) + cfg.log_eps)
+
+
+class _EventModel:
+    """Shared state: per-pixel thresholds (fixed mismatch) and noise."""
+
+    def __init__(self, cfg: EventCameraConfig, num_envs: int, height: int, width: int):
+        self.cfg, self.shape = cfg, (num_envs, height, width)
+        self.rng = np.random.default_rng(cfg.seed)
+        mismatch = lambda: np.clip(1 + cfg.threshold_sigma * self.rng.standard_normal(self.shape), 0.5, 1.5)  # noqa: E731
+        self.c_pos = (cfg.threshold_pos * mismatch()).astype(np.float32)
+        self.c_neg = (cfg.threshold_neg * mismatch()).astype(np.float32)
+
+    def max_per_interval(self, interval_s: float) -> int:
+        """The refractory period caps how many events one pixel can emit in an interval."""
+        return int(interval_s / self.cfg.refractory_s) + 1 if self.cfg.refractory_s > 0 else np.iinfo(np.int32).max
+
+    def noise(self, counts: np.ndarray, log_i: np.ndarray, window_s: float, shot_hz: float, leak_hz: float, dark_boost: float = 4.0) -> np.ndarray:
+        """Add shot noise (both polarities, ``dark_boost`` x on dark pixels) and leak (positive) events."""
+        if shot_hz <= 0 and leak_hz <= 0:
+            return counts
+        dark = (log_i < np.median(log_i, axis=(1, 2), keepdims=True)).ravel()  # the darker half of each image
+        size = dark.size
+        for channel, rate in ((0, shot_hz / 2 + leak_hz), (1, shot_hz / 2)):
+            # per-pixel Poisson counts, drawn as a Poisson total scattered over the pixels of each class
+            flat = np.zeros(size, dtype=np.float64)
+            for mask, boost in ((dark, dark_boost), (~dark, 1.0)):
+                lam = (rate if channel == 1 else shot_hz / 2) * boost * window_s + (leak_hz * window_s if channel == 0 else 0.0)
+                pixels = np.flatnonzero(mask)
+                hits = pixels[self.rng.integers(0, len(pixels), self.rng.poisson(lam * len(pixels)))] if len(pixels) else pixels
+                flat += np.bincount(hits, minlength=size)
+            counts[:, channel] += flat.reshape(counts[:, channel].shape).astype(counts.dtype)
+        return counts
+
+
+class LinearizedEventModel(_EventModel):
+    """dL = -grad(L) . flow * window from a single frame (no state between windows)."""
+
+    def window(self, log_i: np.ndarray, flow: np.ndarray, window_s: float) -> np.ndarray:
+        """Count frames (N, 2, H, W) for log brightness (N, H, W) and flow (N, H, W, 2) in px/s."""
+        gy, gx = np.gradient(log_i, axis=(1, 2))  # per pixel (central differences; one-sided at borders)
+        dl = -(gx * flow[..., 0] + gy * flow[..., 1]) * window_s
+        cap = self.max_per_interval(window_s)
+        counts = np.zeros((log_i.shape[0], 2) + log_i.shape[1:], dtype=np.float32)
+        counts[:, 0] = np.minimum(np.floor(np.maximum(dl, 0) / self.c_pos), cap)
+        counts[:, 1] = np.minimum(np.floor(np.maximum(-dl, 0) / self.c_neg), cap)
+        return counts
+
+
+class FrameDiffEventModel(_EventModel):
+    """Per-pixel reference levels; every crossing between consecutive renders fires."""
+
+    def __init__(self, cfg: EventCameraConfig, num_envs: int, height: int, width: int):
+        super().__init__(cfg, num_envs, height, width)
+        self.reference = np.zeros(self.shape, dtype=np.float32)
+        self.initialised = np.zeros(num_envs, dtype=bool)
+
+    def reset(self, ids: np.ndarray) -> None:
+        """Forget the reference of robots ``ids``: their next render only sets it (no events)."""
+        self.initialised[ids] = False
+
+    def render(self, log_i: np.ndarray, interval_s: float) -> np.ndarray:
+        """Events (N, 2, H, W) between the previous render and this one, ``interval_s`` later."""
+        fresh = ~self.initialised
+        self.reference[fresh] = log_i[fresh]
+        self.initialised[:] = True
+        diff = log_i - self.reference
+        cap = self.max_per_interval(interval_s)
+        n_pos = np.minimum(np.floor(np.maximum(diff, 0) / self.c_pos), cap)
+        n_neg = np.minimum(np.floor(np.maximum(-diff, 0) / self.c_neg), cap)
+        self.reference += n_pos * self.c_pos - n_neg * self.c_neg
+        counts = np.stack([n_pos, n_neg], axis=1).astype(np.float32)
+        counts[fresh] = 0.0
+        return counts
+
+
+def event_list(counts: np.ndarray, t0: float, duration: float, rng: np.random.Generator) -> np.ndarray:
+    """Events of one count frame (2, H, W) as a structured array (x, y, t, p), sorted by time.
+
+    Timestamps are spread uniformly at random inside [t0, t0 + duration): a count frame knows how many
+    events a pixel emitted in the interval, not when.
+    """
+    n = counts.astype(np.int64)
+    pol, ys, xs = np.nonzero(n)
+    reps = n[pol, ys, xs]
+    out = np.empty(int(reps.sum()), dtype=[("x", np.uint16), ("y", np.uint16), ("t", np.float64), ("p", np.int8)])
+    out["x"] = np.repeat(xs, reps)
+    out["y"] = np.repeat(ys, reps)
+    out["p"] = np.where(np.repeat(pol, reps) == 0, 1, -1)
+    out["t"] = t0 + rng.random(len(out)) * duration
+    return np.sort(out, order="t")

@@ -1,0 +1,126 @@
+"""The robot's head sensors as the env uses them: 10 Hz depth frames and event count frames.
+
+Every ``camera.period_steps`` policy steps the suite casts the camera rays of all robots at once
+(``raycast.cast_rays``), shades the hits (``intensity``), and turns them into a depth frame and an
+event frame. The frame_diff event model also renders every ``event_camera.internal_period_steps``
+steps in between. Disabled sensors cost nothing.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from esparkour.envs.state import RobotState
+from esparkour.sensors.camera import CameraConfig, camera_poses, quat_to_matrix
+from esparkour.sensors.depth import degrade_depth
+from esparkour.sensors.events import EventCameraConfig, FrameDiffEventModel, LinearizedEventModel, log_intensity
+from esparkour.sensors.flow import CAM_TO_OPTICAL, camera_twist, optical_flow
+from esparkour.sensors.intensity import ShadingConfig, render_intensity
+from esparkour.sensors.lighting import LightingConfig
+from esparkour.sensors.raycast import box_arrays, cast_rays
+from esparkour.world.terrain import FLOOR_Z, TerrainLayout
+
+EVENT_MODELS = ("linearized", "frame_diff")
+
+
+@dataclass
+class SensorConfig:
+    depth: bool = False  # add the "depth" observation group (N, H*W), metres
+    events: bool = False  # add the "events" observation group (N, 2*H*W), counts per window
+    camera: CameraConfig = field(default_factory=CameraConfig)
+    shading: ShadingConfig = field(default_factory=ShadingConfig)
+    event_camera: EventCameraConfig = field(default_factory=EventCameraConfig)
+
+    @property
+    def enabled(self) -> bool:
+        return self.depth or self.events
+
+
+@dataclass
+class Render:
+    """One render of every robot's view (pixels flattened row-major)."""
+
+    ray_length: np.ndarray  # (N, R)
+    depth: np.ndarray  # (N, R) z-depth, max_depth where nothing was hit
+    intensity: np.ndarray  # (N, R)
+    flow: np.ndarray  # (N, R, 2) pixels/s
+
+
+class SensorSuite:
+    def __init__(self, cfg: SensorConfig, lighting: LightingConfig, layout: TerrainLayout, num_envs: int, seed: int = 0):
+        if cfg.event_camera.model not in EVENT_MODELS:
+            raise ValueError(f"event_camera.model={cfg.event_camera.model!r}; choose from {EVENT_MODELS}")
+        self.cfg, self.lighting, self.num_envs = cfg, lighting, num_envs
+        cam = cfg.camera
+        self.shape = (cam.height, cam.width)
+        self.rng = np.random.default_rng(seed + 7919)
+        self.directions = np.ascontiguousarray(cam.pixel_directions())
+        self.bearings = self.directions @ CAM_TO_OPTICAL.T
+        self.fx, self.fy, _, _ = cam.intrinsics()
+        self.boxes = box_arrays(layout.boxes.center, layout.boxes.half, layout.boxes.roll)
+        self.pitch = np.full(num_envs, np.radians(cam.pitch_deg))
+        ev = cfg.event_camera
+        model = LinearizedEventModel if ev.model == "linearized" else FrameDiffEventModel
+        self.event_model = model(ev, num_envs, *self.shape)
+        self.depth_frame = np.zeros((num_envs,) + self.shape, np.float32)
+        self.event_frame = np.zeros((num_envs, 2) + self.shape, np.float32)
+        self._pending = np.zeros_like(self.event_frame)  # frame_diff events of the current window
+        self.last_render: Render | None = None
+        self.steps = 0
+
+    def reset(self, ids: np.ndarray) -> None:
+        cam = self.cfg.camera
+        self.pitch[ids] = np.radians(cam.pitch_deg + self.rng.uniform(-cam.pitch_noise_deg, cam.pitch_noise_deg, len(ids)))
+        if isinstance(self.event_model, FrameDiffEventModel):
+            self.event_model.reset(ids)
+            self._pending[ids] = 0.0
+
+    def render(self, state: RobotState) -> Render:
+        cam = self.cfg.camera
+        origin, rot = camera_poses(cam, state.base_pos, state.base_quat, self.pitch)
+        length, normal, points = cast_rays(origin, rot, self.directions, **self.boxes, floor_z=FLOOR_Z, max_dist=cam.max_depth)
+        hit = length < cam.max_depth
+        intensity = render_intensity(self.cfg.shading, points, normal, hit, self.lighting.illumination)
+        lin, ang = camera_twist(rot, state.lin_vel_world, state.ang_vel_body, quat_to_matrix(state.base_quat), np.asarray(cam.mount))
+        far_length = np.where(hit, length, 1e3)
+        flow = optical_flow(self.bearings, far_length, lin, ang, self.fx, self.fy)
+        depth = np.where(hit, length * self.directions[:, 0], cam.max_depth).astype(np.float32)
+        return Render(length, depth, intensity, flow)
+
+    def step(self, state: RobotState) -> bool:
+        """Advance one policy step; returns True when new frames were produced this step."""
+        if not self.cfg.enabled:
+            return False
+        cam, ev = self.cfg.camera, self.cfg.event_camera
+        frame_now = self.steps % cam.period_steps == 0
+        internal_now = isinstance(self.event_model, FrameDiffEventModel) and self.steps % ev.internal_period_steps == 0
+        self.steps += 1
+        if not (frame_now or internal_now):
+            return False
+        r = self.render(state)
+        self.last_render = r
+        img = lambda a: a.reshape((self.num_envs,) + self.shape + a.shape[2:])  # noqa: E731
+        log_i = log_intensity(ev, img(r.intensity))
+        if internal_now and self.cfg.events:
+            self._pending += self.event_model.render(log_i, ev.internal_period_steps * ev.window_s / cam.period_steps)
+        if not frame_now:
+            return False
+        if self.cfg.events:
+            if isinstance(self.event_model, LinearizedEventModel):
+                counts = self.event_model.window(log_i, img(r.flow), ev.window_s)
+            else:
+                counts, self._pending = self._pending, np.zeros_like(self._pending)
+            self.event_frame = self.event_model.noise(counts, log_i, ev.window_s, self.lighting.shot_noise_hz, self.lighting.leak_hz)
+        if self.cfg.depth:
+            self.depth_frame = degrade_depth(img(r.depth), img(r.intensity), img(r.flow), self.lighting, cam.max_depth, self.rng)
+        return True
+
+    def observations(self) -> dict[str, np.ndarray]:
+        groups = {}
+        if self.cfg.depth:
+            groups["depth"] = self.depth_frame.reshape(self.num_envs, -1)
+        if self.cfg.events:
+            groups["events"] = self.event_frame.reshape(self.num_envs, -1)
+        return groups
