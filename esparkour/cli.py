@@ -24,6 +24,7 @@ STAGES: dict[str, tuple[str | None, str]] = {
     "energy-report": (None, "per-layer MACs/SOPs and energy of ANN vs SNN"),
     "pipeline": (None, "train-teacher -> distill -> evaluate -> energy-report"),
     "terrain-preview": ("esparkour.stages.terrain_preview", "top-down PNG of the generated terrain grid"),
+    "sensor-preview": ("esparkour.stages.sensor_preview", "depth and event frames under each lighting condition"),
 }
 NOT_BUILT_EXIT = 1
 USAGE_EXIT = 2

@@ -29,9 +29,9 @@ def degrade_depth(depth: np.ndarray, intensity: np.ndarray, flow: np.ndarray, li
     out = motion_blur(depth, flow, lighting.exposure_s)
     signal = intensity / lighting.exposure_reference
     dark_limit = 10 ** (-lighting.depth_dynamic_range_db / 20)
-    saturated = (signal > 1.0) & (rng.random(signal.shape) < lighting.glare_dropout)
-    dark = (signal < dark_limit) & (rng.random(signal.shape) < lighting.dark_dropout)
     sigma = lighting.depth_noise * out**2 / np.sqrt(np.clip(signal, dark_limit, 1.0))
-    out = np.clip(out + sigma * rng.standard_normal(out.shape), 0.0, max_depth)
-    out[saturated | dark] = 0.0
-    return out.astype(np.float32)
+    out = np.clip(out + sigma * rng.standard_normal(out.shape, dtype=np.float32), 0.0, max_depth).astype(np.float32)
+    for outside, dropout in ((signal > 1.0, lighting.glare_dropout), (signal < dark_limit, lighting.dark_dropout)):
+        idx = np.flatnonzero(outside)  # draw only for the pixels outside the exposure range
+        out.flat[idx[rng.random(len(idx)) < dropout]] = 0.0
+    return out

@@ -41,6 +41,28 @@ def log_intensity(cfg: EventCameraConfig, intensity: np.ndarray) -> np.ndarray:
     return np.log(np.clip(intensity, floor, cfg.full_scale) + cfg.log_eps)
 
 
+def _diff(a: np.ndarray, axis: int) -> np.ndarray:
+    """Central differences along ``axis`` (one-sided at the borders; zero on a one-pixel axis)."""
+    out = np.zeros_like(a)
+    n = a.shape[axis]
+    if n < 2:
+        return out
+    take = lambda lo, hi: np.take(a, np.arange(lo, hi), axis=axis)  # noqa: E731
+    idx = [slice(None)] * a.ndim
+    idx[axis] = slice(1, n - 1)
+    out[tuple(idx)] = (take(2, n) - take(0, n - 2)) / 2
+    idx[axis] = slice(0, 1)
+    out[tuple(idx)] = take(1, 2) - take(0, 1)
+    idx[axis] = slice(n - 1, n)
+    out[tuple(idx)] = take(n - 1, n) - take(n - 2, n - 1)
+    return out
+
+
+def image_gradient(log_i: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Per-pixel brightness gradient (d/dcolumn, d/drow) of images (N, H, W)."""
+    return _diff(log_i, 2), _diff(log_i, 1)
+
+
 class _EventModel:
     """Shared state: per-pixel thresholds (fixed mismatch) and noise."""
 
@@ -56,19 +78,24 @@ class _EventModel:
         return int(interval_s / self.cfg.refractory_s) + 1 if self.cfg.refractory_s > 0 else np.iinfo(np.int32).max
 
     def noise(self, counts: np.ndarray, log_i: np.ndarray, window_s: float, shot_hz: float, leak_hz: float, dark_boost: float = 4.0) -> np.ndarray:
-        """Add shot noise (both polarities, ``dark_boost`` x on dark pixels) and leak (positive) events."""
+        """Add shot noise (both polarities) and leak events (positive) to count frames (N, 2, H, W).
+
+        ``shot_hz`` is the mean shot-noise rate per pixel; pixels darker than their image's mean log
+        brightness get ``dark_boost`` times the rate of the brighter ones (DESIGN section 5).
+        """
         if shot_hz <= 0 and leak_hz <= 0:
             return counts
-        dark = (log_i < np.median(log_i, axis=(1, 2), keepdims=True)).ravel()  # the darker half of each image
+        dark = (log_i < log_i.mean(axis=(1, 2), keepdims=True)).ravel()
         size = dark.size
-        for channel, rate in ((0, shot_hz / 2 + leak_hz), (1, shot_hz / 2)):
-            # per-pixel Poisson counts, drawn as a Poisson total scattered over the pixels of each class
-            flat = np.zeros(size, dtype=np.float64)
-            for mask, boost in ((dark, dark_boost), (~dark, 1.0)):
-                lam = (rate if channel == 1 else shot_hz / 2) * boost * window_s + (leak_hz * window_s if channel == 0 else 0.0)
+        for channel, leak in ((0, leak_hz), (1, 0.0)):
+            flat = np.zeros(size)
+            for mask, weight in ((dark, 2 * dark_boost / (1 + dark_boost)), (~dark, 2 / (1 + dark_boost))):
                 pixels = np.flatnonzero(mask)
-                hits = pixels[self.rng.integers(0, len(pixels), self.rng.poisson(lam * len(pixels)))] if len(pixels) else pixels
-                flat += np.bincount(hits, minlength=size)
+                if len(pixels) == 0:
+                    continue
+                lam = (shot_hz / 2 * weight + leak) * window_s  # expected events per pixel of this class
+                # per-pixel Poisson counts: a Poisson total scattered uniformly over the class's pixels
+                flat += np.bincount(pixels[self.rng.integers(0, len(pixels), self.rng.poisson(lam * len(pixels)))], minlength=size)
             counts[:, channel] += flat.reshape(counts[:, channel].shape).astype(counts.dtype)
         return counts
 
@@ -78,7 +105,7 @@ class LinearizedEventModel(_EventModel):
 
     def window(self, log_i: np.ndarray, flow: np.ndarray, window_s: float) -> np.ndarray:
         """Count frames (N, 2, H, W) for log brightness (N, H, W) and flow (N, H, W, 2) in px/s."""
-        gy, gx = np.gradient(log_i, axis=(1, 2))  # per pixel (central differences; one-sided at borders)
+        gx, gy = image_gradient(log_i)
         dl = -(gx * flow[..., 0] + gy * flow[..., 1]) * window_s
         cap = self.max_per_interval(window_s)
         counts = np.zeros((log_i.shape[0], 2) + log_i.shape[1:], dtype=np.float32)

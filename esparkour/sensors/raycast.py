@@ -14,22 +14,25 @@ import numpy as np
 
 
 @numba.njit(cache=True, fastmath=True)
-def _cull(origin, box_center, box_reach, max_dist, out):
-    """Indices of boxes whose bounding sphere lies within max_dist of origin; returns how many."""
+def _cull(origin, forward, box_center, box_extent, max_dist, out):
+    """Boxes whose world AABB is within max_dist of the camera and not wholly behind it; returns how many."""
     k = 0
     for b in range(box_center.shape[0]):
-        dx = box_center[b, 0] - origin[0]
-        dy = box_center[b, 1] - origin[1]
-        dz = box_center[b, 2] - origin[2]
-        reach = max_dist + box_reach[b]
-        if dx * dx + dy * dy + dz * dz < reach * reach:
+        d2 = 0.0
+        ahead = 0.0  # farthest reach of the box along the optical axis
+        for a in range(3):
+            gap = abs(box_center[b, a] - origin[a]) - box_extent[b, a]
+            if gap > 0.0:
+                d2 += gap * gap
+            ahead += (box_center[b, a] - origin[a]) * forward[a] + box_extent[b, a] * abs(forward[a])
+        if d2 < max_dist * max_dist and ahead > 0.0:
             out[k] = b
             k += 1
     return k
 
 
 @numba.njit(parallel=True, cache=True, fastmath=True)
-def cast_rays(origins, rotations, directions, box_center, box_half, box_cos, box_sin, box_reach, floor_z, max_dist):
+def cast_rays(origins, rotations, directions, box_center, box_half, box_cos, box_sin, box_extent, floor_z, max_dist):
     """Cast ``directions`` (R, 3, camera frame) from each camera (origins (N, 3), rotations (N, 3, 3) camera->world).
 
     Returns ray lengths (N, R) (``max_dist`` for a miss), world surface normals (N, R, 3) and the
@@ -41,8 +44,8 @@ def cast_rays(origins, rotations, directions, box_center, box_half, box_cos, box
     point = np.zeros((n, r, 3), dtype=np.float32)
     for e in numba.prange(n):
         cand = np.empty(box_center.shape[0], dtype=np.int64)
-        k = _cull(origins[e], box_center, box_reach, max_dist, cand)
         rot = rotations[e]
+        k = _cull(origins[e], rot[:, 0].copy(), box_center, box_extent, max_dist, cand)
         ox, oy, oz = origins[e, 0], origins[e, 1], origins[e, 2]
         for i in range(r):
             cx, cy, cz = directions[i, 0], directions[i, 1], directions[i, 2]
@@ -111,7 +114,9 @@ def cast_rays(origins, rotations, directions, box_center, box_half, box_cos, box
 
 
 def box_arrays(center: np.ndarray, half: np.ndarray, roll: np.ndarray) -> dict[str, np.ndarray]:
-    """Contiguous float64 arrays the kernel wants, plus each box's bounding-sphere radius for culling."""
+    """Contiguous float64 arrays the kernel wants, plus each box's world-AABB half extents for culling."""
+    c, s = np.abs(np.cos(roll)), np.abs(np.sin(roll))
+    extent = np.stack([half[:, 0], half[:, 1] * c + half[:, 2] * s, half[:, 1] * s + half[:, 2] * c], axis=1)
     return {"box_center": np.ascontiguousarray(center, dtype=np.float64), "box_half": np.ascontiguousarray(half, dtype=np.float64),
             "box_cos": np.cos(roll).astype(np.float64), "box_sin": np.sin(roll).astype(np.float64),
-            "box_reach": np.linalg.norm(half, axis=1).astype(np.float64)}
+            "box_extent": np.ascontiguousarray(extent, dtype=np.float64)}

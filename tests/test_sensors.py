@@ -1,0 +1,144 @@
+"""Sensors against cases with known answers: depth of a plane, event polarity and counts, noise, lighting."""
+
+import math
+
+import numpy as np
+import pytest
+import torch
+
+from esparkour.sensors.camera import CameraConfig, camera_poses
+from esparkour.sensors.events import EventCameraConfig, FrameDiffEventModel, LinearizedEventModel
+from esparkour.sensors.lighting import LightingConfig
+from esparkour.sensors.raycast import box_arrays, cast_rays
+from esparkour.sensors.suite import SensorConfig, SensorSuite
+from esparkour.world.terrain import FLOOR_Z
+from tests.conftest import make_test_env
+
+
+def _cast(cam: CameraConfig, boxes: dict, base_pos, pitch_deg: float):
+    origin, rot = camera_poses(cam, np.asarray([base_pos], float), np.array([[1.0, 0, 0, 0]]), np.radians([pitch_deg]))
+    return cast_rays(origin, rot, cam.pixel_directions(), **boxes, floor_z=FLOOR_Z, max_dist=cam.max_depth)
+
+
+def test_fronto_parallel_wall_reads_its_distance_in_every_pixel():
+    cam = CameraConfig(max_depth=5.0)
+    wall_x = 1.5  # the lens sits at base x + 0.27
+    boxes = box_arrays(np.array([[0.27 + wall_x + 0.05, 0.0, 0.0]]), np.array([[0.05, 10.0, 10.0]]), np.zeros(1))
+    length, normal, _ = _cast(cam, boxes, [0.0, 0.0, 0.3], 0.0)
+    depth = length[0] * cam.pixel_directions()[:, 0]  # z-depth along the optical axis
+    assert np.allclose(depth, wall_x, atol=1e-4)
+    assert np.allclose(normal[0], [-1.0, 0.0, 0.0])
+
+
+def test_inclined_stone_is_exact():
+    cam = CameraConfig(max_depth=5.0)
+    roll = math.radians(20)
+    boxes = box_arrays(np.array([[1.5, 0.0, -0.5 / math.cos(roll)]]), np.array([[1.0, 1.0, 0.5]]), np.array([roll]))
+    _, normal, point = _cast(cam, boxes, [0.0, 0.0, 0.5], 40.0)
+    on_top = np.abs(normal[0] - [0.0, -math.sin(roll), math.cos(roll)]).max(axis=1) < 1e-5
+    assert on_top.sum() > 100
+    assert np.allclose(point[0, on_top, 2], np.tan(roll) * point[0, on_top, 1], atol=1e-4)  # the top plane z = y tan(roll)
+
+
+def test_camera_points_down_at_the_footholds_ahead():
+    env = make_test_env(num_envs=1, randomize=False)
+    for _ in range(50):
+        env.step(torch.zeros(1, 12))
+    cam = CameraConfig(pitch_noise_deg=0.0)
+    suite = SensorSuite(SensorConfig(depth=True), LightingConfig(), env.layout, 1)
+    render = suite.render(env.state)
+    origin, rot = camera_poses(cam, env.state.base_pos, env.state.base_quat, suite.pitch)
+    assert rot[0, 2, 0] < -0.3, "optical axis must point down"
+    pts = origin[0] + np.einsum("ij,rj->ri", rot[0], cam.pixel_directions()) * render.ray_length[0][:, None]
+    ahead = (pts[:, 0] - env.state.base_pos[0, 0]).reshape(58, 87)
+    hit = (render.ray_length[0] < cam.max_depth).reshape(58, 87)
+    assert hit[-1].all() and ahead[-1, 43] < 0.6, "the bottom row sees the ground just in front"
+    assert 0.6 < ahead[29, 43] < 1.3, "the centre ray meets the ground 0.6-1.3 m ahead of the trunk"
+    assert (~hit).mean() < 0.4, "most pixels see terrain, not the far clip"
+
+
+def _moving_edge(n_frames: int, speed_px_s: float, dt: float, width: int = 40, edge_w: float = 4.0, contrast: float = 1.5):
+    """Log brightness frames (T, 1, 1, W) of a soft edge, bright on the left, moving right."""
+    x = np.arange(width, dtype=np.float64)
+    frames = [(-contrast * np.tanh((x - 12.0 - speed_px_s * k * dt) / edge_w))[None, None, :] for k in range(n_frames)]
+    return np.stack(frames).astype(np.float32)
+
+
+@pytest.mark.parametrize("speed", [10.0, 40.0])
+def test_moving_edge_gives_predicted_polarity_and_count_in_both_models(speed):
+    cfg = EventCameraConfig(threshold_pos=0.1, threshold_neg=0.1, threshold_sigma=0.0, refractory_s=0.0)
+    window, subframes = 0.1, 20
+    frames = _moving_edge(subframes + 1, speed, window / subframes)
+    true_dl = frames[-1] - frames[0]
+    expected = np.floor(np.abs(true_dl) / 0.1).sum()
+    # frame_diff: reference set by the first frame, then every sub-frame
+    fd = FrameDiffEventModel(cfg, 1, 1, frames.shape[-1])
+    fd.render(frames[0], window / subframes)
+    fd_counts = sum(fd.render(f, window / subframes) for f in frames[1:])
+    # linearized: one frame (the window's middle) and its flow
+    lin = LinearizedEventModel(cfg, 1, 1, frames.shape[-1])
+    flow = np.zeros(frames.shape[1:] + (2,), np.float32)
+    flow[..., 0] = speed
+    lin_counts = lin.window(frames[subframes // 2], flow, window)
+    for counts in (fd_counts, lin_counts):
+        assert counts[:, 1].sum() == 0, "an edge bright on the left moving right only brightens pixels"
+        assert counts[:, 0].sum() == pytest.approx(expected, rel=0.15)
+    if speed <= 10.0:
+        assert lin_counts.sum() == pytest.approx(fd_counts.sum(), rel=0.10), "models agree for slow motion"
+
+
+def test_static_scene_gives_only_noise_at_the_configured_rate():
+    cfg = EventCameraConfig(threshold_sigma=0.0)
+    shape = (4, 58, 87)
+    still = np.zeros(shape, np.float32)
+    lin = LinearizedEventModel(cfg, *shape)
+    quiet = lin.window(still, np.zeros(shape + (2,), np.float32), 0.1)
+    assert quiet.sum() == 0 and lin.noise(quiet.copy(), still, 0.1, 0.0, 0.0).sum() == 0
+    fd = FrameDiffEventModel(cfg, *shape)
+    assert sum(fd.render(still, 0.02) for _ in range(5)).sum() == 0
+    shot, leak = 5.0, 0.1
+    noisy = lin.noise(np.zeros((4, 2) + shape[1:], np.float32), still, 0.1, shot, leak, dark_boost=1.0)
+    pixels = np.prod(shape)
+    assert noisy[:, 0].sum() / pixels == pytest.approx((shot / 2 + leak) * 0.1, rel=0.05)
+    assert noisy[:, 1].sum() / pixels == pytest.approx(shot / 2 * 0.1, rel=0.05)
+
+
+def _suite_frames(lighting: LightingConfig, events_model: str = "linearized"):
+    env = make_test_env(num_envs=4, types=("step",), levels=10, randomize=False)
+    cfg = SensorConfig(depth=True, events=True, event_camera=EventCameraConfig(model=events_model, threshold_sigma=0.0))
+    cfg.camera.pitch_noise_deg = 0.0
+    suite = SensorSuite(cfg, lighting, env.layout, env.num_envs, seed=0)
+    state = env.state
+    state.lin_vel_world[:] = [1.0, 0.0, 0.0]  # a camera dolly: the robot glides forward at 1 m/s
+    suite.step(state)
+    return suite
+
+
+def test_underexposed_raises_the_noise_rate():
+    still_normal = _suite_frames(LightingConfig(name="normal", shot_noise_hz=0.001))
+    still_dark = _suite_frames(LightingConfig(name="underexposed", illumination=0.01, shot_noise_hz=5.0, leak_hz=0.1))
+    assert still_dark.event_frame.sum() > still_normal.event_frame.sum() + 0.1 * 4 * 58 * 87
+
+
+def test_overexposed_depth_drops_out_while_events_hold():
+    normal = _suite_frames(LightingConfig(shot_noise_hz=0.0, leak_hz=0.0))
+    glare = _suite_frames(LightingConfig(name="overexposed", illumination=30.0, shot_noise_hz=0.0, leak_hz=0.0))
+    assert (normal.depth_frame == 0).mean() < 0.01
+    assert (glare.depth_frame == 0).mean() > 0.5
+    assert normal.event_frame.sum() > 1000
+    assert glare.event_frame.sum() == pytest.approx(normal.event_frame.sum(), rel=0.10)
+
+
+def test_sensor_groups_join_the_env_only_when_enabled():
+    plain = make_test_env(num_envs=2)
+    assert set(plain.get_observations().keys()) == {"policy", "critic"} and plain.sensors is None
+    from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
+    from esparkour.world.physics import SimConfig
+    from esparkour.world.robot import RobotConfig
+    from esparkour.world.terrain import TerrainConfig
+
+    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["gap"], num_levels=2), SimConfig(nthread=1),
+                     sensors=SensorConfig(depth=True, events=True))
+    obs = env.step(torch.zeros(2, 12))[0]
+    assert obs["depth"].shape == (2, 58 * 87) and obs["events"].shape == (2, 2 * 58 * 87)
+    assert 0.2 < obs["depth"].min() and obs["depth"].max() <= 2.0
