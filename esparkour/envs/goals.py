@@ -47,25 +47,26 @@ class GoalTracker:
     def target(self) -> np.ndarray:
         return self._goal(0)
 
-    def next_target(self) -> np.ndarray:
-        return self._goal(1)
-
     def update(self, base_xy: np.ndarray) -> np.ndarray:
-        """Advance robots within the goal radius to their next goal; returns who advanced (N,)."""
-        close = np.linalg.norm(self.target()[:, :2] - base_xy, axis=1) < self.cfg.goal_radius
-        reached = close & (self.index < self.num_goals)
+        """Advance robots within the goal radius to their next goal and cache the vectors to the
+        current and next goal, which the yaw targets and the goal direction read; returns who advanced."""
+        to_goal = self._goal(0)[:, :2] - base_xy
+        reached = (np.einsum("ni,ni->n", to_goal, to_goal) < self.cfg.goal_radius**2) & (self.index < self.num_goals)
         self.index += reached
+        self.observe(base_xy)
         return reached
+
+    def observe(self, base_xy: np.ndarray) -> None:
+        """Recompute the cached goal vectors (after an update or a reset)."""
+        self.to_goal = self._goal(0)[:, :2] - base_xy
+        self.to_next = self._goal(1)[:, :2] - base_xy
 
     def finished(self) -> np.ndarray:
         return self.index >= self.num_goals
 
-    def yaw_targets(self, base_xy: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def yaw_targets(self) -> tuple[np.ndarray, np.ndarray]:
         """World yaw towards the current and the next goal."""
-        to_goal = self.target()[:, :2] - base_xy
-        to_next = self.next_target()[:, :2] - base_xy
-        return np.arctan2(to_goal[:, 1], to_goal[:, 0]), np.arctan2(to_next[:, 1], to_next[:, 0])
+        return np.arctan2(self.to_goal[:, 1], self.to_goal[:, 0]), np.arctan2(self.to_next[:, 1], self.to_next[:, 0])
 
-    def goal_direction(self, base_xy: np.ndarray) -> np.ndarray:
-        to_goal = self.target()[:, :2] - base_xy
-        return to_goal / (np.linalg.norm(to_goal, axis=1, keepdims=True) + 1e-6)
+    def goal_direction(self) -> np.ndarray:
+        return self.to_goal / (np.linalg.norm(self.to_goal, axis=1, keepdims=True) + 1e-6)

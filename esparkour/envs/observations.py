@@ -32,23 +32,15 @@ def scandot_pattern(cfg: ObservationConfig) -> np.ndarray:
     return np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
 
 
-def scandot_points(pattern: np.ndarray, base_xy: np.ndarray, yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World x and y (N, K) of the scan pattern around each robot."""
-    c, s = np.cos(yaw)[:, None], np.sin(yaw)[:, None]
-    px, py = pattern[None, :, 0], pattern[None, :, 1]
-    return base_xy[:, :1] + c * px - s * py, base_xy[:, 1:2] + s * px + c * py
-
-
 def scandots(cfg: ObservationConfig, pattern: np.ndarray, heightmap: HeightMap, state: RobotState) -> np.ndarray:
-    x, y = scandot_points(pattern, state.base_pos[:, :2], state.yaw)
-    h = heightmap.height_at(x, y)
+    h = heightmap.height_around(state.base_pos[:, :2], state.yaw, pattern)
     return np.clip(state.base_pos[:, 2:3] - cfg.scandot_offset - h, -1.0, 1.0)
 
 
 def proprioception(cfg: ObservationConfig, state: RobotState, target_yaw: np.ndarray, next_yaw: np.ndarray,
-                   speed: np.ndarray, flat_terrain: np.ndarray, default_pose: np.ndarray, last_actions: np.ndarray) -> np.ndarray:
-    n = state.base_pos.shape[0]
-    out = np.zeros((n, PROPRIO_DIM))  # filled slice by slice: one allocation instead of fifteen
+                   speed: np.ndarray, flat_terrain: np.ndarray, default_pose: np.ndarray, last_actions: np.ndarray,
+                   out: np.ndarray) -> np.ndarray:
+    """Fill ``out`` (N, 53), zeros where Extreme Parkour keeps constant zeros, slice by slice."""
     out[:, 0:3] = state.ang_vel_body * cfg.ang_vel_scale
     out[:, 3] = state.roll
     out[:, 4] = state.pitch
@@ -64,6 +56,14 @@ def proprioception(cfg: ObservationConfig, state: RobotState, target_yaw: np.nda
     return out
 
 
-def privileged(cfg: ObservationConfig, state: RobotState, friction: np.ndarray, added_mass: np.ndarray, motor_strength: np.ndarray) -> np.ndarray:
-    """Base velocity and the randomised physics the critic may see (17)."""
-    return np.concatenate([state.lin_vel_body * cfg.lin_vel_scale, friction[:, None], added_mass[:, None], motor_strength - 1.0], axis=1)
+PRIVILEGED_DIM = 17
+
+
+def privileged(cfg: ObservationConfig, state: RobotState, friction: np.ndarray, added_mass: np.ndarray,
+               motor_strength: np.ndarray, out: np.ndarray) -> np.ndarray:
+    """Fill ``out`` (N, 17): base velocity and the randomised physics the critic may see."""
+    out[:, 0:3] = state.lin_vel_body * cfg.lin_vel_scale
+    out[:, 3] = friction
+    out[:, 4] = added_mass
+    out[:, 5:] = motor_strength - 1.0
+    return out

@@ -149,9 +149,9 @@ class ParkourEnv(VecEnv):
         self.state = self._read_state()
         self.goals.update(self.state.base_pos[:, :2])
 
-        target_yaw, _ = self.goals.yaw_targets(self.state.base_pos[:, :2])
+        target_yaw, _ = self.goals.yaw_targets()
         data = StepData(
-            state=self.state, goal_direction=self.goals.goal_direction(self.state.base_pos[:, :2]), target_yaw=target_yaw,
+            state=self.state, goal_direction=self.goals.goal_direction(), target_yaw=target_yaw,
             speed_command=self.goals.speed, actions=self.actions, last_actions=self.last_actions, last_dof_vel=self.last_dof_vel,
             torques=self.torques, last_torques=self.last_torques, default_pose=self.default_pose, hip_ids=self.hip_ids,
             feet_on_edge=self.layout.heightmap.on_edge(self.state.foot_pos[..., :2]), dt=self.dt)
@@ -269,18 +269,19 @@ class ParkourEnv(VecEnv):
         for v in self.episode_sums.values():
             v[ids] = 0.0
         self.state = self._read_state()
+        self.goals.observe(self.state.base_pos[:, :2])
 
     def _observations(self) -> TensorDict:
         s, o = self.state, self.env_cfg.observations
-        target_yaw, next_yaw = self.goals.yaw_targets(s.base_pos[:, :2])
+        target_yaw, next_yaw = self.goals.yaw_targets()
         flat = self.flat_column[self.curriculum.col]
-        proprio = obs_terms.proprioception(o, s, target_yaw, next_yaw, self.goals.speed, flat, self.default_pose, self.last_actions)
-        scan = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s)
-        policy = np.concatenate([proprio, scan], axis=1)
-        priv = obs_terms.privileged(o, s, self.randomizer.friction, self.randomizer.added_mass, self.randomizer.motor_strength)
-        critic = np.concatenate([policy, priv], axis=1)
-        groups = {"policy": policy, "critic": critic}
+        p, k = obs_terms.PROPRIO_DIM, len(self.scan_pattern)
+        critic = np.zeros((self.num_envs, p + k + obs_terms.PRIVILEGED_DIM), dtype=np.float32)  # [proprio | scandots | privileged]
+        obs_terms.proprioception(o, s, target_yaw, next_yaw, self.goals.speed, flat, self.default_pose, self.last_actions, critic[:, :p])
+        critic[:, p:p + k] = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s)
+        obs_terms.privileged(o, s, self.randomizer.friction, self.randomizer.added_mass, self.randomizer.motor_strength, critic[:, p + k:])
+        np.clip(critic, -o.clip, o.clip, out=critic)
+        groups = {"policy": torch.from_numpy(critic[:, :p + k].copy()), "critic": torch.from_numpy(critic)}
         if self.sensors is not None:
-            groups.update(self.sensors.observations())
-        to_t = lambda a: torch.from_numpy(np.clip(a, -o.clip, o.clip).astype(np.float32))  # noqa: E731
-        return TensorDict({k: to_t(v) for k, v in groups.items()}, batch_size=[self.num_envs])
+            groups.update({name: torch.from_numpy(v) for name, v in self.sensors.observations().items()})
+        return TensorDict(groups, batch_size=[self.num_envs])

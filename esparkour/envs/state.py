@@ -4,16 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numba
 import numpy as np
-
-from esparkour.envs.rotations import euler_rpy, rotate_inverse
-
-
-
-def gravity_in_body(quat: np.ndarray) -> np.ndarray:
-    """R^T (0, 0, -1): minus the last row of the rotation matrix, without a general rotation."""
-    w, x, y, z = quat.T
-    return -np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], axis=1)
 
 
 @dataclass
@@ -38,26 +30,52 @@ class RobotState:
     @staticmethod
     def read(qpos: np.ndarray, qvel: np.ndarray, xpos: np.ndarray, cfrc_ext: np.ndarray, touch: np.ndarray,
              foot_bodies: np.ndarray, penalised_bodies: np.ndarray, trunk_body: int, contact_threshold: float = 1.0) -> "RobotState":
-        q, v = qpos.copy(), qvel.copy()  # two copies; every field below is a view of them
-        quat = q[:, 3:7]
-        roll, pitch, yaw = euler_rpy(quat)
-        pen = cfrc_ext[:, penalised_bodies, 3:6]  # fancy indexing copies
-        trunk = cfrc_ext[:, trunk_body, 3:6]
+        q, v = qpos.copy(), qvel.copy()  # two copies; the fields below are views of them
+        derived = _derive(q, v, cfrc_ext, penalised_bodies, trunk_body, contact_threshold)
         return RobotState(
             base_pos=q[:, 0:3],
-            base_quat=quat,
+            base_quat=q[:, 3:7],
             lin_vel_world=v[:, 0:3],
-            lin_vel_body=rotate_inverse(quat, v[:, 0:3]),
+            lin_vel_body=derived[:, 0:3],
             ang_vel_body=v[:, 3:6],
-            projected_gravity=gravity_in_body(quat),
-            roll=roll,
-            pitch=pitch,
-            yaw=yaw,
+            projected_gravity=derived[:, 3:6],
+            roll=derived[:, 6],
+            pitch=derived[:, 7],
+            yaw=derived[:, 8],
             dof_pos=q[:, 7:],
             dof_vel=v[:, 6:],
             foot_pos=xpos[:, foot_bodies],
             foot_force=cfrc_ext[:, foot_bodies, 3:6],
             foot_contact=touch > contact_threshold,
-            body_contact=(np.einsum("nbi,nbi->nb", pen, pen) > 0.1**2).sum(axis=1),
-            trunk_contact=np.einsum("ni,ni->n", trunk, trunk) > contact_threshold**2,
+            body_contact=derived[:, 9],
+            trunk_contact=derived[:, 10] > 0.5,
         )
+
+
+@numba.njit(cache=True, fastmath=True)
+def _derive(q, v, cfrc_ext, penalised, trunk, threshold):
+    """Per robot in one pass (the numpy version was ~40 small calls): body-frame velocity, gravity
+    direction, roll/pitch/yaw (ZYX), number of penalised bodies in contact, trunk contact."""
+    n = q.shape[0]
+    out = np.empty((n, 11))
+    for e in range(n):
+        w, x, y, z = q[e, 3], q[e, 4], q[e, 5], q[e, 6]
+        # rotation matrix rows (body -> world); R^T v expresses a world vector in the body frame
+        r00, r01, r02 = 1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)
+        r10, r11, r12 = 2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)
+        r20, r21, r22 = 2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)
+        vx, vy, vz = v[e, 0], v[e, 1], v[e, 2]
+        out[e, 0] = r00 * vx + r10 * vy + r20 * vz
+        out[e, 1] = r01 * vx + r11 * vy + r21 * vz
+        out[e, 2] = r02 * vx + r12 * vy + r22 * vz
+        out[e, 3], out[e, 4], out[e, 5] = -r20, -r21, -r22
+        out[e, 6] = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
+        out[e, 7] = np.arcsin(min(1.0, max(-1.0, 2 * (w * y - z * x))))
+        out[e, 8] = np.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+        touching = 0
+        for b in penalised:
+            f = cfrc_ext[e, b, 3] ** 2 + cfrc_ext[e, b, 4] ** 2 + cfrc_ext[e, b, 5] ** 2
+            touching += f > 0.01  # 0.1 N
+        out[e, 9] = touching
+        out[e, 10] = 1.0 if cfrc_ext[e, trunk, 3] ** 2 + cfrc_ext[e, trunk, 4] ** 2 + cfrc_ext[e, trunk, 5] ** 2 > threshold**2 else 0.0
+    return out

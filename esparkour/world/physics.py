@@ -96,7 +96,6 @@ class BatchedPhysics:
 
     def unstable(self, limit: float) -> np.ndarray:
         """(N,) True where the state is not finite or moves implausibly fast."""
-        finite = np.isfinite(self.qpos).all(axis=1) & np.isfinite(self.qvel).all(axis=1)
-        with np.errstate(invalid="ignore"):
-            fast = np.abs(self.qvel).max(axis=1) > limit
-        return ~finite | fast | self.blown_up
+        with np.errstate(invalid="ignore"):  # NaN fails every comparison, so "not below" catches it
+            calm = (np.abs(self.qvel).max(axis=1) < limit) & np.isfinite(self.qpos.sum(axis=1))
+        return ~calm | self.blown_up

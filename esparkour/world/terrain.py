@@ -15,6 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import List
 
+import numba
 import numpy as np
 
 TERRAIN_TYPES = ("gap", "step", "hurdle", "parkour", "flat")
@@ -114,6 +115,27 @@ class HeightMap:
 
     def on_edge(self, xy: np.ndarray) -> np.ndarray:
         return self._padded_edges[self.cells(xy[..., 0], xy[..., 1])]
+
+    def height_around(self, base_xy: np.ndarray, yaw: np.ndarray, pattern: np.ndarray) -> np.ndarray:
+        """Heights (N, K) at a pattern of points (K, 2) given in each robot's yaw-aligned frame."""
+        return _heights_around(self._padded, self.origin, 1.0 / self.resolution, base_xy, yaw, pattern)
+
+
+@numba.njit(cache=True, fastmath=True)
+def _heights_around(padded, origin, inv_res, base_xy, yaw, pattern):
+    """One pass per robot: rotate the pattern by its yaw, shift to its position, read the nearest cell."""
+    n, k = base_xy.shape[0], pattern.shape[0]
+    hmax, wmax = padded.shape[0] - 1, padded.shape[1] - 1
+    out = np.empty((n, k), dtype=np.float32)
+    for e in range(n):
+        c, s = np.cos(yaw[e]), np.sin(yaw[e])
+        for p in range(k):
+            x = base_xy[e, 0] + c * pattern[p, 0] - s * pattern[p, 1]
+            y = base_xy[e, 1] + s * pattern[p, 0] + c * pattern[p, 1]
+            i = min(max(int((x - origin[0]) * inv_res + 1.5), 0), hmax)
+            j = min(max(int((y - origin[1]) * inv_res + 1.5), 0), wmax)
+            out[e, p] = padded[i, j]
+    return out
 
 
 @dataclass
