@@ -30,6 +30,21 @@ def test_fronto_parallel_wall_reads_its_distance_in_every_pixel():
     assert np.allclose(normal[0], [-1.0, 0.0, 0.0])
 
 
+def test_flow_of_a_forward_moving_camera_expands_from_the_centre():
+    from esparkour.sensors.flow import CAM_TO_OPTICAL, optical_flow
+
+    cam = CameraConfig()
+    fx, fy, cx, cy = cam.intrinsics()
+    bearings = cam.pixel_directions() @ CAM_TO_OPTICAL.T
+    wall, speed = 1.5, 0.8  # a fronto-parallel wall 1.5 m ahead; the camera moves towards it
+    length = (wall / bearings[:, 2])[None]
+    flow = optical_flow(bearings, length, np.array([[0.0, 0.0, speed]]), np.zeros((1, 3)), fx, fy)[0]
+    u = (np.arange(cam.width) + 0.5)[None, :].repeat(cam.height, 0).ravel()
+    v = (np.arange(cam.height) + 0.5)[:, None].repeat(cam.width, 1).ravel()
+    assert np.allclose(flow[:, 0], (u - cx) * speed / wall, atol=1e-3)  # du = (u - cx) v / Z
+    assert np.allclose(flow[:, 1], (v - cy) * speed / wall, atol=1e-3)
+
+
 def test_inclined_stone_is_exact():
     cam = CameraConfig(max_depth=5.0)
     roll = math.radians(20)
@@ -47,7 +62,7 @@ def test_camera_points_down_at_the_footholds_ahead():
     cam = CameraConfig(pitch_noise_deg=0.0)
     suite = SensorSuite(SensorConfig(depth=True), LightingConfig(), env.layout, 1)
     render = suite.render(env.state)
-    origin, rot = camera_poses(cam, env.state.base_pos, env.state.base_quat, suite.pitch)
+    origin, rot = camera_poses(cam, env.state.base_pos, env.state.base_quat, suite.pitch, suite.mount)
     assert rot[0, 2, 0] < -0.3, "optical axis must point down"
     pts = origin[0] + np.einsum("ij,rj->ri", rot[0], cam.pixel_directions()) * render.ray_length[0][:, None]
     ahead = (pts[:, 0] - env.state.base_pos[0, 0]).reshape(58, 87)

@@ -25,6 +25,7 @@ class CameraConfig:
     crop_bottom_rows: int = 2
     hfov_deg: float = 87.0  # of the 106-wide render
     mount: List[float] = field(default_factory=lambda: [0.27, 0.0, 0.03])  # trunk frame (m)
+    mount_noise: float = 0.01  # uniform +- per axis (m), drawn per robot at reset
     # Nominal downward tilt: the bottom row meets flat ground ~0.27 m ahead of the lens and the centre
     # ray ~0.7 m ahead at standing height, so the footholds in front are in view (see tests).
     pitch_deg: float = 25.0
@@ -65,8 +66,13 @@ def pitch_matrix(pitch: np.ndarray) -> np.ndarray:
     return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], axis=1)
 
 
-def camera_poses(cfg: CameraConfig, base_pos: np.ndarray, base_quat: np.ndarray, pitch: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """World position (N, 3) and camera-to-world rotation (N, 3, 3) of each robot's camera."""
+def camera_poses(cfg: CameraConfig, base_pos: np.ndarray, base_quat: np.ndarray, pitch: np.ndarray,
+                 mount: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """World position (N, 3) and camera-to-world rotation (N, 3, 3) of each robot's camera.
+
+    ``mount`` (N, 3) overrides the configured mount point per robot (randomised mounts).
+    """
     body = quat_to_matrix(base_quat)
-    origin = base_pos + body @ np.asarray(cfg.mount, dtype=np.float64)
+    mount = np.broadcast_to(np.asarray(cfg.mount, dtype=np.float64), base_pos.shape) if mount is None else mount
+    origin = base_pos + np.einsum("nij,nj->ni", body, mount)
     return origin, body @ pitch_matrix(pitch)

@@ -41,9 +41,9 @@ def optical_flow(bearings, ray_length, lin_vel, ang_vel, fx, fy, far=1e3):
 
 def camera_twist(rot_cam: np.ndarray, base_lin_vel_world: np.ndarray, base_ang_vel_body: np.ndarray,
                  body_rot: np.ndarray, mount: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Linear and angular velocity (N, 3) of the camera, expressed in its optical frame."""
+    """Linear and angular velocity (N, 3) of the camera (mounted at ``mount`` (N, 3) in the trunk frame), in its optical frame."""
     omega_world = np.einsum("nij,nj->ni", body_rot, base_ang_vel_body)
-    lever = np.einsum("nij,j->ni", body_rot, mount)
+    lever = np.einsum("nij,nj->ni", body_rot, mount)
     v_world = base_lin_vel_world + np.cross(omega_world, lever)
     to_optical = CAM_TO_OPTICAL[None] @ np.transpose(rot_cam, (0, 2, 1))
     return np.einsum("nij,nj->ni", to_optical, v_world), np.einsum("nij,nj->ni", to_optical, omega_world)

@@ -51,7 +51,10 @@ class Render:
 class SensorSuite:
     def __init__(self, cfg: SensorConfig, lighting: LightingConfig, layout: TerrainLayout, num_envs: int, seed: int = 0):
         if cfg.event_camera.model not in EVENT_MODELS:
-            raise ValueError(f"event_camera.model={cfg.event_camera.model!r}; choose from {EVENT_MODELS}")
+            raise ValueError(f"sensors.event_camera.model={cfg.event_camera.model!r}; choose from {EVENT_MODELS}")
+        if not 1 <= cfg.event_camera.internal_period_steps <= cfg.camera.period_steps:
+            raise ValueError(f"sensors.event_camera.internal_period_steps must be in 1..{cfg.camera.period_steps} "
+                             "(renders at or above the camera rate)")
         self.cfg, self.lighting, self.num_envs = cfg, lighting, num_envs
         cam = cfg.camera
         self.shape = (cam.height, cam.width)
@@ -61,6 +64,7 @@ class SensorSuite:
         self.fx, self.fy, _, _ = cam.intrinsics()
         self.boxes = box_arrays(layout.boxes.center, layout.boxes.half, layout.boxes.roll)
         self.pitch = np.full(num_envs, np.radians(cam.pitch_deg))
+        self.mount = np.tile(np.asarray(cam.mount, dtype=np.float64), (num_envs, 1))
         ev = cfg.event_camera
         model = LinearizedEventModel if ev.model == "linearized" else FrameDiffEventModel
         self.event_model = model(ev, num_envs, *self.shape)
@@ -73,17 +77,18 @@ class SensorSuite:
     def reset(self, ids: np.ndarray) -> None:
         cam = self.cfg.camera
         self.pitch[ids] = np.radians(cam.pitch_deg + self.rng.uniform(-cam.pitch_noise_deg, cam.pitch_noise_deg, len(ids)))
+        self.mount[ids] = np.asarray(cam.mount) + self.rng.uniform(-cam.mount_noise, cam.mount_noise, (len(ids), 3))
         if isinstance(self.event_model, FrameDiffEventModel):
             self.event_model.reset(ids)
             self._pending[ids] = 0.0
 
     def render(self, state: RobotState) -> Render:
         cam = self.cfg.camera
-        origin, rot = camera_poses(cam, state.base_pos, state.base_quat, self.pitch)
+        origin, rot = camera_poses(cam, state.base_pos, state.base_quat, self.pitch, self.mount)
         length, normal, points = cast_rays(origin, rot, self.directions, **self.boxes, floor_z=FLOOR_Z, max_dist=cam.max_depth)
         hit = length < cam.max_depth
         intensity = render_intensity(self.cfg.shading, points, normal, hit, self.lighting.illumination)
-        lin, ang = camera_twist(rot, state.lin_vel_world, state.ang_vel_body, quat_to_matrix(state.base_quat), np.asarray(cam.mount))
+        lin, ang = camera_twist(rot, state.lin_vel_world, state.ang_vel_body, quat_to_matrix(state.base_quat), self.mount)
         far_length = np.where(hit, length, 1e3)
         flow = optical_flow(self.bearings, far_length, lin, ang, self.fx, self.fy)
         depth = np.where(hit, length * self.directions[:, 0], cam.max_depth).astype(np.float32)

@@ -8,6 +8,8 @@ policy. Writes ``sensors.png`` (rows: depth and events per condition; columns: 1
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 from omegaconf import DictConfig, OmegaConf, open_dict
 
@@ -24,7 +26,7 @@ CONDITIONS = ("normal", "overexposed", "underexposed", "high_speed")
 
 def dolly(env, suite: SensorSuite, speed: float, frames: int) -> tuple[np.ndarray, np.ndarray]:
     """Glide robot 0 forward at ``speed`` m/s for ``frames`` camera periods; returns its depth and event frames."""
-    state = env.state
+    state = copy.deepcopy(env.state)  # every condition starts from the same pose
     start = state.base_pos.copy()
     height = start[:, 2] - np.maximum(env.layout.heightmap.height(start[:, :2]), 0.0)
     period = suite.cfg.camera.period_steps
@@ -43,6 +45,7 @@ def dolly(env, suite: SensorSuite, speed: float, frames: int) -> tuple[np.ndarra
 def run(cfg: DictConfig) -> None:
     with open_dict(cfg):
         cfg.env.curriculum.fixed_level = cfg.evaluate.level
+        cfg.env.spawn_xy_noise = cfg.env.spawn_yaw_noise = 0.0
     env = make_env(cfg, num_envs=1)
     sensors = OmegaConf.to_object(cfg.sensors)
     sensors.depth = sensors.events = True
@@ -52,7 +55,6 @@ def run(cfg: DictConfig) -> None:
         lighting = LightingConfig(**OmegaConf.to_container(OmegaConf.load(path)))
         suite = SensorSuite(sensors, lighting, env.layout, 1, seed=int(cfg.seed))
         suite.reset(np.arange(1))
-        env._reset_envs(np.arange(1))
         rows[name] = dolly(env, suite, cfg.evaluate.speed * lighting.speed_scale, frames=6)
         totals[name] = {"events_per_frame": float(rows[name][1].sum() / len(rows[name][1])),
                         "depth_holes": float((rows[name][0] == 0).mean())}
