@@ -1,0 +1,1 @@
+"""Policies: the students' encoders, fusion and actors, ANN or spiking."""

@@ -1,0 +1,93 @@
+"""Vision encoders on 2 x 58 x 87 event frames, each buildable as an ANN or as an SNN (the ``encoder`` group).
+
+Both kinds run on [T, B, C, H, W] tensors (T = 1 for an ANN): stateless layers fold time into the
+batch (``MultiStep``), and the activation is either ELU (ANN) or an IF/LIF neuron layer (SNN). So
+the ANN and the SNN of one encoder are the same network with a different nonlinearity, which is
+what the energy comparison needs.
+
+* ``mlp`` (the paper's "MLP (8.01 M)" row) = Extreme Parkour's depth backbone: conv5x5(32) ->
+  maxpool2 -> conv3x3(64) -> FC 128 -> 32; 3.31e7 MACs on 2 x 58 x 87. ``cnn`` is the same network.
+* ``resnet18``: ResNet-18 (7x7/2 stem, 4 stages of 2 basic blocks, global average pool); as an SNN
+  a spiking ResNet whose blocks spike after the residual add, so every conv after the stem sees
+  binary input. 2.035e8 MACs on 2 x 58 x 87, 8.00e6 of them in the stem.
+"""
+
+from __future__ import annotations
+
+from typing import Callable
+
+import torch
+from torch import nn
+
+from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
+
+ENCODERS = ("mlp", "cnn", "resnet18")
+INPUT_SHAPE = (2, 58, 87)
+
+
+def activation_factory(neuron: NeuronConfig | None) -> Callable[[], nn.Module]:
+    """ELU for an ANN, a spiking neuron layer for an SNN."""
+    if neuron is None:
+        return lambda: MultiStep(nn.ELU())
+    return lambda: SpikingNeuron(neuron)
+
+
+class EPBackbone(nn.Module):
+    """Extreme Parkour's DepthOnlyFCBackbone58x87 with 2 input channels."""
+
+    def __init__(self, out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2):
+        super().__init__()
+        self.net = nn.Sequential(
+            MultiStep(nn.Conv2d(in_channels, 32, 5)), act(),
+            MultiStep(nn.MaxPool2d(2, 2)),
+            MultiStep(nn.Conv2d(32, 64, 3)), act(),
+            MultiStep(nn.Flatten()),
+            MultiStep(nn.Linear(64 * 25 * 39, 128)), act(),
+            MultiStep(nn.Linear(128, out_dim)),
+        )
+        self.out_dim = out_dim
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net(x)
+
+
+class BasicBlock(nn.Module):
+    def __init__(self, cin: int, cout: int, stride: int, act: Callable[[], nn.Module]):
+        super().__init__()
+        self.body = nn.Sequential(
+            MultiStep(nn.Conv2d(cin, cout, 3, stride, 1, bias=False)), MultiStep(nn.BatchNorm2d(cout)), act(),
+            MultiStep(nn.Conv2d(cout, cout, 3, 1, 1, bias=False)), MultiStep(nn.BatchNorm2d(cout)),
+        )
+        self.shortcut = nn.Identity() if stride == 1 and cin == cout else nn.Sequential(
+            MultiStep(nn.Conv2d(cin, cout, 1, stride, bias=False)), MultiStep(nn.BatchNorm2d(cout)))
+        self.out = act()  # spike after the add: the next block's convs see binary input
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.out(self.body(x) + self.shortcut(x))
+
+
+class ResNet18(nn.Module):
+    def __init__(self, out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2):
+        super().__init__()
+        layers: list[nn.Module] = [MultiStep(nn.Conv2d(in_channels, 64, 7, 2, 3, bias=False)), MultiStep(nn.BatchNorm2d(64)), act(),
+                                   MultiStep(nn.MaxPool2d(3, 2, 1))]
+        cin = 64
+        for cout, stride in ((64, 1), (128, 2), (256, 2), (512, 2)):
+            layers += [BasicBlock(cin, cout, stride, act), BasicBlock(cout, cout, 1, act)]
+            cin = cout
+        layers += [MultiStep(nn.AdaptiveAvgPool2d(1)), MultiStep(nn.Flatten()), MultiStep(nn.Linear(512, out_dim))]
+        self.net = nn.Sequential(*layers)
+        self.out_dim = out_dim
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net(x)
+
+
+def build_encoder(name: str, out_dim: int, neuron: NeuronConfig | None) -> nn.Module:
+    """An encoder mapping [T, B, 2, 58, 87] to [T, B, out_dim]; ``neuron=None`` builds the ANN."""
+    act = activation_factory(neuron)
+    if name in ("mlp", "cnn"):
+        return EPBackbone(out_dim, act)
+    if name == "resnet18":
+        return ResNet18(out_dim, act)
+    raise ValueError(f"encoder={name!r}; choose from {ENCODERS}")

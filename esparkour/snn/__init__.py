@@ -1,0 +1,1 @@
+"""Spiking building blocks, split as in spikingjelly: neurons, surrogate gradients, multi-step layers."""

@@ -1,0 +1,36 @@
+"""Surrogate gradients: the forward pass is a Heaviside step, the backward pass a smooth stand-in."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+
+class _Spike(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, x: torch.Tensor, alpha: float, kind: str) -> torch.Tensor:
+        ctx.save_for_backward(x)
+        ctx.alpha, ctx.kind = alpha, kind
+        return (x >= 0).to(x.dtype)
+
+    @staticmethod
+    def backward(ctx, grad: torch.Tensor):
+        (x,) = ctx.saved_tensors
+        a = ctx.alpha
+        if ctx.kind == "sigmoid":  # d/dx sigmoid(a x)
+            s = torch.sigmoid(a * x)
+            g = a * s * (1 - s)
+        else:  # atan: d/dx (1/pi) atan(pi/2 a x)
+            g = a / 2 / (1 + (math.pi / 2 * a * x) ** 2)
+        return grad * g, None, None
+
+
+SURROGATES = {"sigmoid": 4.0, "atan": 2.0}  # name -> spikingjelly's default alpha
+
+
+def spike(x: torch.Tensor, kind: str = "sigmoid", alpha: float | None = None) -> torch.Tensor:
+    """Heaviside(x) with the ``kind`` surrogate gradient (``alpha`` defaults to spikingjelly's)."""
+    if kind not in SURROGATES:
+        raise ValueError(f"surrogate {kind!r}; choose from {list(SURROGATES)}")
+    return _Spike.apply(x, SURROGATES[kind] if alpha is None else alpha, kind)

@@ -1,0 +1,95 @@
+"""Spiking neurons and energy arithmetic: against spikingjelly, analytic rates and hand-computed counts."""
+
+import pytest
+import torch
+from torch import nn
+
+from esparkour.policies.encoders import build_encoder
+from esparkour.snn.energy import E_AC_PJ, E_MAC_PJ, OpCounter, energy_table
+from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
+
+
+@pytest.mark.parametrize("kind", ["if", "lif"])
+@pytest.mark.parametrize("soft", [False, True])
+def test_neurons_match_spikingjelly(kind, soft):
+    sj = pytest.importorskip("spikingjelly.activation_based.neuron", reason="install: pip install --no-deps spikingjelly==2.0.0 loguru")
+    from spikingjelly.activation_based import surrogate
+
+    tau = 2.0
+    ours = SpikingNeuron(NeuronConfig(kind=kind, beta=1 - 1 / tau, gamma=1 / tau, soft_reset=soft, detach_reset=True))
+    common = dict(v_threshold=1.0, v_reset=None if soft else 0.0, surrogate_function=surrogate.Sigmoid(alpha=4.0),
+                  detach_reset=True, step_mode="m")
+    ref = sj.IFNode(**common) if kind == "if" else sj.LIFNode(tau=tau, decay_input=True, **common)
+    x = (torch.randn(16, 8, 5) * 1.5).requires_grad_(True)
+    x_ref = x.detach().clone().requires_grad_(True)
+    out, out_ref = ours(x), ref(x_ref)
+    assert torch.equal(out, out_ref)
+    (out * torch.arange(5.0)).sum().backward()
+    (out_ref * torch.arange(5.0)).sum().backward()
+    assert torch.allclose(x.grad, x_ref.grad, atol=1e-6), "surrogate gradients must match too"
+
+
+@pytest.mark.parametrize("current", [0.1, 0.25, 0.4, 1.0])
+def test_if_neuron_fires_at_the_analytic_rate(current):
+    """IF with soft reset integrates a constant current I: rate = I / v_threshold exactly in the long run."""
+    n = SpikingNeuron(NeuronConfig(kind="if", soft_reset=True))
+    steps = 1000
+    rate = n(torch.full((steps, 1), current)).mean().item()
+    assert rate == pytest.approx(current, abs=1.0 / steps)
+
+
+def test_lif_neuron_fires_at_the_analytic_rate():
+    """LIF (beta, gamma, hard reset to 0): V_k = gamma I (1 - beta^k) / (1 - beta); fires every k* steps."""
+    beta, gamma, current = 0.9, 0.5, 0.3
+    n = SpikingNeuron(NeuronConfig(kind="lif", beta=beta, gamma=gamma))
+    k = 1
+    while gamma * current * (1 - beta**k) / (1 - beta) < 1.0:
+        k += 1
+    rate = n(torch.full((k * 100, 1), current)).mean().item()
+    assert rate == pytest.approx(1.0 / k, rel=1e-6)
+
+
+def test_energy_of_a_hand_computed_two_layer_network():
+    net = nn.Sequential(MultiStep(nn.Linear(4, 3, bias=False)), SpikingNeuron(NeuronConfig(v_threshold=0.5)), MultiStep(nn.Linear(3, 2, bias=False)))
+    with torch.no_grad():
+        net[0].layer.weight.copy_(torch.tensor([[1.0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]))
+    counter = OpCounter(net)
+    x = torch.tensor([[1.0, 0.3, 0.2, 0.1]]).expand(4, 1, 4)  # analog input repeated over T = 4
+    net(x)
+    layers = list(counter.layers.values())
+    # layer 1: 4 x 3 = 12 MACs, analog input -> counted once; layer 2: 3 x 2 = 6 MACs per step,
+    # input spikes: only neuron 0 fires (1.0 >= 0.5 every step), so fr = 1/3 and SOPs = 1/3 * 4 * 6 = 8
+    assert [lay.macs for lay in layers] == [12, 6]
+    assert layers[1].firing_rate == pytest.approx(1 / 3)
+    snn = energy_table(layers, timesteps=4, spiking=True)
+    assert snn["macs"] == 12 and snn["sops"] == pytest.approx(8.0)
+    assert snn["energy_mj"] == pytest.approx((12 * E_MAC_PJ + 8 * E_AC_PJ) * 1e-9)
+    ann = energy_table(layers, timesteps=4, spiking=False)
+    assert ann["macs"] == 18 and ann["energy_mj"] == pytest.approx(18 * E_MAC_PJ * 1e-9)
+
+
+@pytest.mark.parametrize("name, params, macs, first, energy_mj", [
+    ("resnet18", 11.19e6, 2.04e8, 8.00e6, 0.94),  # paper Tables II and III
+    ("mlp", 8.01e6, 3.31e7, 7.17e6, 0.15),
+])
+def test_encoders_reproduce_the_papers_operation_counts(name, params, macs, first, energy_mj):
+    enc = build_encoder(name, 34 if name == "resnet18" else 32, None)
+    counter = OpCounter(enc)
+    enc(torch.zeros(1, 1, 2, 58, 87))
+    layers = list(counter.layers.values())
+    table = energy_table(layers, 1, spiking=False)
+    assert sum(p.numel() for p in enc.parameters()) == pytest.approx(params, rel=0.01)
+    assert table["macs"] == pytest.approx(macs, rel=0.01)
+    assert layers[0].macs == pytest.approx(first, rel=0.01)
+    assert table["energy_mj"] == pytest.approx(energy_mj, rel=0.02)
+
+
+def test_snn_encoder_counts_the_stem_once_and_spikes_as_sops():
+    enc = build_encoder("mlp", 32, NeuronConfig())
+    counter = OpCounter(enc)
+    enc(torch.rand(4, 2, 2, 58, 87))
+    layers = list(counter.layers.values())
+    assert not layers[0].input_binary and all(lay.input_binary for lay in layers[1:])
+    table = energy_table(layers, 4, spiking=True)
+    assert table["macs"] == layers[0].macs
+    assert table["sops"] == pytest.approx(sum(lay.firing_rate * 4 * lay.macs for lay in layers[1:]))
