@@ -5,3 +5,7 @@ defaults:
   - _self_
 
 stage: evaluate
+record:
+  mcap: true
+  rerun: true
+  robots: 5  # one per terrain type

@@ -5,3 +5,9 @@ defaults:
   - _self_
 
 stage: train-teacher
+record:  # a sampled rollout of one robot every 200 iterations (10 s), in MCAP and Rerun
+  mcap: true
+  rerun: true
+  robots: 1
+  every_iterations: 200
+  steps: 500

@@ -27,13 +27,15 @@ STAGES: dict[str, tuple[str | None, str]] = {
     "sensor-preview": ("esparkour.stages.sensor_preview", "depth and event frames under each lighting condition"),
 }
 NOT_BUILT_EXIT = 1
+TOOLS = {"view": "open a run's Rerun recordings: esparkour view RUN_DIR"}
 USAGE_EXIT = 2
 
 
 def _usage() -> str:
     lines = ["usage: esparkour STAGE [key=value ...] [-m] [--cfg job] [hydra options]", "", "stages:"]
     lines += [f"  {name:<16} {desc}{'' if mod else '  [not built yet]'}" for name, (mod, desc) in STAGES.items()]
-    lines += ["", "Config groups: terrain, robot, sim, profile. Example: esparkour train-teacher profile=quick",
+    lines += [f"  {name:<16} {desc}" for name, desc in TOOLS.items()]
+    lines += ["", "Config groups: terrain, robot, sim, lighting, profile. Example: esparkour train-teacher profile=quick",
               "Stage help (config and options): esparkour STAGE --help"]
     return "\n".join(lines)
 
@@ -109,8 +111,12 @@ def main(argv: list[str] | None = None) -> None:
         print(_usage())
         sys.exit(0 if argv else USAGE_EXIT)
     stage, rest = argv[0], argv[1:]
+    if stage == "view":
+        from esparkour.recording.view import view
+
+        sys.exit(view(rest))
     if stage not in STAGES:
-        print(f"esparkour: error: unknown stage '{stage}' (choose from {', '.join(STAGES)})", file=sys.stderr)
+        print(f"esparkour: error: unknown stage '{stage}' (choose from {', '.join([*STAGES, *TOOLS])})", file=sys.stderr)
         sys.exit(USAGE_EXIT)
     if STAGES[stage][0] is None:
         print(f"esparkour {stage}: this stage is not built yet in esparkour {__version__}; see CHANGELOG.md", file=sys.stderr)

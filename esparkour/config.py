@@ -14,6 +14,7 @@ from typing import Any, List, Optional
 from hydra.core.config_store import ConfigStore
 
 from esparkour.envs.parkour_env import EnvConfig
+from esparkour.recording.recorder import RecordConfig
 from esparkour.sensors.lighting import LightingConfig
 from esparkour.sensors.suite import SensorConfig
 from esparkour.world.physics import SimConfig
@@ -81,6 +82,7 @@ class ExperimentConfig:
     env: EnvConfig = field(default_factory=EnvConfig)
     sensors: SensorConfig = field(default_factory=SensorConfig)
     lighting: LightingConfig = field(default_factory=LightingConfig)
+    record: RecordConfig = field(default_factory=RecordConfig)
     teacher: TeacherConfig = field(default_factory=TeacherConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     extra: Any = None  # free-form notes a user wants to keep with the run

@@ -97,6 +97,8 @@ class ParkourEnv(VecEnv):
         self.episode_sums: dict[str, np.ndarray] = {k: np.zeros(n) for k in self.reward_scales}
         self.episode_return = np.zeros(n)
         self.unstable_resets = 0
+        self.last_reward_terms: dict[str, np.ndarray] = {}
+        self.step_hooks: list = []  # called as hook(actions, rewards, extras) after every step (recorders)
         self.type_names = sorted(set(self.layout.types))
         self._type_of_col = np.array([self.type_names.index(t) for t in self.layout.types])
         self.finished = {k: np.zeros(len(self.type_names)) for k in ("episodes", "success", "fall", "time_out")}
@@ -156,6 +158,7 @@ class ParkourEnv(VecEnv):
             torques=self.torques, last_torques=self.last_torques, default_pose=self.default_pose, hip_ids=self.hip_ids,
             feet_on_edge=self.layout.heightmap.on_edge(self.state.foot_pos[..., :2]), dt=self.dt)
         reward, terms = compute_rewards(self.reward_scales, self.env_cfg.rewards.only_positive, data)
+        self.last_reward_terms = terms  # for recorders
         reward[unstable] = 0.0
         for k, v in terms.items():
             self.episode_sums[k] += v
@@ -182,6 +185,8 @@ class ParkourEnv(VecEnv):
         if self.sensors is not None:
             self.sensors.step(self.state)
         obs = self._observations()
+        for hook in self.step_hooks:
+            hook(self.actions, reward, extras)
         return obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras
 
     # ------------------------------------------------------------------ internals

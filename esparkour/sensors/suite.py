@@ -72,6 +72,7 @@ class SensorSuite:
         self.event_frame = np.zeros((num_envs, 2) + self.shape, np.float32)
         self._pending = np.zeros_like(self.event_frame)  # frame_diff events of the current window
         self.last_render: Render | None = None
+        self.new_frame = False  # True right after a step that produced frames
         self.steps = 0
 
     def reset(self, ids: np.ndarray) -> None:
@@ -96,6 +97,7 @@ class SensorSuite:
 
     def step(self, state: RobotState) -> bool:
         """Advance one policy step; returns True when new frames were produced this step."""
+        self.new_frame = False
         if not self.cfg.enabled:
             return False
         cam, ev = self.cfg.camera, self.cfg.event_camera
@@ -120,6 +122,7 @@ class SensorSuite:
             self.event_frame = self.event_model.noise(counts, log_i, ev.window_s, self.lighting.shot_noise_hz, self.lighting.leak_hz)
         if self.cfg.depth:
             self.depth_frame = degrade_depth(img(r.depth), img(r.intensity), img(r.flow), self.lighting, cam.max_depth, self.rng)
+        self.new_frame = True
         return True
 
     def observations(self) -> dict[str, np.ndarray]:

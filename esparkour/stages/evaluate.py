@@ -10,11 +10,12 @@ from pathlib import Path
 
 import numpy as np
 import torch
-from omegaconf import DictConfig, open_dict
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
+from esparkour.recording.recorder import RolloutRecorder
 from esparkour.reports.tables import write_results
 from esparkour.stages.common import run_dir
 
@@ -87,9 +88,19 @@ def run(cfg: DictConfig) -> None:
     obs = env.get_observations()
     actor, _ = load_teacher_policy(checkpoint, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
     print(f"[evaluate] {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types at {ev.speed} m/s", flush=True)
-    outcome = run_episodes(env, actor, env.max_episode_length)
+    out = run_dir()
+    recorder = None
+    if cfg.record.mcap or cfg.record.rerun:
+        recorder = RolloutRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg), f"evaluate-{out.name}")
+        env.step_hooks.append(recorder)
+    try:
+        outcome = run_episodes(env, actor, env.max_episode_length)
+    finally:
+        if recorder is not None:
+            recorder.close()
     results = {"policy": ev.policy, "checkpoint": str(checkpoint), "level": int(ev.level), "lighting": "normal",
                "seed": int(cfg.seed), "terrain_seed": int(ev.terrain_seed), "speed": float(ev.speed), "terrains": summarise(outcome)}
-    out = run_dir()
     write_results(out, results)
     print((out / "results.md").read_text(), flush=True)
+    if recorder is not None:
+        print("[evaluate] recordings: " + ", ".join(str(p) for p in recorder.paths), flush=True)

@@ -1,0 +1,145 @@
+"""Record chosen robots of a running env into MCAP and Rerun files, one pair of files per robot."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from esparkour.recording.snapshot import Step, robot_scene
+from esparkour.sensors.events import event_list
+
+
+@dataclass
+class RecordConfig:
+    mcap: bool = False
+    rerun: bool = False
+    robots: int = 1  # robots to record, one per terrain type first
+    flush_every: int = 50  # steps between flushes: what a killed run can lose at most
+    every_iterations: int = 100  # training: record one rollout every N iterations
+    steps: int = 500  # training: policy steps per recorded rollout
+
+    @property
+    def enabled(self) -> bool:
+        return self.mcap or self.rerun
+
+
+def unique_path(path: Path) -> Path:
+    """``path``, or ``name-1.ext``, ``name-2.ext``... if it exists: a rerun never overwrites a recording."""
+    k, candidate = 0, path
+    while candidate.exists():
+        k += 1
+        candidate = path.with_name(f"{path.stem}-{k}{path.suffix}")
+    return candidate
+
+
+def pick_robots(types_of_env: list[str], count: int) -> list[int]:
+    """Up to ``count`` robot ids, covering distinct terrain types before repeating any."""
+    picked, seen = [], set()
+    for i, kind in enumerate(types_of_env):
+        if kind not in seen:
+            picked.append(i)
+            seen.add(kind)
+    picked += [i for i in range(len(types_of_env)) if i not in picked]
+    return picked[:count]
+
+
+class RolloutRecorder:
+    def __init__(self, cfg: RecordConfig, env, out_dir: Path, config_yaml: str, run_name: str, ids: list[int] | None = None):
+        from esparkour.recording.mcap_log import McapLog
+        from esparkour.recording.rerun_log import RerunLog
+
+        self.cfg, self.env = cfg, env
+        types = [env.layout.types[c] for c in env.curriculum.col]
+        self.ids = ids if ids is not None else pick_robots(types, cfg.robots)
+        self.xquat = env.physics.batch.bind("xquat")
+        self.rng = np.random.default_rng(0)
+        out_dir = Path(out_dir) / "recordings"
+        out_dir.mkdir(parents=True, exist_ok=True)
+        self.logs: dict[int, list] = {}
+        self.paths: list[Path] = []
+        self.steps = 0
+        self.episodes = {i: 0 for i in self.ids}
+        for i in self.ids:
+            scene = robot_scene(env.model, env.layout, env.origin[i])
+            stem = f"{types[i]}-robot{i}"
+            logs = []
+            if cfg.mcap:
+                path = unique_path(out_dir / f"{stem}.mcap")
+                logs.append(McapLog(path, scene, config_yaml, {"run": run_name, "robot": str(i), "terrain": types[i]}, cfg.flush_every))
+                self.paths.append(path)
+            if cfg.rerun:
+                path = unique_path(out_dir / f"{stem}.rrd")
+                logs.append(RerunLog(path, scene, f"{run_name}-robot{i}", cfg.flush_every))
+                self.paths.append(path)
+            self.logs[i] = logs
+        self.scene_bodies = scene.body_ids
+
+    def __call__(self, actions: np.ndarray, reward: np.ndarray, extras: dict) -> None:
+        """Record the step the env just took (an env step hook)."""
+        env = self.env
+        t = self.steps * env.dt
+        self.steps += 1
+        sensors = env.sensors
+        frame = sensors is not None and sensors.new_frame
+        ends = {}
+        end = extras.get("episode_end")
+        if end is not None:
+            for k, i in enumerate(end["ids"]):
+                outcome = "success" if end["success"][k] else ("fall" if end["fall"][k] else "time_out")
+                ends[int(i)] = {"outcome": outcome, "goals_reached": int(end["goals_reached"][k]), "distance_m": float(end["distance_m"][k]),
+                                "motor_energy_j": float(end["motor_energy_j"][k]), "length_s": float(end["length_s"][k])}
+        terms = env.last_reward_terms
+        for i, logs in self.logs.items():
+            step = Step(time_s=t, body_pos=env.xpos[i, self.scene_bodies].copy(), body_quat=self.xquat[i, self.scene_bodies].copy(),
+                        joint_pos=env.physics.qpos[i, 7:].copy(), joint_vel=env.physics.qvel[i, 6:].copy(), torque=env.torques[i].copy(),
+                        action=actions[i].copy(), target=env.physics.ctrl[i].copy(), reward=float(reward[i]),
+                        reward_terms={k: float(v[i]) for k, v in terms.items()}, terrain_level=int(env.curriculum.level[i]))
+            if frame:
+                window = sensors.cfg.event_camera.window_s
+                if sensors.cfg.depth:
+                    step.depth = sensors.depth_frame[i]
+                if sensors.cfg.events:
+                    step.events = sensors.event_frame[i]
+                    step.event_list = event_list(step.events, t - window, window, self.rng)
+                    step.extra["window_start_s"] = t - window
+            if i in ends:
+                step.episode_end = {"episode": self.episodes[i], **ends[i]}
+                self.episodes[i] += 1
+            for log in logs:
+                log.write(step)
+
+    def close(self) -> None:
+        for logs in self.logs.values():
+            for log in logs:
+                log.close()
+
+
+class SampledRecorder:
+    """Training's recorder: every ``every_iterations`` iterations, record ``steps`` steps, then close the files."""
+
+    def __init__(self, cfg: RecordConfig, env, out_dir: Path, config_yaml: str, run_name: str, steps_per_iteration: int,
+                 first_iteration: int = 0):
+        self.cfg, self.env, self.out_dir, self.config_yaml, self.run_name = cfg, env, out_dir, config_yaml, run_name
+        self.steps_per_iteration = steps_per_iteration
+        self.count = first_iteration * steps_per_iteration
+        self.active: RolloutRecorder | None = None
+        self.recorded = 0
+
+    def __call__(self, actions: np.ndarray, reward: np.ndarray, extras: dict) -> None:
+        iteration, offset = divmod(self.count, self.steps_per_iteration)
+        self.count += 1
+        if self.active is None and offset == 0 and iteration % self.cfg.every_iterations == 0:
+            self.active = RolloutRecorder(self.cfg, self.env, self.out_dir, self.config_yaml, f"{self.run_name}-it{iteration}")
+            self.recorded = 0
+        if self.active is not None:
+            self.active(actions, reward, extras)
+            self.recorded += 1
+            if self.recorded >= self.cfg.steps:
+                self.close()
+
+    def close(self) -> None:
+        if self.active is not None:
+            self.active.close()
+            self.active = None

@@ -1,0 +1,163 @@
+"""Recordings read back by the tools' own readers: MCAP schemas and counts, the event stream, Rerun, kills."""
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+from mcap.reader import make_reader
+from mcap.stream_reader import StreamReader
+from mcap.records import Message
+from mcap_protobuf.decoder import DecoderFactory
+
+from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
+from esparkour.recording.recorder import RecordConfig, RolloutRecorder, unique_path
+from esparkour.recording.schemas import pack_events, unpack_events
+from esparkour.sensors.events import event_list
+from esparkour.sensors.suite import SensorConfig
+from esparkour.world.physics import SimConfig
+from esparkour.world.robot import RobotConfig
+from esparkour.world.terrain import TerrainConfig
+
+STEPS = 40
+
+
+@pytest.fixture(scope="module")
+def recorded(tmp_path_factory):
+    out = tmp_path_factory.mktemp("rec")
+    env = ParkourEnv(3, EnvConfig(), RobotConfig(), TerrainConfig(types=["gap", "step"], num_levels=2), SimConfig(nthread=1),
+                     sensors=SensorConfig(depth=True, events=True))
+    rec = RolloutRecorder(RecordConfig(mcap=True, rerun=True, robots=2, flush_every=10), env, out, "seed: 0\n", "test")
+    env.step_hooks.append(rec)
+    event_totals = []
+    for _ in range(STEPS):
+        env.step(torch.randn(3, 12) * 0.3)
+        if env.sensors.new_frame:
+            event_totals.append(int(env.sensors.event_frame[rec.ids[0]].sum()))
+    rec.close()
+    return rec, env, event_totals
+
+
+def test_mcap_has_foxglove_schemas_and_one_message_per_step(recorded):
+    rec, env, event_totals = recorded
+    path = next(p for p in rec.paths if p.suffix == ".mcap")
+    reader = make_reader(path.open("rb"), decoder_factories=[DecoderFactory()])
+    summary = reader.get_summary()
+    assert {"foxglove.FrameTransforms", "foxglove.RawImage", "foxglove.SceneUpdate", "esparkour.JointState",
+            "esparkour.EventWindow"} <= {s.name for s in summary.schemas.values()}
+    counts, windows = Counter(), []
+    for _, channel, _, decoded in reader.iter_decoded_messages():
+        counts[channel.topic] += 1
+        if channel.topic == "/camera/event_stream":
+            windows.append(decoded)
+        if channel.topic == "/joints":
+            assert len(decoded.position) == 12 and len(decoded.torque) == 12
+    frames = len(event_totals)
+    assert counts["/joints"] == counts["/action"] == counts["/reward"] == STEPS
+    assert counts["/tf"] == STEPS  # one FrameTransforms (all bodies) per step
+    assert counts["/camera/depth"] == counts["/camera/events"] == counts["/camera/event_stream"] == frames == STEPS // 5
+    assert [w.count for w in windows] == event_totals, "the raw stream carries every event of each window"
+    attachments = list(reader.iter_attachments())
+    assert attachments[0].name == "config.yaml" and attachments[0].data == b"seed: 0\n"
+
+
+def test_event_stream_round_trips_exactly():
+    rng = np.random.default_rng(0)
+    counts = rng.poisson(0.5, (2, 58, 87)).astype(np.float32)
+    events = event_list(counts, 1.2, 0.1, rng)
+    cols = unpack_events(type(pack_events(events, 1.2, 87, 58)).FromString(pack_events(events, 1.2, 87, 58).SerializeToString()))
+    assert np.array_equal(cols["x"], events["x"]) and np.array_equal(cols["y"], events["y"])
+    assert np.array_equal(cols["p"], events["p"])
+    assert np.array_equal(cols["dt_us"], np.round((events["t"] - 1.2) * 1e6).astype(np.uint32))
+    assert len(events) == counts.sum()
+
+
+def test_rerun_file_reads_back_and_verifies(recorded):
+    import rerun.chunk as rrc
+
+    rec, _, _ = recorded
+    path = next(p for p in rec.paths if p.suffix == ".rrd")
+    reader = rrc.RrdReader(str(path))
+    rows = Counter()
+    for chunk in reader.stream().to_chunks():
+        rows[str(chunk.entity_path)] += chunk.num_rows
+    assert rows["/world/robot/trunk"] == STEPS and rows["/camera/depth"] == STEPS // 5
+    assert rows["/world/terrain"] == 1 and rows["/reward"] == STEPS
+    assert reader.blueprints(), "the default blueprint travels in the file"
+    out = subprocess.run([str(Path(sys.executable).with_name("rerun")), "rrd", "verify", str(path)], capture_output=True, text=True,
+                         env={**os.environ, "XDG_CONFIG_HOME": str(path.parent), "XDG_DATA_HOME": str(path.parent)})
+    assert out.returncode == 0, out.stderr
+
+
+def test_a_rerun_never_overwrites_a_recording(tmp_path):
+    first = tmp_path / "gap-robot0.mcap"
+    first.write_bytes(b"x")
+    assert unique_path(first).name == "gap-robot0-1.mcap"
+
+
+KILLED_WRITER = """
+import sys, torch
+from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
+from esparkour.recording.recorder import RecordConfig, RolloutRecorder
+from esparkour.world.physics import SimConfig
+from esparkour.world.robot import RobotConfig
+from esparkour.world.terrain import TerrainConfig
+env = ParkourEnv(1, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat"], num_levels=1), SimConfig(nthread=1))
+rec = RolloutRecorder(RecordConfig(mcap=True, flush_every=10), env, sys.argv[1], "", "killed")
+env.step_hooks.append(rec)
+k = 0
+while True:
+    env.step(torch.zeros(1, 12)); k += 1
+    if k % 10 == 0:
+        print(k, flush=True)
+"""
+
+
+def test_a_killed_run_leaves_a_readable_recording(tmp_path):
+    proc = subprocess.Popen([sys.executable, "-c", KILLED_WRITER, str(tmp_path)], stdout=subprocess.PIPE, text=True)
+    flushed = 0
+    deadline = time.time() + 60
+    while flushed < 30 and time.time() < deadline:
+        flushed = int(proc.stdout.readline() or flushed)
+    os.kill(proc.pid, signal.SIGKILL)
+    proc.wait()
+    path = next(tmp_path.glob("recordings/*.mcap"))
+    joints = 0
+    try:
+        channels = {}
+        for record in StreamReader(path.open("rb"), validate_crcs=True).records:
+            if hasattr(record, "topic"):
+                channels[record.id] = record.topic
+            if isinstance(record, Message) and channels.get(record.channel_id) == "/joints":
+                joints += 1
+    except Exception:  # the unfinished tail: everything before it is what counts
+        pass
+    assert joints >= flushed - 10, f"recovered {joints} steps, {flushed} were flushed"
+
+
+def test_evaluate_records_files_that_rerun_verifies(tmp_path):
+    from esparkour.algorithms.teacher import TeacherRunner
+    from esparkour.config import TeacherConfig
+    from tests.conftest import make_test_env
+
+    env = make_test_env(num_envs=2)
+    runner = TeacherRunner(env, TeacherConfig(num_steps_per_env=2, actor_hidden=[16], critic_hidden=[16], save_interval=1),
+                           tmp_path / "teacher", {"teacher": {"obs_normalization": True}})
+    runner.learn(1)
+    run = tmp_path / "eval"
+    out = subprocess.run([sys.executable, "-m", "esparkour.cli", "evaluate", f"checkpoint={tmp_path / 'teacher' / 'latest.pt'}",
+                          "evaluate.episodes=1", "evaluate.level=1", "terrain.num_levels=2", "sim.episode_length_s=0.5",
+                          f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert (run / "results.json").is_file()
+    rrds = sorted(run.glob("recordings/*.rrd"))
+    assert len(rrds) == 5 and len(list(run.glob("recordings/*.mcap"))) == 5, "one robot per terrain type"
+    verify = subprocess.run([str(Path(sys.executable).with_name("rerun")), "rrd", "verify", *map(str, rrds)], capture_output=True, text=True,
+                            env={**os.environ, "XDG_CONFIG_HOME": str(tmp_path), "XDG_DATA_HOME": str(tmp_path)})
+    assert verify.returncode == 0, verify.stdout + verify.stderr
