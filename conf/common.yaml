@@ -5,6 +5,9 @@ defaults:
   - robot: go1
   - sim: default
   - lighting: normal
+  - student: event_snn
+  - neuron: if
+  - encoder: cnn
   - _self_
 
 hydra:

@@ -1,7 +1,15 @@
-# esparkour distill
+# esparkour distill: a student on event frames (or depth) from the teacher: warm-up, then DAgger.
 defaults:
   - common
   - profile: full
   - _self_
 
 stage: distill
+num_envs: 32  # the paper's
+env:
+  curriculum:
+    enabled: false  # frozen while distilling: levels spread over the whole grid
+    max_init_level: 9
+record:
+  mcap: false
+  rerun: false

@@ -19,7 +19,7 @@ from esparkour.errors import UserError
 # stage -> (module with run(cfg), or None while the stage is not built; one-line description)
 STAGES: dict[str, tuple[str | None, str]] = {
     "train-teacher": ("esparkour.stages.train_teacher", "train the privileged ANN teacher with PPO"),
-    "distill": (None, "distill the teacher into a spiking event-camera student"),
+    "distill": ("esparkour.stages.distill", "distill the teacher into a spiking event-camera student"),
     "evaluate": ("esparkour.stages.evaluate", "fixed-level success, distance and motor energy per terrain"),
     "energy-report": (None, "per-layer MACs/SOPs and energy of ANN vs SNN"),
     "pipeline": (None, "train-teacher -> distill -> evaluate -> energy-report"),

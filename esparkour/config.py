@@ -13,7 +13,10 @@ from typing import Any, List, Optional
 
 from hydra.core.config_store import ConfigStore
 
+from esparkour.algorithms.distillation import DistillConfig
 from esparkour.envs.parkour_env import EnvConfig
+from esparkour.policies.student import StudentConfig
+from esparkour.snn.neurons import NeuronConfig
 from esparkour.recording.recorder import RecordConfig
 from esparkour.sensors.lighting import LightingConfig
 from esparkour.sensors.suite import SensorConfig
@@ -83,7 +86,11 @@ class ExperimentConfig:
     sensors: SensorConfig = field(default_factory=SensorConfig)
     lighting: LightingConfig = field(default_factory=LightingConfig)
     record: RecordConfig = field(default_factory=RecordConfig)
-    teacher: TeacherConfig = field(default_factory=TeacherConfig)
+    teacher: Optional[str] = None  # distill: the teacher checkpoint (default models/teacher/model.pt)
+    teacher_training: TeacherConfig = field(default_factory=TeacherConfig)
+    student: StudentConfig = field(default_factory=StudentConfig)
+    neuron: NeuronConfig = field(default_factory=NeuronConfig)
+    distill: DistillConfig = field(default_factory=DistillConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     extra: Any = None  # free-form notes a user wants to keep with the run
 

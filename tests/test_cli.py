@@ -25,7 +25,7 @@ def test_help_lists_every_stage():
     (["train-teacher", "num_envs=abc"], "num_envs=abc"),
     (["train-teacher", "terrain=lava"], "terrain/lava"),
     (["train-teacher", "no_such_key=1"], "no_such_key"),
-    (["train-teacher", "teacher.iterations=1.5"], "teacher.iterations"),
+    (["train-teacher", "teacher_training.iterations=1.5"], "teacher_training.iterations"),
     (["train-teacher", "num_envs=1,2"], "add -m"),
 ])
 def test_bad_input_prints_one_line_and_exits_2(args, needle):
@@ -46,13 +46,13 @@ def test_cfg_job_shows_the_composed_config_with_overrides():
     assert out.returncode == 0, out.stderr
     cfg = yaml.safe_load(out.stdout)
     assert cfg["terrain"]["types"] == ["gap"] and cfg["timestep"] == 8 and cfg["seed"] == 3
-    assert cfg["teacher"]["actor_hidden"] == [512, 256, 128]
+    assert cfg["teacher_training"]["actor_hidden"] == [512, 256, 128]
 
 
 def test_profile_group_switches_settings():
     out = esparkour("train-teacher", "--cfg", "job", "profile=quick")
     cfg = yaml.safe_load(out.stdout)
-    assert cfg["profile"] == "quick" and cfg["teacher"]["actor_hidden"] == [128, 128, 128]
+    assert cfg["profile"] == "quick" and cfg["teacher_training"]["actor_hidden"] == [128, 128, 128]
 
 
 def test_stages_not_built_yet_say_so_and_fail():

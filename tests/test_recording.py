@@ -141,17 +141,22 @@ def test_a_killed_run_leaves_a_readable_recording(tmp_path):
     assert joints >= flushed - 10, f"recovered {joints} steps, {flushed} were flushed"
 
 
-def test_evaluate_records_files_that_rerun_verifies(tmp_path):
+def _tiny_teacher(tmp_path: Path) -> Path:
+    """A real (one-iteration, 16-unit) teacher checkpoint written by the project's runner."""
     from esparkour.algorithms.teacher import TeacherRunner
     from esparkour.config import TeacherConfig
     from tests.conftest import make_test_env
 
-    env = make_test_env(num_envs=2)
-    runner = TeacherRunner(env, TeacherConfig(num_steps_per_env=2, actor_hidden=[16], critic_hidden=[16], save_interval=1),
-                           tmp_path / "teacher", {"teacher": {"obs_normalization": True}})
+    runner = TeacherRunner(make_test_env(num_envs=2), TeacherConfig(num_steps_per_env=2, actor_hidden=[16], critic_hidden=[16],
+                                                                    save_interval=1), tmp_path / "teacher", {})
     runner.learn(1)
+    return tmp_path / "teacher" / "latest.pt"
+
+
+def test_evaluate_records_files_that_rerun_verifies(tmp_path):
+    teacher = _tiny_teacher(tmp_path)
     run = tmp_path / "eval"
-    out = subprocess.run([sys.executable, "-m", "esparkour.cli", "evaluate", f"checkpoint={tmp_path / 'teacher' / 'latest.pt'}",
+    out = subprocess.run([sys.executable, "-m", "esparkour.cli", "evaluate", f"checkpoint={teacher}",
                           "evaluate.episodes=1", "evaluate.level=1", "terrain.num_levels=2", "sim.episode_length_s=0.5",
                           f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr

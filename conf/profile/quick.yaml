@@ -7,7 +7,7 @@ terrain:
 env:
   curriculum:
     max_init_level: 0
-teacher:
+teacher_training:
   iterations: 450
   num_steps_per_env: 24
   save_interval: 20
@@ -16,3 +16,7 @@ teacher:
   ppo:
     learning_rate: 1.0e-3
     num_learning_epochs: 3
+distill:
+  warmup_iterations: 15
+  dagger_iterations: 45
+  mixing_iterations: 20

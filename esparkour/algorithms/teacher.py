@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import contextlib
-import csv
 import io
-import json
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -19,6 +17,7 @@ from tensordict import TensorDict
 from esparkour.algorithms.checkpoint import check_match, load_checkpoint, save_atomic
 from esparkour.config import TeacherConfig
 from esparkour.errors import UserError
+from esparkour.reports.metrics import CsvLog
 
 KIND = "teacher"
 REQUIRED = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter")
@@ -64,6 +63,7 @@ class TeacherRunner(OnPolicyRunner):
                         *[f"{m}_{t}" for m in ("success", "level") for t in env.type_names],
                         "loss_value", "loss_surrogate", "loss_entropy",
                         *[f"reward_{k}" for k in env.env_cfg.rewards.scales()], "unstable_resets"]
+        self.log = CsvLog(self.metrics_path, self.columns)
         super().__init__(env, runner_config(cfg), log_dir=str(self.run_dir), device="cpu")
         self._log = self.logger.log
         self.logger.log = self._log_iteration  # type: ignore[method-assign]
@@ -83,20 +83,7 @@ class TeacherRunner(OnPolicyRunner):
         self.current_learning_iteration = int(payload["iter"]) + 1  # rsl-rl stores the last finished iteration
         self.env_steps = int(payload["infos"].get("env_steps", 0))
         self.wall_s = float(payload["infos"].get("wall_s", 0.0))
-        previous = Path(path).parent / "metrics.csv"
-        if previous.is_file() and previous.resolve() != self.metrics_path.resolve():
-            rows = [r for r in csv.DictReader(previous.open()) if int(r["iteration"]) <= int(payload["iter"])]
-            self._write_rows(rows)
-
-    def _write_rows(self, rows: list[dict]) -> None:
-        if not rows:
-            return
-        exists = self.metrics_path.is_file()
-        with self.metrics_path.open("a", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=self.columns, extrasaction="ignore", restval="")
-            if not exists:
-                writer.writeheader()
-            writer.writerows(rows)
+        self.log.copy_from(Path(path).parent / "metrics.csv", int(payload["iter"]))
 
     def _log_iteration(self, **kw: Any) -> None:
         lg = self.logger
@@ -120,7 +107,7 @@ class TeacherRunner(OnPolicyRunner):
                   for k, v in sorted(extras.items()) if not k.startswith("Success/")},
                **{f"success_{t}": round(s["success"], 3) for t, s in stats.items() if s["episodes"]},
                **{f"level_{t}": round(s["level"], 2) for t, s in stats.items()}}
-        self._write_rows([row])
+        self.log.append([row])
         per_type = " ".join(f"{t}={row.get('success_' + t, float('nan')):.2f}@{row['level_' + t]:.1f}" for t in stats)
         print(f"[train-teacher] it {row['iteration']:>5}  steps {self.env_steps:>10}  {row['steps_per_s']:>7.0f} steps/s  "
               f"reward {row['mean_reward'] if row['mean_reward'] != '' else float('nan'):>7.3f}  "
@@ -139,10 +126,10 @@ def load_teacher_policy(path: str | Path, obs_dims: dict[str, int], num_actions:
     infos = payload["infos"]
     check_match(path, {"obs_dims": {"policy": infos["obs_dims"]["policy"]}, "num_actions": infos["num_actions"]},
                 {"obs_dims": {"policy": obs_dims["policy"]}, "num_actions": num_actions})
-    cfg = infos["config"]["teacher"]
+    normalised = any(k.startswith("obs_normalizer") for k in payload["actor_state_dict"])
     dummy = TensorDict({"policy": torch.zeros(1, obs_dims["policy"])}, batch_size=[1])
     actor = MLPModel(dummy, {"actor": ["policy"]}, "actor", num_actions, hidden_dims=list(infos["actor_hidden"]),
-                     activation=infos["activation"], obs_normalization=cfg["obs_normalization"],
+                     activation=infos["activation"], obs_normalization=normalised,
                      distribution_cfg={"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"})
     try:
         actor.load_state_dict(payload["actor_state_dict"])
@@ -150,9 +137,3 @@ def load_teacher_policy(path: str | Path, obs_dims: dict[str, int], num_actions:
         raise UserError(f"checkpoint {path}: actor weights do not fit ({str(err).splitlines()[0]})") from err
     actor.eval()
     return actor, infos
-
-
-def metrics_json(path: Path) -> None:
-    """metrics.csv -> metrics.json (a list of rows) beside it."""
-    rows = list(csv.DictReader(path.open()))
-    path.with_suffix(".json").write_text(json.dumps(rows, indent=1))

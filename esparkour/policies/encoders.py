@@ -83,11 +83,11 @@ class ResNet18(nn.Module):
         return self.net(x)
 
 
-def build_encoder(name: str, out_dim: int, neuron: NeuronConfig | None) -> nn.Module:
-    """An encoder mapping [T, B, 2, 58, 87] to [T, B, out_dim]; ``neuron=None`` builds the ANN."""
+def build_encoder(name: str, out_dim: int, neuron: NeuronConfig | None, in_channels: int = 2) -> nn.Module:
+    """An encoder mapping [T, B, C, 58, 87] to [T, B, out_dim]; ``neuron=None`` builds the ANN."""
     act = activation_factory(neuron)
     if name in ("mlp", "cnn"):
-        return EPBackbone(out_dim, act)
+        return EPBackbone(out_dim, act, in_channels)
     if name == "resnet18":
-        return ResNet18(out_dim, act)
+        return ResNet18(out_dim, act, in_channels)
     raise ValueError(f"encoder={name!r}; choose from {ENCODERS}")

@@ -12,10 +12,13 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf, open_dict
 
+from esparkour.algorithms.distillation import StudentPolicy
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
+from esparkour.policies.student import load_student
 from esparkour.recording.recorder import RolloutRecorder
+from esparkour.stages.distill import student_sensors
 from esparkour.reports.tables import write_results
 from esparkour.stages.common import run_dir
 
@@ -40,7 +43,7 @@ def run_episodes(env, policy, max_steps: int) -> dict[str, np.ndarray]:
     outcome: dict[str, np.ndarray] = {}
     recorded = np.zeros(env.num_envs, dtype=bool)
     obs = env.get_observations()
-    with torch.inference_mode():
+    with torch.no_grad():
         for _ in range(max_steps + 1):
             obs, _, _, extras = env.step(policy(obs))
             end = extras.get("episode_end")
@@ -77,29 +80,47 @@ def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
 
 def run(cfg: DictConfig) -> None:
     ev = cfg.evaluate
-    if ev.policy != "teacher":
-        raise UserError(f"policy={ev.policy}: only policy=teacher can be evaluated in this version (students come with distill)")
-    checkpoint = Path(cfg.checkpoint) if cfg.checkpoint else DEFAULT_TEACHER
+    if ev.policy not in ("teacher", "student"):
+        raise UserError(f"evaluate.policy={ev.policy!r}; choose teacher or student")
+    default = DEFAULT_TEACHER if ev.policy == "teacher" else None
+    if not cfg.checkpoint and default is None:
+        raise UserError("evaluate.policy=student needs checkpoint=PATH (a distill run's latest.pt)")
+    checkpoint = Path(cfg.checkpoint) if cfg.checkpoint else default
     if not checkpoint.is_file():
         raise UserError(f"checkpoint not found: {checkpoint} (train one with `esparkour train-teacher` or pass checkpoint=PATH)")
+    student = payload = None
+    if ev.policy == "student":
+        student, payload = load_student(checkpoint)
+        for key, value in payload["infos"]["student"].items():
+            cfg.student[key] = value
+        cfg = student_sensors(cfg)
     cfg = evaluation_config(cfg)
     num_types = len(cfg.terrain.types)
     env = make_env(cfg, num_envs=ev.episodes * num_types)
     obs = env.get_observations()
-    actor, _ = load_teacher_policy(checkpoint, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
-    print(f"[evaluate] {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types at {ev.speed} m/s", flush=True)
+    if student is None:
+        policy, _ = load_teacher_policy(checkpoint, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
+        name = "teacher"
+    else:
+        policy = StudentPolicy(student, env)
+        env.step_hooks.append(policy.after_step)
+        name = student.cfg.name
+    print(f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types at "
+          f"{ev.speed * cfg.lighting.speed_scale} m/s, lighting {cfg.lighting.name}", flush=True)
     out = run_dir()
     recorder = None
     if cfg.record.mcap or cfg.record.rerun:
         recorder = RolloutRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg), f"evaluate-{out.name}")
         env.step_hooks.append(recorder)
     try:
-        outcome = run_episodes(env, actor, env.max_episode_length)
+        with torch.no_grad():
+            outcome = run_episodes(env, policy, env.max_episode_length)
     finally:
         if recorder is not None:
             recorder.close()
-    results = {"policy": ev.policy, "checkpoint": str(checkpoint), "level": int(ev.level), "lighting": "normal",
-               "seed": int(cfg.seed), "terrain_seed": int(ev.terrain_seed), "speed": float(ev.speed), "terrains": summarise(outcome)}
+    results = {"policy": name, "checkpoint": str(checkpoint), "level": int(ev.level), "lighting": str(cfg.lighting.name),
+               "seed": int(cfg.seed), "terrain_seed": int(ev.terrain_seed), "speed": float(ev.speed * cfg.lighting.speed_scale),
+               "terrains": summarise(outcome)}
     write_results(out, results)
     print((out / "results.md").read_text(), flush=True)
     if recorder is not None:

@@ -7,11 +7,12 @@ from pathlib import Path
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from esparkour.algorithms.teacher import TeacherRunner, load_teacher_checkpoint, metrics_json
+from esparkour.algorithms.teacher import TeacherRunner, load_teacher_checkpoint
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
 from esparkour.recording.recorder import SampledRecorder
 from esparkour.reports.curves import plot_training_curves
+from esparkour.reports.metrics import metrics_json
 from esparkour.stages.common import config_snapshot, run_dir
 
 
@@ -23,7 +24,7 @@ def latest_checkpoint(root: Path = Path("runs/train-teacher")) -> Path:
 
 
 def run(cfg: DictConfig) -> None:
-    teacher = OmegaConf.to_object(cfg.teacher)
+    teacher = OmegaConf.to_object(cfg.teacher_training)
     torch.set_num_threads(teacher.torch_threads)
     torch.manual_seed(cfg.seed)
     out = run_dir()

@@ -1,0 +1,3 @@
+# @package student
+# The paper's "MLP (8.01 M)" encoder: the same network as cnn.
+encoder: mlp

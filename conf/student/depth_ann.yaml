@@ -1,0 +1,4 @@
+# Extreme Parkour's depth student: depth frames, ANN.
+name: depth_ann
+input: depth
+spiking: false

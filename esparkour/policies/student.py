@@ -1,0 +1,118 @@
+"""The students: vision encoder -> GRU fusing proprioception -> actor, plus the predicted yaw (``student`` group).
+
+As in Extreme Parkour's depth student, the vision stack runs once per camera frame (10 Hz):
+
+    frame [T, B, C, 58, 87] -> encoder (ANN or SNN) -> mean over T -> [features | proprio without yaw]
+        -> GRU (hidden state carried across frames, reset at episode ends) -> latent (32) and yaw (2)
+
+and the actor runs every policy step on [proprio with the predicted yaw | latent]. The SNN actor
+is a spiking MLP [512, 256, 128]; its actions are read from a non-spiking output layer averaged
+over T (a membrane-potential readout), because at T = 4 a spike count has only 5 levels.
+
+Students: ``event_snn`` (ES-Parkour: events, spiking encoder and actor), ``event_ann`` (same input,
+ANN: tells a vision failure from a spiking one) and ``depth_ann`` (Extreme Parkour's depth student).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List
+
+import torch
+from torch import nn
+
+from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.policies.encoders import build_encoder
+from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
+
+YAW_SLICE = slice(6, 8)  # dyaw, dyaw_next in the proprioception vector
+STUDENTS = ("event_snn", "event_ann", "depth_ann")
+
+
+@dataclass
+class StudentConfig:
+    name: str = "event_snn"
+    encoder: str = "cnn"  # cnn | mlp | resnet18
+    input: str = "events"  # events | depth
+    spiking: bool = True
+    feature_dim: int = 32
+    hidden: int = 512  # GRU
+    latent_dim: int = 32
+    actor_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
+    yaw_weight: float = 1.0  # L = L_action + yaw_weight * L_yaw
+
+
+def _actor(inp: int, hidden: list[int], out: int, neuron: NeuronConfig | None) -> nn.Sequential:
+    layers: list[nn.Module] = []
+    for h in hidden:
+        layers += [MultiStep(nn.Linear(inp, h)), SpikingNeuron(neuron) if neuron is not None else MultiStep(nn.ELU())]
+        inp = h
+    layers.append(MultiStep(nn.Linear(inp, out)))  # non-spiking readout
+    return nn.Sequential(*layers)
+
+
+class Student(nn.Module):
+    def __init__(self, cfg: StudentConfig, neuron: NeuronConfig, timesteps: int, num_actions: int = 12):
+        super().__init__()
+        if cfg.name not in STUDENTS:
+            raise ValueError(f"student={cfg.name!r}; choose from {STUDENTS}")
+        self.cfg, self.num_actions = cfg, num_actions
+        self.timesteps = timesteps if cfg.spiking else 1
+        spiking_neuron = neuron if cfg.spiking else None
+        self.in_channels = 2 if cfg.input == "events" else 1
+        self.encoder = build_encoder(cfg.encoder, cfg.feature_dim, spiking_neuron, in_channels=self.in_channels)
+        self.gru = nn.GRU(cfg.feature_dim + PROPRIO_DIM, cfg.hidden)
+        self.vision_head = nn.Linear(cfg.hidden, cfg.latent_dim + 2)
+        self.actor = _actor(PROPRIO_DIM + cfg.latent_dim, list(cfg.actor_hidden), num_actions, spiking_neuron)
+
+    def initial_state(self, batch: int) -> dict[str, torch.Tensor]:
+        return {"h": torch.zeros(1, batch, self.cfg.hidden), "latent": torch.zeros(batch, self.cfg.latent_dim),
+                "yaw": torch.zeros(batch, 2)}
+
+    def _repeat(self, x: torch.Tensor) -> torch.Tensor:
+        return x.unsqueeze(0).expand(self.timesteps, *x.shape)
+
+    def see(self, frame: torch.Tensor, proprio: torch.Tensor, state: dict) -> dict:
+        """Update the recurrent state with a new camera frame (B, C*58*87 flat)."""
+        img = frame.reshape(frame.shape[0], self.in_channels, 58, 87)
+        features = self.encoder(self._repeat(img)).mean(0)
+        blind = proprio.clone()
+        blind[:, YAW_SLICE] = 0.0  # the student never sees the privileged yaw
+        out, h = self.gru(torch.cat([features, blind], 1).unsqueeze(0), state["h"])
+        head = self.vision_head(out[0])
+        return {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:]}
+
+    def act(self, proprio: torch.Tensor, state: dict) -> torch.Tensor:
+        x = proprio.clone()
+        x[:, YAW_SLICE] = state["yaw"]
+        return self.actor(self._repeat(torch.cat([x, state["latent"]], 1))).mean(0)
+
+    @staticmethod
+    def reset_state(state: dict, done: torch.Tensor) -> dict:
+        """Zero the memory of robots whose episode ended (the same in training and evaluation)."""
+        keep = (~done).float()
+        return {"h": state["h"] * keep[None, :, None], "latent": state["latent"] * keep[:, None], "yaw": state["yaw"] * keep[:, None]}
+
+    @staticmethod
+    def detach_state(state: dict) -> dict:
+        return {k: v.detach() for k, v in state.items()}
+
+
+KIND = "student"
+REQUIRED = ("student_state_dict", "optimizer_state_dict", "iter")
+
+
+def load_student(path, num_actions: int = 12) -> tuple[Student, dict]:
+    """Rebuild a student from its checkpoint alone (its config travels in the file)."""
+    from esparkour.algorithms.checkpoint import load_checkpoint
+    from esparkour.errors import UserError
+
+    payload = load_checkpoint(path, KIND, REQUIRED)
+    infos = payload["infos"]
+    student = Student(StudentConfig(**infos["student"]), NeuronConfig(**infos["neuron"]), int(infos["timestep"]), num_actions)
+    try:
+        student.load_state_dict(payload["student_state_dict"])
+    except RuntimeError as err:
+        raise UserError(f"checkpoint {path}: student weights do not fit ({str(err).splitlines()[0]})") from err
+    student.eval()
+    return student, payload

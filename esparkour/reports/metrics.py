@@ -1,0 +1,33 @@
+"""Per-iteration training logs as CSV (a fixed header, so every row lines up), and their JSON copy."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+
+class CsvLog:
+    def __init__(self, path: Path, columns: list[str]):
+        self.path, self.columns = Path(path), columns
+
+    def append(self, rows: list[dict]) -> None:
+        if not rows:
+            return
+        new = not self.path.is_file()
+        with self.path.open("a", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=self.columns, extrasaction="ignore", restval="")
+            if new:
+                writer.writeheader()
+            writer.writerows(rows)
+
+    def copy_from(self, previous: Path, last_iteration: int) -> None:
+        """Carry an earlier run's rows (up to ``last_iteration``) into this log, so a resumed run has one history."""
+        if previous.is_file() and previous.resolve() != self.path.resolve():
+            self.append([r for r in csv.DictReader(previous.open()) if int(r["iteration"]) <= last_iteration])
+
+
+def metrics_json(path: Path) -> None:
+    """metrics.csv -> metrics.json (a list of rows) beside it."""
+    rows = list(csv.DictReader(Path(path).open()))
+    Path(path).with_suffix(".json").write_text(json.dumps(rows, indent=1))

@@ -1,0 +1,106 @@
+"""``esparkour distill teacher=PATH``: distill the teacher into a student (warm-up, then DAgger).
+
+Writes ``model_N.pt`` / ``latest.pt`` (student weights, optimiser, iteration, the student, neuron
+and sensor configs), ``metrics.csv`` / ``.json`` and ``training_curves.png`` to the run directory;
+``resume=true`` or ``checkpoint=PATH`` continues a run with the same optimiser state.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict
+from pathlib import Path
+
+import torch
+from omegaconf import DictConfig, OmegaConf, open_dict
+
+from esparkour.algorithms.checkpoint import check_match, load_checkpoint, save_atomic
+from esparkour.algorithms.distillation import DAgger
+from esparkour.algorithms.teacher import load_teacher_policy
+from esparkour.envs.factory import make_env
+from esparkour.errors import UserError
+from esparkour.policies.student import KIND, REQUIRED, Student
+from esparkour.reports.curves import plot_training_curves
+from esparkour.reports.metrics import CsvLog, metrics_json
+from esparkour.stages.common import config_snapshot, run_dir
+
+DEFAULT_TEACHER = Path("models/teacher/model.pt")
+COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss"]
+
+
+def student_sensors(cfg: DictConfig) -> DictConfig:
+    """Turn on exactly the sensor the student sees."""
+    cfg = cfg.copy()
+    with open_dict(cfg):
+        cfg.sensors.events = cfg.student.input == "events"
+        cfg.sensors.depth = cfg.student.input == "depth"
+    return cfg
+
+
+def _latest(root: Path = Path("runs/distill")) -> Path:
+    found = sorted(root.glob("**/latest.pt"), key=lambda p: p.stat().st_mtime)
+    if not found:
+        raise UserError(f"resume=true but no checkpoint (latest.pt) under {root}/; pass checkpoint=PATH")
+    return found[-1]
+
+
+def run(cfg: DictConfig) -> None:
+    import time
+
+    dcfg = OmegaConf.to_object(cfg.distill)
+    torch.set_num_threads(dcfg.torch_threads)
+    torch.manual_seed(cfg.seed)
+    teacher_path = Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
+    if not teacher_path.is_file():
+        raise UserError(f"teacher checkpoint not found: {teacher_path} (pass teacher=PATH, e.g. models/teacher-wip/latest.pt)")
+    resume = Path(cfg.checkpoint) if cfg.checkpoint else (_latest() if cfg.resume else None)
+    payload = load_checkpoint(resume, KIND, REQUIRED) if resume is not None else None
+    cfg = student_sensors(cfg)
+    env = make_env(cfg)
+    obs = env.get_observations()
+    teacher, _ = load_teacher_policy(teacher_path, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
+    student_cfg, neuron = OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron)
+    student = Student(student_cfg, neuron, int(cfg.timestep), env.num_actions)
+    signature = {"student": asdict(student_cfg), "neuron": asdict(neuron), "timestep": int(cfg.timestep)}
+    dagger = DAgger(env, teacher, student, dcfg, int(cfg.seed))
+    out = run_dir()
+    log = CsvLog(out / "metrics.csv", COLUMNS + [f"{m}_{t}" for m in ("success", "fall") for t in env.type_names])
+    env_steps, wall = 0, 0.0
+    if payload is not None:
+        check_match(resume, payload["infos"], signature)
+        student.load_state_dict(payload["student_state_dict"])
+        dagger.optimizer.load_state_dict(payload["optimizer_state_dict"])
+        dagger.iteration = int(payload["iter"]) + 1
+        env_steps, wall = int(payload["infos"]["env_steps"]), float(payload["infos"]["wall_s"])
+        log.copy_from(resume.parent / "metrics.csv", int(payload["iter"]))
+        print(f"[distill] resumed from {resume} at iteration {dagger.iteration}", flush=True)
+
+    def save(name: str) -> None:
+        state = {"student_state_dict": student.state_dict(), "optimizer_state_dict": dagger.optimizer.state_dict(),
+                 "iter": dagger.iteration - 1,
+                 "infos": {"kind": KIND, **signature, "teacher": str(teacher_path), "env_steps": env_steps, "wall_s": wall,
+                           "config": config_snapshot(cfg)}}
+        save_atomic(state, out / name)
+        save_atomic(state, out / "latest.pt")
+
+    print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
+          f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
+          flush=True)
+    while dagger.iteration < dcfg.iterations:
+        t = time.perf_counter()
+        m = dagger.step()
+        seconds = time.perf_counter() - t
+        steps = env.num_envs * dcfg.num_steps_per_env
+        env_steps, wall = env_steps + steps, wall + seconds
+        stats = env.drain_episode_stats()
+        row = {"iteration": dagger.iteration - 1, "env_steps": env_steps, "wall_s": round(wall, 2), "steps_per_s": round(steps / seconds, 1),
+               **{k: round(v, 5) for k, v in m.items()},
+               **{f"{k}_{kind}": round(s[k], 3) for kind, s in stats.items() for k in ("success", "fall") if s["episodes"]}}
+        log.append([row])
+        print(f"[distill] it {row['iteration']:>5}  steps {env_steps:>9}  {row['steps_per_s']:>6.0f} steps/s  beta {m['beta']:.2f}  "
+              f"action loss {m['action_loss']:.4f}  yaw loss {m['yaw_loss']:.4f}", flush=True)
+        if (dagger.iteration - 1) % dcfg.save_interval == 0:
+            save(f"model_{dagger.iteration - 1}.pt")
+    save(f"model_{dagger.iteration - 1}.pt")
+    metrics_json(out / "metrics.csv")
+    plot_training_curves(out / "metrics.csv", out / "training_curves.png")
+    print(f"[distill] done: {out / 'latest.pt'}", flush=True)

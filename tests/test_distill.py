@@ -1,0 +1,80 @@
+"""Distillation: who acts in warm-up and DAgger, recurrent memory at episode ends, checkpoint round trip."""
+
+import subprocess
+import sys
+
+import numpy as np
+import torch
+
+from esparkour.algorithms.distillation import DAgger, DistillConfig
+from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
+from esparkour.policies.student import Student, StudentConfig, load_student
+from esparkour.sensors.suite import SensorConfig
+from esparkour.snn.neurons import NeuronConfig
+from esparkour.world.physics import SimConfig
+from esparkour.world.robot import RobotConfig
+from esparkour.world.terrain import TerrainConfig
+
+
+class ConstantTeacher(torch.nn.Module):
+    """A teacher whose actions are recognisable: every joint 0.7."""
+
+    def forward(self, obs):
+        return torch.full((obs.batch_size[0], 12), 0.7)
+
+
+def _dagger(warmup=1, mixing=1):
+    env = ParkourEnv(4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1),
+                     sensors=SensorConfig(events=True))
+    student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32]), NeuronConfig(), timesteps=2)
+    return env, DAgger(env, ConstantTeacher(), student, DistillConfig(warmup_iterations=warmup, mixing_iterations=mixing, num_steps_per_env=3))
+
+
+def test_warmup_has_the_teacher_act_and_dagger_the_student():
+    env, dagger = _dagger(warmup=1, mixing=1)
+    seen = []
+    env.step_hooks.append(lambda actions, rewards, extras: seen.append(actions.copy()))
+    m0 = dagger.step()  # warm-up: beta 1
+    assert m0["teacher_fraction"] == 1.0 and all(np.allclose(a, 0.7) for a in seen)
+    dagger.step()  # beta(1) = 1 - 0/1: the first mixing iteration still trusts the teacher fully
+    seen.clear()
+    m2 = dagger.step()  # beta 0: the student alone acts
+    executed, target, student_action, teacher_acts = dagger.last_executed
+    assert m2["beta"] == 0.0 and m2["teacher_fraction"] == 0.0 and not teacher_acts.any()
+    assert torch.allclose(executed, student_action) and not torch.allclose(executed, target)
+    assert torch.allclose(torch.from_numpy(seen[-1]).float(), student_action.clamp(-4.8, 4.8), atol=1e-6), "the env ran the student's actions"
+
+
+def test_mixing_schedule_falls_linearly_after_warmup():
+    _, dagger = _dagger(warmup=10, mixing=4)
+    assert [dagger.beta(i) for i in (0, 9, 10, 11, 12, 14, 20)] == [1.0, 1.0, 1.0, 0.75, 0.5, 0.0, 0.0]
+
+
+def test_memory_is_cleared_for_robots_whose_episode_ended():
+    state = {"h": torch.ones(1, 3, 4), "latent": torch.ones(3, 2), "yaw": torch.ones(3, 2)}
+    reset = Student.reset_state(state, torch.tensor([False, True, False]))
+    assert reset["h"][0, 1].abs().sum() == 0 and reset["h"][0, 0].sum() == 4 and reset["yaw"][1].sum() == 0
+
+
+def test_distill_checkpoint_round_trip(tmp_path):
+    from tests.test_recording import _tiny_teacher  # a tiny real teacher checkpoint
+
+    teacher = _tiny_teacher(tmp_path)
+    run = tmp_path / "distill"
+    out = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
+                          "distill.warmup_iterations=1", "distill.dagger_iterations=1", "distill.num_steps_per_env=5",
+                          "student.hidden=32", "student.actor_hidden=[32]", f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    student, payload = load_student(run / "latest.pt")
+    assert payload["iter"] == 1 and payload["infos"]["student"]["hidden"] == 32
+    for k, v in payload["student_state_dict"].items():
+        assert torch.equal(student.state_dict()[k], v)
+    resumed = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
+                              "distill.warmup_iterations=1", "distill.dagger_iterations=2", "distill.num_steps_per_env=5",
+                              "student.hidden=32", "student.actor_hidden=[32]", f"checkpoint={run / 'latest.pt'}",
+                              f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0 and "resumed from" in resumed.stdout and "it     2" in resumed.stdout
+    mismatch = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
+                               "student.hidden=64", f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'bad'}"],
+                              capture_output=True, text=True, timeout=300)
+    assert mismatch.returncode == 2 and "does not match" in mismatch.stderr
