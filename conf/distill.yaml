@@ -10,6 +10,9 @@ env:
   curriculum:
     enabled: false  # frozen while distilling: levels spread over the whole grid
     max_init_level: 9
-record:
-  mcap: false
-  rerun: false
+record:  # a sampled rollout of one robot every 100 iterations (5 s), in MCAP and Rerun
+  mcap: true
+  rerun: true
+  robots: 1
+  every_iterations: 100
+  steps: 250

@@ -21,7 +21,7 @@ STAGES: dict[str, tuple[str | None, str]] = {
     "train-teacher": ("esparkour.stages.train_teacher", "train the privileged ANN teacher with PPO"),
     "distill": ("esparkour.stages.distill", "distill the teacher into a spiking event-camera student"),
     "evaluate": ("esparkour.stages.evaluate", "fixed-level success, distance and motor energy per terrain"),
-    "energy-report": (None, "per-layer MACs/SOPs and energy of ANN vs SNN"),
+    "energy-report": ("esparkour.stages.energy_report", "per-layer MACs/SOPs and energy of ANN vs SNN"),
     "pipeline": (None, "train-teacher -> distill -> evaluate -> energy-report"),
     "terrain-preview": ("esparkour.stages.terrain_preview", "top-down PNG of the generated terrain grid"),
     "sensor-preview": ("esparkour.stages.sensor_preview", "depth and event frames under each lighting condition"),

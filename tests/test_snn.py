@@ -93,3 +93,23 @@ def test_snn_encoder_counts_the_stem_once_and_spikes_as_sops():
     table = energy_table(layers, 4, spiking=True)
     assert table["macs"] == layers[0].macs
     assert table["sops"] == pytest.approx(sum(lay.firing_rate * 4 * lay.macs for lay in layers[1:]))
+
+
+def test_energy_report_reproduces_the_resnet_row_on_a_rollout():
+    from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
+    from esparkour.policies.student import Student, StudentConfig
+    from esparkour.sensors.suite import SensorConfig
+    from esparkour.stages.energy_report import markdown, measure, report
+    from esparkour.world.physics import SimConfig
+    from esparkour.world.robot import RobotConfig
+    from esparkour.world.terrain import TerrainConfig
+
+    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["step"], num_levels=2), SimConfig(nthread=1),
+                     sensors=SensorConfig(events=True))
+    student = Student(StudentConfig(encoder="resnet18", hidden=32, actor_hidden=[32]), NeuronConfig(), timesteps=4).eval()
+    r = report(student, measure(student, env, steps=6), trained=False)
+    enc = r["modules"]["encoder"]
+    assert enc["ann"]["macs"] == pytest.approx(2.04e8, rel=0.01)
+    assert enc["snn"]["layers"][0]["macs"] == pytest.approx(8.00e6, rel=0.01) and enc["snn"]["layers"][0]["input"] == "analog"
+    assert all(row["input"] == "spikes" for row in enc["snn"]["layers"][1:-1]), "every conv after the stem sees spikes"
+    assert enc["snn"]["sops"] > 0 and "Table II" in markdown(r)

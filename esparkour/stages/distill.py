@@ -7,6 +7,7 @@ and sensor configs), ``metrics.csv`` / ``.json`` and ``training_curves.png`` to 
 
 from __future__ import annotations
 
+import time
 from dataclasses import asdict
 from pathlib import Path
 
@@ -19,6 +20,7 @@ from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import KIND, REQUIRED, Student
+from esparkour.recording.recorder import SampledRecorder
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
 from esparkour.stages.common import config_snapshot, run_dir
@@ -44,8 +46,6 @@ def _latest(root: Path = Path("runs/distill")) -> Path:
 
 
 def run(cfg: DictConfig) -> None:
-    import time
-
     dcfg = OmegaConf.to_object(cfg.distill)
     torch.set_num_threads(dcfg.torch_threads)
     torch.manual_seed(cfg.seed)
@@ -74,7 +74,7 @@ def run(cfg: DictConfig) -> None:
         log.copy_from(resume.parent / "metrics.csv", int(payload["iter"]))
         print(f"[distill] resumed from {resume} at iteration {dagger.iteration}", flush=True)
 
-    def save(name: str) -> None:
+    def save(name: str, env_steps: int, wall: float) -> None:
         state = {"student_state_dict": student.state_dict(), "optimizer_state_dict": dagger.optimizer.state_dict(),
                  "iter": dagger.iteration - 1,
                  "infos": {"kind": KIND, **signature, "teacher": str(teacher_path), "env_steps": env_steps, "wall_s": wall,
@@ -85,6 +85,23 @@ def run(cfg: DictConfig) -> None:
     print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
           f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
           flush=True)
+    recorder = None
+    if cfg.record.mcap or cfg.record.rerun:
+        recorder = SampledRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg), "distill",
+                                   dcfg.num_steps_per_env, dagger.iteration)
+        env.step_hooks.append(recorder)
+    try:
+        _loop(dagger, dcfg, env, log, save, env_steps, wall)
+    finally:
+        if recorder is not None:
+            recorder.close()
+    metrics_json(out / "metrics.csv")
+    plot_training_curves(out / "metrics.csv", out / "training_curves.png")
+    print(f"[distill] done: {out / 'latest.pt'}", flush=True)
+
+
+def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: float) -> None:
+    """Iterate to the end, logging each iteration and saving every ``save_interval``."""
     while dagger.iteration < dcfg.iterations:
         t = time.perf_counter()
         m = dagger.step()
@@ -99,8 +116,5 @@ def run(cfg: DictConfig) -> None:
         print(f"[distill] it {row['iteration']:>5}  steps {env_steps:>9}  {row['steps_per_s']:>6.0f} steps/s  beta {m['beta']:.2f}  "
               f"action loss {m['action_loss']:.4f}  yaw loss {m['yaw_loss']:.4f}", flush=True)
         if (dagger.iteration - 1) % dcfg.save_interval == 0:
-            save(f"model_{dagger.iteration - 1}.pt")
-    save(f"model_{dagger.iteration - 1}.pt")
-    metrics_json(out / "metrics.csv")
-    plot_training_curves(out / "metrics.csv", out / "training_curves.png")
-    print(f"[distill] done: {out / 'latest.pt'}", flush=True)
+            save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)
+    save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)
