@@ -27,7 +27,8 @@ STAGES: dict[str, tuple[str | None, str]] = {
     "sensor-preview": ("esparkour.stages.sensor_preview", "depth and event frames under each lighting condition"),
 }
 NOT_BUILT_EXIT = 1
-TOOLS = {"view": "open a run's Rerun recordings: esparkour view RUN_DIR"}
+TOOLS = {"view": "open a run's Rerun recordings: esparkour view RUN_DIR",
+         "report": "aggregate a sweep into one table and one plot: esparkour report SWEEP_DIR"}
 USAGE_EXIT = 2
 
 
@@ -115,6 +116,10 @@ def main(argv: list[str] | None = None) -> None:
         from esparkour.recording.view import view
 
         sys.exit(view(rest))
+    if stage == "report":
+        from esparkour.reports.sweep import report
+
+        sys.exit(report(rest))
     if stage not in STAGES:
         print(f"esparkour: error: unknown stage '{stage}' (choose from {', '.join([*STAGES, *TOOLS])})", file=sys.stderr)
         sys.exit(USAGE_EXIT)

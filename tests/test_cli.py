@@ -83,3 +83,23 @@ def test_terrain_preview_writes_a_png_and_the_sampled_sizes(tmp_path):
 
     features = json.loads((tmp_path / "terrain.json").read_text())
     assert len(features) == 6 and all(f["type"] == "gap" for f in features)
+
+
+def test_a_two_job_sweep_runs_and_report_aggregates_it(tmp_path):
+    import json
+
+    from tests.test_recording import _tiny_teacher
+
+    teacher = _tiny_teacher(tmp_path)
+    sweep = tmp_path / "sweep"
+    out = esparkour("evaluate", "-m", "lighting=normal,high_speed", f"checkpoint={teacher}", "evaluate.episodes=1", "evaluate.level=1",
+                    "terrain.num_levels=2", "sim.episode_length_s=0.5", "record.mcap=false", "record.rerun=false",
+                    f"hydra.sweep.dir={sweep}")
+    assert out.returncode == 0, out.stderr
+    assert json.loads((sweep / "1" / "results.json").read_text())["lighting"] == "high_speed"
+    rep = esparkour("report", str(sweep))
+    assert rep.returncode == 0, rep.stderr
+    rows = json.loads((sweep / "sweep.json").read_text())
+    assert [r["overrides"].split()[0] for r in rows] == ["lighting=normal", "lighting=high_speed"]
+    assert all(0.0 <= r["success_gap"] <= 1.0 for r in rows)
+    assert (sweep / "sweep.png").is_file() and "success_gap" in (sweep / "sweep.md").read_text()

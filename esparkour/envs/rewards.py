@@ -23,7 +23,7 @@ class RewardConfig:
     ang_vel_xy: float = -0.05
     orientation: float = -1.0
     dof_acc: float = -2.5e-7
-    collision: float = -10.0
+    collision: float = -1.0  # Extreme Parkour: -10; see CHANGELOG: at -10 our CPU-sized teacher learned to stop before obstacles
     action_rate: float = -0.1
     delta_torques: float = -1.0e-7
     torques: float = -1.0e-5

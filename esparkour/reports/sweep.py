@@ -1,0 +1,94 @@
+"""``esparkour report SWEEP_DIR``: one table and one plot for a Hydra multirun directory.
+
+Each job directory (``SWEEP_DIR/N`` with ``.hydra/overrides.yaml``) contributes a row: its
+overrides, then what it produced: success per terrain (evaluate's results.json), final losses
+(distill's or train-teacher's metrics.csv), the encoder's SNN/ANN energy (energy.json).
+Writes ``sweep.md``, ``sweep.csv``, ``sweep.json`` and ``sweep.png`` into SWEEP_DIR.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import sys
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import yaml  # noqa: E402
+
+FINAL_METRICS = ("action_loss", "yaw_loss", "mean_reward", "terrain_level")
+
+
+def job_row(job: Path) -> dict | None:
+    overrides_file = job / ".hydra" / "overrides.yaml"
+    if not overrides_file.is_file():
+        return None
+    overrides = yaml.safe_load(overrides_file.read_text()) or []
+    row: dict = {"job": job.name, "overrides": " ".join(o for o in overrides if not o.startswith("hydra."))}
+    results = job / "results.json"
+    if results.is_file():
+        for kind, r in json.loads(results.read_text())["terrains"].items():
+            row[f"success_{kind}"] = r["success_rate"]
+            row[f"energy_j_per_m_{kind}"] = r["motor_energy_j_per_m"]
+    metrics = job / "metrics.csv"
+    if metrics.is_file():
+        rows = list(csv.DictReader(metrics.open()))
+        if rows:
+            row["iterations"] = int(rows[-1]["iteration"]) + 1
+            row.update({k: float(rows[-1][k]) for k in FINAL_METRICS if rows[-1].get(k) not in (None, "")})
+    energy = job / "energy.json"
+    if energy.is_file():
+        enc = json.loads(energy.read_text())["modules"]["encoder"]
+        row["encoder_energy_ratio"] = enc["energy_ratio"]
+    return row
+
+
+def aggregate(sweep: Path) -> list[dict]:
+    jobs = sorted((p for p in sweep.iterdir() if p.is_dir()), key=lambda p: (len(p.name), p.name))
+    return [r for r in (job_row(j) for j in jobs) if r is not None]
+
+
+def write(sweep: Path, rows: list[dict]) -> None:
+    columns = list(dict.fromkeys(k for r in rows for k in r))
+    (sweep / "sweep.json").write_text(json.dumps(rows, indent=1))
+    with (sweep / "sweep.csv").open("w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=columns, restval="")
+        w.writeheader()
+        w.writerows(rows)
+    fmt = lambda v: f"{v:.3f}" if isinstance(v, float) else str(v)  # noqa: E731
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(fmt(r.get(c, "")) for c in columns) + " |" for r in rows]
+    (sweep / "sweep.md").write_text(f"# Sweep {sweep}\n\n" + "\n".join(lines) + "\n")
+    numeric = [c for c in columns if c not in ("job", "overrides", "iterations") and all(isinstance(r.get(c), (int, float)) for r in rows)]
+    metric = [c for c in numeric if c.startswith("success_")] or numeric[:4]
+    fig, ax = plt.subplots(figsize=(max(6, 1.2 * len(rows) * max(1, len(metric)) / 2), 4))
+    width = 0.8 / max(1, len(metric))
+    for k, c in enumerate(metric):
+        ax.bar([i + k * width for i in range(len(rows))], [r[c] for r in rows], width, label=c)
+    ax.set_xticks([i + 0.4 - width / 2 for i in range(len(rows))], [r["overrides"] or r["job"] for r in rows], rotation=20, ha="right", fontsize=8)
+    ax.legend(fontsize=8)
+    ax.set_title(str(sweep))
+    fig.tight_layout()
+    fig.savefig(sweep / "sweep.png", dpi=100)
+    plt.close(fig)
+
+
+def report(args: list[str]) -> int:
+    if len(args) != 1 or args[0].startswith("-"):
+        print("usage: esparkour report SWEEP_DIR   (a Hydra multirun directory, e.g. runs/evaluate/multirun/DATE/TIME)", file=sys.stderr)
+        return 2
+    sweep = Path(args[0])
+    if not sweep.is_dir():
+        print(f"esparkour report: error: {sweep} is not a directory", file=sys.stderr)
+        return 2
+    rows = aggregate(sweep)
+    if not rows:
+        print(f"esparkour report: error: no job directories with .hydra/overrides.yaml under {sweep}", file=sys.stderr)
+        return 2
+    write(sweep, rows)
+    print((sweep / "sweep.md").read_text())
+    print(f"esparkour report: {sweep / 'sweep.md'}, sweep.csv, sweep.json, sweep.png")
+    return 0
