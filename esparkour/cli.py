@@ -22,7 +22,7 @@ STAGES: dict[str, tuple[str | None, str]] = {
     "distill": ("esparkour.stages.distill", "distill the teacher into a spiking event-camera student"),
     "evaluate": ("esparkour.stages.evaluate", "fixed-level success, distance and motor energy per terrain"),
     "energy-report": ("esparkour.stages.energy_report", "per-layer MACs/SOPs and energy of ANN vs SNN"),
-    "pipeline": (None, "train-teacher -> distill -> evaluate -> energy-report"),
+    "pipeline": ("esparkour.stages.pipeline", "train-teacher -> distill -> evaluate -> energy-report, then the paper's tables"),
     "terrain-preview": ("esparkour.stages.terrain_preview", "top-down PNG of the generated terrain grid"),
     "sensor-preview": ("esparkour.stages.sensor_preview", "depth and event frames under each lighting condition"),
 }

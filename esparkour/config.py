@@ -68,6 +68,17 @@ class EvaluateConfig:
     terrain_seed: int = 1000  # a terrain not used in training
 
 
+CONDITIONS = ["normal", "overexposed", "underexposed", "high_speed"]
+
+
+@dataclass
+class PipelineConfig:
+    students: List[str] = field(default_factory=lambda: ["event_snn", "event_ann", "depth_ann"])
+    lightings: List[str] = field(default_factory=lambda: list(CONDITIONS))
+    robustness: List[str] = field(default_factory=lambda: ["event_snn", "depth_ann"])  # evaluated under every lighting
+    stage_overrides: List[str] = field(default_factory=list)  # passed to every stage, e.g. ["evaluate.episodes=8"]
+
+
 @dataclass
 class ExperimentConfig:
     """Root of every stage's config: the world, the models and what the stage should do."""
@@ -91,6 +102,7 @@ class ExperimentConfig:
     student: StudentConfig = field(default_factory=StudentConfig)
     neuron: NeuronConfig = field(default_factory=NeuronConfig)
     distill: DistillConfig = field(default_factory=DistillConfig)
+    pipeline: PipelineConfig = field(default_factory=PipelineConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     extra: Any = None  # free-form notes a user wants to keep with the run
 

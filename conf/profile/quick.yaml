@@ -20,3 +20,5 @@ distill:
   warmup_iterations: 15
   dagger_iterations: 45
   mixing_iterations: 20
+evaluate:
+  episodes: 8

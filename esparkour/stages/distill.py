@@ -45,7 +45,8 @@ def _latest(root: Path = Path("runs/distill")) -> Path:
     return found[-1]
 
 
-def run(cfg: DictConfig) -> None:
+def run(cfg: DictConfig, out: Path | None = None) -> Path:
+    """Distil; returns the path of the newest student checkpoint."""
     dcfg = OmegaConf.to_object(cfg.distill)
     torch.set_num_threads(dcfg.torch_threads)
     torch.manual_seed(cfg.seed)
@@ -62,7 +63,8 @@ def run(cfg: DictConfig) -> None:
     student = Student(student_cfg, neuron, int(cfg.timestep), env.num_actions)
     signature = {"student": asdict(student_cfg), "neuron": asdict(neuron), "timestep": int(cfg.timestep)}
     dagger = DAgger(env, teacher, student, dcfg, int(cfg.seed))
-    out = run_dir()
+    out = out or run_dir()
+    out.mkdir(parents=True, exist_ok=True)
     log = CsvLog(out / "metrics.csv", COLUMNS + [f"{m}_{t}" for m in ("success", "fall") for t in env.type_names])
     env_steps, wall = 0, 0.0
     if payload is not None:
@@ -98,6 +100,7 @@ def run(cfg: DictConfig) -> None:
     metrics_json(out / "metrics.csv")
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")
     print(f"[distill] done: {out / 'latest.pt'}", flush=True)
+    return out / "latest.pt"
 
 
 def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: float) -> None:

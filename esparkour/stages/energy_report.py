@@ -91,7 +91,8 @@ def markdown(r: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def run(cfg: DictConfig) -> None:
+def run(cfg: DictConfig, out: Path | None = None) -> dict:
+    """Write energy.json / energy.md; returns the report."""
     if cfg.checkpoint:
         path = Path(cfg.checkpoint)
         if not path.is_file():
@@ -107,7 +108,9 @@ def run(cfg: DictConfig) -> None:
     cfg = evaluation_config(student_sensors(cfg))
     env = make_env(cfg, num_envs=len(cfg.terrain.types))
     r = report(student, measure(student, env, STEPS), trained)
-    out = run_dir()
+    out = out or run_dir()
+    out.mkdir(parents=True, exist_ok=True)
     (out / "energy.json").write_text(json.dumps(r, indent=1))
     (out / "energy.md").write_text(markdown(r))
     print(markdown(r).split("## Layers")[0], flush=True)
+    return r

@@ -78,7 +78,8 @@ def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
     return table
 
 
-def run(cfg: DictConfig) -> None:
+def run(cfg: DictConfig, out: Path | None = None) -> dict:
+    """Evaluate; returns the results (also written as results.json / .md / .csv)."""
     ev = cfg.evaluate
     if ev.policy not in ("teacher", "student"):
         raise UserError(f"evaluate.policy={ev.policy!r}; choose teacher or student")
@@ -107,7 +108,8 @@ def run(cfg: DictConfig) -> None:
         name = student.cfg.name
     print(f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types at "
           f"{ev.speed * cfg.lighting.speed_scale} m/s, lighting {cfg.lighting.name}", flush=True)
-    out = run_dir()
+    out = out or run_dir()
+    out.mkdir(parents=True, exist_ok=True)
     recorder = None
     if cfg.record.mcap or cfg.record.rerun:
         recorder = RolloutRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg), f"evaluate-{out.name}")
@@ -125,3 +127,4 @@ def run(cfg: DictConfig) -> None:
     print((out / "results.md").read_text(), flush=True)
     if recorder is not None:
         print("[evaluate] recordings: " + ", ".join(str(p) for p in recorder.paths), flush=True)
+    return results

@@ -23,11 +23,13 @@ def latest_checkpoint(root: Path = Path("runs/train-teacher")) -> Path:
     return found[-1]
 
 
-def run(cfg: DictConfig) -> None:
+def run(cfg: DictConfig, out: Path | None = None) -> Path:
+    """Train; returns the path of the newest checkpoint."""
     teacher = OmegaConf.to_object(cfg.teacher_training)
     torch.set_num_threads(teacher.torch_threads)
     torch.manual_seed(cfg.seed)
-    out = run_dir()
+    out = out or run_dir()
+    out.mkdir(parents=True, exist_ok=True)
     resume_path = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint() if cfg.resume else None)
     payload = load_teacher_checkpoint(resume_path) if resume_path is not None else None  # fail before building anything
     env = make_env(cfg)
@@ -38,7 +40,7 @@ def run(cfg: DictConfig) -> None:
     remaining = teacher.iterations - runner.current_learning_iteration
     if remaining <= 0:
         print(f"[train-teacher] already trained {runner.current_learning_iteration} of {teacher.iterations} iterations", flush=True)
-        return
+        return resume_path
     print(f"[train-teacher] {env.num_envs} envs x {teacher.num_steps_per_env} steps, iterations "
           f"{runner.current_learning_iteration}..{teacher.iterations - 1}, run dir {out}", flush=True)
     recorder = None
@@ -54,3 +56,4 @@ def run(cfg: DictConfig) -> None:
     metrics_json(out / "metrics.csv")
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")
     print(f"[train-teacher] done: {out / 'latest.pt'}", flush=True)
+    return out / "latest.pt"
