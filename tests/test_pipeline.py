@@ -4,10 +4,7 @@ import json
 import subprocess
 import sys
 
-import pytest
 
-
-@pytest.mark.slow
 def test_pipeline_runs_every_stage_and_writes_the_tables(tmp_path):
     from tests.test_recording import _tiny_teacher
 

@@ -1,0 +1,81 @@
+"""Student cost: batch-1 forward latency per encoder at T = 4, and distillation speed against bare stepping.
+
+In one run: (a) for each encoder (cnn = mlp, resnet18) and kind (SNN, ANN), the median latency of
+one camera-frame update (encoder + GRU) plus one actor step for a single robot; (b) for 32 envs with
+the event camera on, env steps/s of DAgger iterations (teacher labels, student forward and
+backward, env stepping) against bare VecEnv stepping of the same env. Last line JSON.
+Usage: python bench/student_latency.py [--repeats 20] [--envs 32] [--iterations 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import time
+
+import torch
+
+from esparkour.algorithms.distillation import DAgger, DistillConfig
+from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
+from esparkour.policies.student import Student, StudentConfig
+from esparkour.sensors.suite import SensorConfig
+from esparkour.snn.neurons import NeuronConfig
+from esparkour.world.physics import SimConfig
+from esparkour.world.robot import RobotConfig
+from esparkour.world.terrain import TerrainConfig
+
+
+class ZeroTeacher(torch.nn.Module):
+    def forward(self, obs):
+        return torch.zeros(obs.batch_size[0], 12)
+
+
+def latency(encoder: str, spiking: bool, repeats: int) -> float:
+    student = Student(StudentConfig(encoder=encoder, spiking=spiking), NeuronConfig(), timesteps=4).eval()
+    frame, proprio = torch.rand(1, 2 * 58 * 87), torch.zeros(1, PROPRIO_DIM)
+    state = student.initial_state(1)
+    times = []
+    with torch.inference_mode():
+        for _ in range(repeats + 2):
+            t = time.perf_counter()
+            s = student.see(frame, proprio, state)
+            student.act(proprio, s)
+            times.append(time.perf_counter() - t)
+    return statistics.median(times[2:]) * 1e3
+
+
+def distill_speed(envs: int, iterations: int) -> dict:
+    env = ParkourEnv(envs, EnvConfig(), RobotConfig(), TerrainConfig(), SimConfig(), sensors=SensorConfig(events=True))
+    dagger = DAgger(env, ZeroTeacher(), Student(StudentConfig(), NeuronConfig(), 4), DistillConfig(warmup_iterations=0, mixing_iterations=1))
+    dagger.step()  # warm up
+    steps = envs * dagger.cfg.num_steps_per_env
+    t = time.perf_counter()
+    for _ in range(iterations):
+        dagger.step()
+    distill_rate = iterations * steps / (time.perf_counter() - t)
+    t = time.perf_counter()
+    with torch.inference_mode():
+        for _ in range(iterations * dagger.cfg.num_steps_per_env):
+            env.step(torch.zeros(envs, 12))
+    bare_rate = iterations * steps / (time.perf_counter() - t)
+    return {"distill_env_steps_per_s": round(distill_rate, 1), "bare_env_steps_per_s": round(bare_rate, 1),
+            "ratio": round(distill_rate / bare_rate, 3)}
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--repeats", type=int, default=20)
+    p.add_argument("--envs", type=int, default=32)
+    p.add_argument("--iterations", type=int, default=3)
+    args = p.parse_args()
+    torch.set_num_threads(2)
+    lat = {f"{enc}_{'snn' if s else 'ann'}_ms": round(latency(enc, s, args.repeats), 2) for enc in ("cnn", "resnet18") for s in (True, False)}
+    print(json.dumps(lat), flush=True)
+    speed = distill_speed(args.envs, args.iterations)
+    print(json.dumps({"bench": "student_latency", "timestep": 4, **lat, **speed}))
+
+
+if __name__ == "__main__":
+    main()
