@@ -3,7 +3,7 @@ profile: full
 seed: 0
 num_envs: 512
 timestep: 4
-checkpoint: null
+checkpoint: models/teacher-wip/latest.pt
 resume: false
 terrain:
   types:
@@ -132,7 +132,7 @@ env:
     ang_vel_xy: -0.05
     orientation: -1.0
     dof_acc: -2.5e-07
-    collision: -10.0
+    collision: -1.0
     action_rate: -0.1
     delta_torques: -1.0e-07
     torques: -1.0e-05
@@ -180,7 +180,69 @@ env:
     trunk_contact: true
   spawn_xy_noise: 0.2
   spawn_yaw_noise: 0.3
-teacher:
+sensors:
+  depth: false
+  events: false
+  camera:
+    width: 87
+    height: 58
+    render_width: 106
+    render_height: 60
+    crop_columns: 4
+    crop_bottom_rows: 2
+    hfov_deg: 87.0
+    mount:
+    - 0.27
+    - 0.0
+    - 0.03
+    mount_noise: 0.01
+    pitch_deg: 25.0
+    pitch_noise_deg: 5.0
+    max_depth: 2.0
+    period_steps: 5
+  shading:
+    sun_elevation_deg: 50.0
+    sun_azimuth_deg: 30.0
+    ambient: 0.35
+    sky: 0.9
+    albedo_min: 0.15
+    albedo_max: 0.85
+    coarse_cell: 0.25
+    fine_cell: 0.06
+    seed: 0
+  event_camera:
+    model: linearized
+    threshold_pos: 0.3
+    threshold_neg: 0.3
+    threshold_sigma: 0.03
+    refractory_s: 0.0005
+    log_eps: 0.0001
+    dynamic_range_db: 120.0
+    full_scale: 100.0
+    internal_period_steps: 1
+    window_s: 0.1
+    seed: 0
+lighting:
+  name: normal
+  illumination: 1.0
+  speed_scale: 1.0
+  shot_noise_hz: 0.001
+  leak_hz: 0.01
+  exposure_reference: 1.0
+  depth_dynamic_range_db: 60.0
+  glare_dropout: 0.9
+  dark_dropout: 0.9
+  depth_noise: 0.005
+  exposure_s: 0.0
+record:
+  mcap: true
+  rerun: true
+  robots: 1
+  flush_every: 50
+  every_iterations: 200
+  steps: 500
+teacher: null
+teacher_training:
   iterations: 3000
   num_steps_per_env: 24
   save_interval: 20
@@ -208,6 +270,38 @@ teacher:
     value_loss_coef: 1.0
     max_grad_norm: 1.0
     use_clipped_value_loss: true
+  torch_threads: 2
+student:
+  name: event_snn
+  encoder: cnn
+  input: events
+  spiking: true
+  feature_dim: 32
+  hidden: 512
+  latent_dim: 32
+  actor_hidden:
+  - 512
+  - 256
+  - 128
+  yaw_weight: 1.0
+neuron:
+  kind: if
+  v_threshold: 1.0
+  v_reset: 0.0
+  soft_reset: false
+  beta: 0.5
+  gamma: 0.5
+  surrogate: sigmoid
+  surrogate_alpha: 4.0
+  detach_reset: true
+distill:
+  warmup_iterations: 100
+  dagger_iterations: 900
+  mixing_iterations: 300
+  num_steps_per_env: 24
+  learning_rate: 0.001
+  max_grad_norm: 1.0
+  save_interval: 20
   torch_threads: 2
 evaluate:
   policy: teacher
