@@ -157,3 +157,15 @@ def test_sensor_groups_join_the_env_only_when_enabled():
     obs = env.step(torch.zeros(2, 12))[0]
     assert obs["depth"].shape == (2, 58 * 87) and obs["events"].shape == (2, 2 * 58 * 87)
     assert 0.2 < obs["depth"].min() and obs["depth"].max() <= 2.0
+
+
+def test_time_bins_spread_a_windows_events_evenly_and_binary():
+    from esparkour.sensors.events import time_bins
+
+    counts = np.zeros((1, 2, 1, 3), np.float32)
+    counts[0, 0, 0] = [0, 2, 9]  # 2 events over 4 bins: two bins fire; 9 events: every bin fires
+    counts[0, 1, 0] = [1, 0, 4]
+    bins = time_bins(counts, 4)
+    assert bins.shape == (1, 4, 2, 1, 3) and set(np.unique(bins)) <= {0.0, 1.0}
+    assert bins[0, :, 0, 0].sum(axis=0).tolist() == [0, 2, 4]
+    assert bins[0, :, 1, 0].sum(axis=0).tolist() == [1, 0, 4]

@@ -113,3 +113,21 @@ def test_energy_report_reproduces_the_resnet_row_on_a_rollout():
     assert enc["snn"]["layers"][0]["macs"] == pytest.approx(8.00e6, rel=0.01) and enc["snn"]["layers"][0]["input"] == "analog"
     assert all(row["input"] == "spikes" for row in enc["snn"]["layers"][1:-1]), "every conv after the stem sees spikes"
     assert enc["snn"]["sops"] > 0 and "Table II" in markdown(r)
+
+
+def test_time_bin_coding_puts_the_stem_on_spikes_and_below_the_count_coding_floor():
+    from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
+    from esparkour.policies.student import Student, StudentConfig
+    from esparkour.sensors.suite import SensorConfig
+    from esparkour.stages.energy_report import measure, report
+    from esparkour.world.physics import SimConfig
+    from esparkour.world.robot import RobotConfig
+    from esparkour.world.terrain import TerrainConfig
+
+    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["step"], num_levels=2), SimConfig(nthread=1),
+                     sensors=SensorConfig(events=True, event_bins=4))
+    student = Student(StudentConfig(input_coding="time_bins", hidden=32, actor_hidden=[32]), NeuronConfig(), timesteps=4).eval()
+    r = report(student, measure(student, env, steps=6), trained=False)
+    enc = r["modules"]["encoder"]
+    assert enc["snn"]["layers"][0]["input"] == "spikes" and enc["snn"]["macs"] == 0
+    assert enc["energy_ratio"] < 4.6 * 7.17e6 / (4.6 * 3.31e7), "below the 21.7 % floor of count coding"

@@ -34,6 +34,9 @@ class StudentConfig:
     name: str = "event_snn"
     encoder: str = "cnn"  # cnn | mlp | resnet18
     input: str = "events"  # events | depth
+    # counts: the 100 ms count frame, repeated over T (the stem is an analog MAC layer);
+    # time_bins: T binary event maps, one per time bin (spiking students only; the stem sees spikes)
+    input_coding: str = "counts"
     spiking: bool = True
     feature_dim: int = 32
     hidden: int = 512  # GRU
@@ -56,6 +59,10 @@ class Student(nn.Module):
         super().__init__()
         if cfg.name not in STUDENTS:
             raise ValueError(f"student={cfg.name!r}; choose from {STUDENTS}")
+        if cfg.input_coding not in ("counts", "time_bins"):
+            raise ValueError(f"student.input_coding={cfg.input_coding!r}; choose counts or time_bins")
+        if cfg.input_coding == "time_bins" and not (cfg.spiking and cfg.input == "events"):
+            raise ValueError("student.input_coding=time_bins needs a spiking student on events")
         self.cfg, self.num_actions = cfg, num_actions
         self.timesteps = timesteps if cfg.spiking else 1
         spiking_neuron = neuron if cfg.spiking else None
@@ -74,8 +81,11 @@ class Student(nn.Module):
 
     def see(self, frame: torch.Tensor, proprio: torch.Tensor, state: dict) -> dict:
         """Update the recurrent state with a new camera frame (B, C*58*87 flat)."""
-        img = frame.reshape(frame.shape[0], self.in_channels, 58, 87)
-        features = self.encoder(self._repeat(img)).mean(0)
+        if self.cfg.input_coding == "time_bins":  # [B, T*C*H*W] -> [T, B, C, H, W]: one binary map per step
+            seq = frame.reshape(frame.shape[0], self.timesteps, self.in_channels, 58, 87).transpose(0, 1)
+        else:
+            seq = self._repeat(frame.reshape(frame.shape[0], self.in_channels, 58, 87))
+        features = self.encoder(seq).mean(0)
         blind = proprio.clone()
         blind[:, YAW_SLICE] = 0.0  # the student never sees the privileged yaw
         out, h = self.gru(torch.cat([features, blind], 1).unsqueeze(0), state["h"])

@@ -141,6 +141,18 @@ class FrameDiffEventModel(_EventModel):
         return counts
 
 
+def time_bins(counts: np.ndarray, bins: int) -> np.ndarray:
+    """Count frames (N, 2, H, W) -> binary event maps (N, bins, 2, H, W): the window cut into ``bins``
+    equal time bins, a pixel set in a bin if it fired there.
+
+    A count frame knows how many events a pixel emitted, not when; they are spread evenly over the
+    window (the linearized model's constant rate), bin k getting floor((k+1) n / bins) - floor(k n / bins).
+    """
+    n = counts.astype(np.int64)[:, None]
+    k = np.arange(bins).reshape(1, bins, 1, 1, 1)
+    return ((((k + 1) * n) // bins - (k * n) // bins) > 0).astype(np.float32)
+
+
 def event_list(counts: np.ndarray, t0: float, duration: float, rng: np.random.Generator) -> np.ndarray:
     """Events of one count frame (2, H, W) as a structured array (x, y, t, p), sorted by time.
 

@@ -15,7 +15,7 @@ import numpy as np
 from esparkour.envs.state import RobotState
 from esparkour.sensors.camera import CameraConfig, camera_poses, quat_to_matrix
 from esparkour.sensors.depth import degrade_depth
-from esparkour.sensors.events import EventCameraConfig, FrameDiffEventModel, LinearizedEventModel, log_intensity
+from esparkour.sensors.events import EventCameraConfig, FrameDiffEventModel, LinearizedEventModel, log_intensity, time_bins
 from esparkour.sensors.flow import CAM_TO_OPTICAL, camera_twist, optical_flow
 from esparkour.sensors.intensity import ShadingConfig, render_intensity
 from esparkour.sensors.lighting import LightingConfig
@@ -29,6 +29,7 @@ EVENT_MODELS = ("linearized", "frame_diff")
 class SensorConfig:
     depth: bool = False  # add the "depth" observation group (N, H*W), metres
     events: bool = False  # add the "events" observation group (N, 2*H*W), counts per window
+    event_bins: int = 0  # > 0: the group holds that many binary time-bin maps instead (N, bins*2*H*W)
     camera: CameraConfig = field(default_factory=CameraConfig)
     shading: ShadingConfig = field(default_factory=ShadingConfig)
     event_camera: EventCameraConfig = field(default_factory=EventCameraConfig)
@@ -130,5 +131,6 @@ class SensorSuite:
         if self.cfg.depth:
             groups["depth"] = self.depth_frame.reshape(self.num_envs, -1)
         if self.cfg.events:
-            groups["events"] = self.event_frame.reshape(self.num_envs, -1)
+            frames = time_bins(self.event_frame, self.cfg.event_bins) if self.cfg.event_bins > 0 else self.event_frame
+            groups["events"] = frames.reshape(self.num_envs, -1)
         return groups

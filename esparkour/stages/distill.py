@@ -35,6 +35,7 @@ def student_sensors(cfg: DictConfig) -> DictConfig:
     with open_dict(cfg):
         cfg.sensors.events = cfg.student.input == "events"
         cfg.sensors.depth = cfg.student.input == "depth"
+        cfg.sensors.event_bins = int(cfg.timestep) if cfg.student.input_coding == "time_bins" else 0
     return cfg
 
 

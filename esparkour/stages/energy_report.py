@@ -65,7 +65,8 @@ def report(student: Student, layers: dict[str, list], trained: bool) -> dict:
                          "ops_ratio": (snn["macs"] + snn["sops"]) / ann["macs"], "energy_ratio": snn["energy_mj"] / ann["energy_mj"],
                          "saving": 1 - snn["energy_mj"] / ann["energy_mj"]}
     return {"student": student.cfg.name, "encoder": student.cfg.encoder, "spiking": student.cfg.spiking, "timestep": t,
-            "input_coding": "count frame repeated over T (the stem is an analog MAC layer)", "trained_weights": trained,
+            "input_coding": ("T binary time-bin event maps (the stem sees spikes: SOPs)" if student.cfg.input_coding == "time_bins"
+                             else "count frame repeated over T (the stem is an analog MAC layer)"), "trained_weights": trained,
             "e_mac_pj": E_MAC_PJ, "e_ac_pj": 0.9, "modules": modules}
 
 
@@ -100,6 +101,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         student, payload = load_student(path)
         for key, value in payload["infos"]["student"].items():
             cfg.student[key] = value
+        cfg.timestep = int(payload["infos"]["timestep"])  # the student's T decides its input coding
         trained = True
     else:
         student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep))

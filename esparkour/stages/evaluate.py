@@ -94,6 +94,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         student, payload = load_student(checkpoint)
         for key, value in payload["infos"]["student"].items():
             cfg.student[key] = value
+        cfg.timestep = int(payload["infos"]["timestep"])  # the student's T decides its input coding
         cfg = student_sensors(cfg)
     cfg = evaluation_config(cfg)
     num_types = len(cfg.terrain.types)
