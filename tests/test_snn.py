@@ -131,3 +131,26 @@ def test_time_bin_coding_puts_the_stem_on_spikes_and_below_the_count_coding_floo
     enc = r["modules"]["encoder"]
     assert enc["snn"]["layers"][0]["input"] == "spikes" and enc["snn"]["macs"] == 0
     assert enc["energy_ratio"] < 4.6 * 7.17e6 / (4.6 * 3.31e7), "below the 21.7 % floor of count coding"
+
+
+@pytest.mark.parametrize("kind", ["if", "lif"])
+def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind):
+    import nir
+
+    from esparkour.policies.student import Student, StudentConfig
+    from esparkour.snn.nir_export import export, run_graph
+
+    torch.manual_seed(0)
+    student = Student(StudentConfig(hidden=32, actor_hidden=[64, 32]), NeuronConfig(kind=kind, beta=0.75, gamma=0.6), timesteps=4).eval()
+    with torch.no_grad():
+        for p in student.encoder.parameters():
+            p.mul_(4.0)  # enough drive that the neurons really fire
+    frames = (torch.rand(4, 3, 2, 58, 87) < 0.2).float()  # binary event maps, T = 4
+    for net, x, shape in ((student.encoder.net, frames, (2, 58, 87)), (student.actor, torch.randn(4, 3, 85) * 2, (85,))):
+        path = tmp_path / "net.nir"
+        nir.write(str(path), export(net, shape))
+        graph = nir.read(str(path))
+        with torch.no_grad():
+            expected = net(x)
+        assert torch.allclose(run_graph(graph, x), expected, atol=1e-4)
+    assert student.encoder.net[1](student.encoder.net[0](frames)).mean() > 0.01, "the encoder's first layer fires"

@@ -6,7 +6,8 @@ hooks on every Conv2d and Linear record the fraction of non-zero inputs, so firi
 real rollouts. The ANN column is the same network with every layer counted as MACs at T = 1; the
 SNN column counts analog-input layers as MACs once and spike-input layers as SOPs = fr x T x MACs
 (DESIGN section 7). The GRU is analog in both and counted as MACs: 3 (in + hidden) hidden per frame.
-Writes ``energy.json`` and ``energy.md`` (the paper's Tables II and III, then every layer).
+Writes ``energy.json`` and ``energy.md`` (the paper's Tables II and III, then every layer), and for
+a spiking student its encoder and actor as NIR files (``student_encoder.nir``, ``student_actor.nir``).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import Student, load_student
 from esparkour.snn.energy import E_MAC_PJ, OpCounter, energy_table
+from esparkour.snn.nir_export import export_student
 from esparkour.stages.common import run_dir
 from esparkour.stages.distill import student_sensors
 from esparkour.stages.evaluate import evaluation_config
@@ -112,7 +114,11 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     r = report(student, measure(student, env, STEPS), trained)
     out = out or run_dir()
     out.mkdir(parents=True, exist_ok=True)
+    if student.cfg.spiking:
+        r["nir"] = export_student(student, out)
     (out / "energy.json").write_text(json.dumps(r, indent=1))
     (out / "energy.md").write_text(markdown(r))
     print(markdown(r).split("## Layers")[0], flush=True)
+    if "nir" in r:
+        print("[energy-report] NIR: " + "; ".join(f"{k}: {v}" for k, v in r["nir"].items()), flush=True)
     return r
