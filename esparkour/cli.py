@@ -70,6 +70,8 @@ def validate_overrides(stage: str, args: list[str]) -> None:
     parsed = get_args_parser().parse_args(args)
     if parsed.help or parsed.hydra_help or parsed.info or parsed.shell_completion:
         return
+    if parsed.multirun and parsed.cfg:
+        _fail(stage, "--cfg shows one job's config; drop -m (or --cfg) ")
     try:
         overrides = OverridesParser.create().parse_overrides(parsed.overrides)
     except Exception as err:  # hydra's OverrideParseException and friends

@@ -103,3 +103,15 @@ def test_a_two_job_sweep_runs_and_report_aggregates_it(tmp_path):
     assert [r["overrides"].split()[0] for r in rows] == ["lighting=normal", "lighting=high_speed"]
     assert all(0.0 <= r["success_gap"] <= 1.0 for r in rows)
     assert (sweep / "sweep.png").is_file() and "success_gap" in (sweep / "sweep.md").read_text()
+
+
+def test_shipped_launchers_compose_and_joblib_runs_a_sweep(tmp_path):
+    slurm = esparkour("distill", "--cfg", "hydra", "hydra/launcher=slurm", "hydra.launcher.partition=gpu")
+    assert slurm.returncode == 0, slurm.stderr
+    launcher = yaml.safe_load(slurm.stdout)["hydra"]["launcher"]
+    assert "SlurmLauncher" in launcher["_target_"] and launcher["partition"] == "gpu" and launcher["timeout_min"] == 720
+    sweep = tmp_path / "sweep"
+    out = esparkour("terrain-preview", "-m", "hydra/launcher=local_parallel", "terrain=gap,flat", "terrain.num_levels=2",
+                    f"hydra.sweep.dir={sweep}")
+    assert out.returncode == 0, out.stderr
+    assert (sweep / "0" / "terrain.png").is_file() and (sweep / "1" / "terrain.png").is_file()
