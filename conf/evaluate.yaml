@@ -9,3 +9,4 @@ record:
   mcap: true
   rerun: true
   robots: 5  # one per terrain type
+  every_steps: 2  # 25 Hz (camera frames and episode ends always): keeps recording under 10 % of evaluate's time

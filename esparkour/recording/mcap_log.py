@@ -18,6 +18,7 @@ import numpy as np
 from foxglove_schemas_protobuf.FrameTransforms_pb2 import FrameTransforms
 from foxglove_schemas_protobuf.RawImage_pb2 import RawImage
 from foxglove_schemas_protobuf.SceneUpdate_pb2 import SceneUpdate
+from google.protobuf.timestamp_pb2 import Timestamp
 from mcap.writer import CompressionType, Writer
 from mcap_protobuf.schema import build_file_descriptor_set
 
@@ -47,6 +48,10 @@ class McapLog:
             ("/camera/event_stream", PB["EventWindow"]), ("/joints", PB["JointState"]), ("/action", PB["Action"]),
             ("/reward", PB["Reward"]), ("/episode", PB["EpisodeEvent"]))}
         self._scene_sent = False
+        self._transforms = FrameTransforms()
+        for name in scene.bodies:
+            self._transforms.transforms.add(parent_frame_id="world", child_frame_id=name)
+        self._stamp = Timestamp()
 
     def _channel(self, topic: str, cls) -> int:
         name = cls.DESCRIPTOR.full_name
@@ -86,10 +91,10 @@ class McapLog:
         if not self._scene_sent:
             self._add("/scene", self._scene_update(t), t)
             self._scene_sent = True
-        tfs = FrameTransforms()  # world -> every robot body, one message per step
-        for name, pos, quat in zip(self.scene.bodies, step.body_pos.tolist(), step.body_quat.tolist()):
-            tf = tfs.transforms.add(parent_frame_id="world", child_frame_id=name)
-            set_time(tf.timestamp, t)
+        tfs = self._transforms  # world -> every robot body, one message per step, refilled in place
+        set_time(self._stamp, t)
+        for tf, pos, quat in zip(tfs.transforms, step.body_pos.tolist(), step.body_quat.tolist()):
+            tf.timestamp.CopyFrom(self._stamp)
             tf.translation.x, tf.translation.y, tf.translation.z = pos
             tf.rotation.w, tf.rotation.x, tf.rotation.y, tf.rotation.z = quat
         self._add("/tf", tfs, t)

@@ -16,7 +16,8 @@ class RecordConfig:
     mcap: bool = False
     rerun: bool = False
     robots: int = 1  # robots to record, one per terrain type first
-    flush_every: int = 50  # steps between flushes: what a killed run can lose at most
+    flush_every: int = 50  # recorded steps between flushes: what a killed run can lose at most
+    every_steps: int = 1  # record every Nth policy step (camera frames and episode ends always)
     every_iterations: int = 100  # training: record one rollout every N iterations
     steps: int = 500  # training: policy steps per recorded rollout
 
@@ -91,7 +92,10 @@ class RolloutRecorder:
                 ends[int(i)] = {"outcome": outcome, "goals_reached": int(end["goals_reached"][k]), "distance_m": float(end["distance_m"][k]),
                                 "motor_energy_j": float(end["motor_energy_j"][k]), "length_s": float(end["length_s"][k])}
         terms = env.last_reward_terms
+        due = (self.steps - 1) % max(1, self.cfg.every_steps) == 0 or frame
         for i, logs in self.logs.items():
+            if not (due or i in ends):
+                continue
             step = Step(time_s=t, body_pos=env.xpos[i, self.scene_bodies].copy(), body_quat=self.xquat[i, self.scene_bodies].copy(),
                         joint_pos=env.physics.qpos[i, 7:].copy(), joint_vel=env.physics.qvel[i, 6:].copy(), torque=env.torques[i].copy(),
                         action=actions[i].copy(), target=env.physics.ctrl[i].copy(), reward=float(reward[i]),
