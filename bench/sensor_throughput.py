@@ -46,7 +46,7 @@ def measure(num_envs: int, rounds: int, model: str, lighting: LightingConfig) ->
         targets = env.physics.ctrl.copy()
         t = time.perf_counter()
         for _ in range(period):
-            env.physics.step(targets, env.sim_cfg.decimation)
+            env.physics.step(targets, env.sim_cfg.decimation, env.sim_cfg.exact_motor_energy)
         phys_t += time.perf_counter() - t
     return {"envs": num_envs, "event_model": model, "lighting": lighting.name,
             "frame_ms": round(1e3 * sense_t / rounds, 2), "physics_ms": round(1e3 * phys_t / rounds, 2),

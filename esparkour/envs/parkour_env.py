@@ -138,7 +138,7 @@ class ParkourEnv(VecEnv):
         applied = self.delayed_actions if self.env_cfg.randomization.action_delay else self.actions
         self.delayed_actions = self.actions.copy()
         targets = self.default_pose + self.action_scale * applied
-        energy, self.torques = self.physics.step(targets, self.sim_cfg.decimation)
+        energy, self.torques = self.physics.step(targets, self.sim_cfg.decimation, self.sim_cfg.exact_motor_energy)
         self.motor_energy += energy
         ep_len = self.episode_length_buf.numpy()
         ep_len += 1

@@ -35,6 +35,7 @@ def evaluation_config(cfg: DictConfig) -> DictConfig:
         cfg.env.curriculum.fixed_level = ev.level
         cfg.env.commands.fixed_speed = ev.speed
         cfg.env.randomization.push_interval_s = 0.0
+        cfg.sim.exact_motor_energy = True  # energy per substep, for the motor-energy tables
     return cfg
 
 

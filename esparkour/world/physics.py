@@ -18,6 +18,7 @@ class SimConfig:
     episode_length_s: float = 20.0
     nthread: int = 0  # 0: all cores
     unstable_velocity: float = 500.0  # |qvel| above this (m/s or rad/s) counts as a physics blow-up
+    exact_motor_energy: bool = False  # per-substep motor energy (evaluate turns it on; training does not need it)
 
     @property
     def policy_dt(self) -> float:
@@ -63,25 +64,34 @@ class BatchedPhysics:
     def set_const(self, ids: np.ndarray) -> None:
         self.batch.set_const(ids)
 
-    def step(self, targets: np.ndarray, substeps: int) -> tuple[np.ndarray, np.ndarray]:
+    def step(self, targets: np.ndarray, substeps: int, exact_energy: bool = True) -> tuple[np.ndarray, np.ndarray]:
         """Hold joint targets for ``substeps`` physics steps.
 
-        Returns the motor energy sum |tau qdot| dt over the substeps (N,) and the last torques (N, 12).
+        Returns the motor energy sum |tau qdot| dt (N,) and the last torques (N, 12). With
+        ``exact_energy`` one ``rollout`` call records every substep's torques and velocities (about
+        15 % dearer than bare stepping); without, one ``step`` call and the energy is the last
+        substep's power times the policy period (what training needs: it never reads the energy).
         """
         self.ctrl[:] = targets
         dt = self.model.opt.timestep
-        start_vel = self.qvel[:, 6:].copy()
+        start_vel = self.qvel[:, 6:].copy() if exact_energy else None
         time_before = self.time.copy()
         self.blown_up[:] = False
-        try:  # one call for all substeps, recording what the energy sum needs after each of them
-            self._record = self.batch.rollout(substeps, record=("actuator_force", "qvel"), out=self._record)
+        try:
+            if exact_energy:
+                self._record = self.batch.rollout(substeps, record=("actuator_force", "qvel"), out=self._record)
+            else:
+                self.batch.step(nstep=substeps)
         except mujoco.batch.SimulationError as err:
             self.blown_up[np.asarray(getattr(err, "ids", []), dtype=np.int64)] = True
             self._record = None
             return np.zeros(self.num_envs), self.actuator_force.copy()
-        force, vel = self._record["actuator_force"], self._record["qvel"][:, :, 6:]
         # a diverged simulation stops stepping (rollout) or is reset to time 0 (MuJoCo): time falls behind
         self.blown_up |= self.time < time_before + (substeps - 0.5) * dt
+        if not exact_energy:
+            torques = self.actuator_force.copy()
+            return np.abs(torques * self.qvel[:, 6:]).sum(axis=1) * dt * substeps, torques
+        force, vel = self._record["actuator_force"], self._record["qvel"][:, :, 6:]
         return motor_energy(force, start_vel, vel, dt), force[:, -1].copy()
 
     def reset(self, ids: np.ndarray, qpos: np.ndarray, qvel: np.ndarray, ctrl: np.ndarray) -> None:
