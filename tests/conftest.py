@@ -22,4 +22,7 @@ def make_test_env(num_envs: int = 8, types=("flat",), levels: int = 2, seed: int
 
 @pytest.fixture
 def flat_env() -> ParkourEnv:
-    return make_test_env(randomize=False)
+    """Flat ground, nominal physics, and no stall termination: a robot may stand as long as it likes."""
+    from esparkour.envs.parkour_env import TerminationConfig
+
+    return make_test_env(randomize=False, termination=TerminationConfig(stall_s=0.0))

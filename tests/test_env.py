@@ -112,3 +112,19 @@ def test_rsl_rl_runner_trains_two_iterations(tmp_path):
     after = runner.alg.actor.state_dict()
     assert any(not torch.equal(before[k], after[k]) for k in before), "PPO did not update the actor"
     assert (tmp_path / "model_1.pt").is_file()
+
+
+def test_a_robot_that_stands_still_while_commanded_to_move_is_stopped():
+    from esparkour.envs.goals import CommandConfig
+    from esparkour.envs.parkour_env import TerminationConfig
+
+    env = make_test_env(num_envs=2, randomize=False, commands=CommandConfig(fixed_speed=1.0),
+                        termination=TerminationConfig(stall_s=1.0, stall_distance=0.3))
+    ended_at = None
+    for k in range(1, 60):
+        _, _, done, extras = env.step(torch.zeros(2, 12))
+        if done.any():
+            ended_at = k
+            assert not extras["time_outs"].any(), "a stall is a failure, not a time-out"
+            break
+    assert ended_at == 50, "stopped at the first check, one second in"

@@ -34,6 +34,11 @@ class TerminationConfig:
     max_roll_pitch: float = 1.5  # rad
     min_base_height: float = -0.25  # m, relative to the track surface (z = 0)
     trunk_contact: bool = True  # end the episode when the trunk hits the ground or an obstacle
+    # A robot commanded to move that covers less than stall_distance in stall_s seconds is stopped
+    # (a failure, like a fall). Without it our teacher learned to stand before obstacles, where
+    # facing the goal keeps paying the yaw reward. 0 disables it (evaluate does).
+    stall_s: float = 4.0
+    stall_distance: float = 0.3
 
 
 @dataclass
@@ -92,6 +97,7 @@ class ParkourEnv(VecEnv):
         self.torques = np.zeros((n, self.num_actions))
         self.last_torques = np.zeros_like(self.torques)
         self.origin = np.zeros((n, 3))
+        self.stall_anchor = np.zeros((n, 2))  # where each robot stood at its last stall check
         self.motor_energy = np.zeros(n)
         self.reward_scales = env.rewards.scales()
         self.episode_sums: dict[str, np.ndarray] = {k: np.zeros(n) for k in self.reward_scales}
@@ -164,7 +170,7 @@ class ParkourEnv(VecEnv):
             self.episode_sums[k] += v
         self.episode_return += reward
 
-        fell = self._fell() | unstable
+        fell = self._fell() | unstable | self._stalled(ep_len)
         success = self.goals.finished()
         time_out = (ep_len >= self.max_episode_length) & ~fell & ~success
         done = fell | success | time_out
@@ -200,6 +206,18 @@ class ParkourEnv(VecEnv):
         s = self.state
         fell = (np.abs(s.roll) > t.max_roll_pitch) | (np.abs(s.pitch) > t.max_roll_pitch) | (s.base_pos[:, 2] < t.min_base_height)
         return fell | (s.trunk_contact & t.trunk_contact)
+
+    def _stalled(self, ep_len: np.ndarray) -> np.ndarray:
+        """Robots that were commanded to move but stayed within stall_distance over the last stall_s."""
+        t = self.env_cfg.termination
+        if t.stall_s <= 0:
+            return np.zeros(self.num_envs, dtype=bool)
+        window = max(1, int(round(t.stall_s / self.dt)))
+        check = (ep_len > 0) & (ep_len % window == 0) & (ep_len < self.max_episode_length)  # the end is a time-out
+        moved = np.linalg.norm(self.state.base_pos[:, :2] - self.stall_anchor, axis=1)
+        stalled = check & (moved < t.stall_distance) & (self.goals.speed > 0.3)
+        self.stall_anchor[check] = self.state.base_pos[check, :2]
+        return stalled
 
     def course_length(self, ids: np.ndarray) -> np.ndarray:
         """Straight-line distance from each robot's origin to its last goal."""
@@ -257,6 +275,7 @@ class ParkourEnv(VecEnv):
         origin = self.layout.origins[level, col].copy()
         origin[:, :2] += self.rng.uniform(-self.env_cfg.spawn_xy_noise, self.env_cfg.spawn_xy_noise, (k, 2))
         self.origin[ids] = origin
+        self.stall_anchor[ids] = origin[:, :2]
         qpos = np.zeros((k, self.model.nq))
         qpos[:, :3] = origin + np.array([0.0, 0.0, self.robot_cfg.spawn_height])
         qpos[:, 2] += self.layout.heightmap.height(origin[:, :2])

@@ -36,6 +36,7 @@ def evaluation_config(cfg: DictConfig) -> DictConfig:
         cfg.env.commands.fixed_speed = ev.speed
         cfg.env.randomization.push_interval_s = 0.0
         cfg.sim.exact_motor_energy = True  # energy per substep, for the motor-energy tables
+        cfg.env.termination.stall_s = 0.0  # a robot may stand: it just does not succeed
     return cfg
 
 
