@@ -43,6 +43,14 @@ def load_checkpoint(path: str | Path, kind: str, required: tuple[str, ...]) -> d
     return payload
 
 
+def load_weights(module: torch.nn.Module, state: dict, path: str | Path, what: str) -> None:
+    """load_state_dict, turning a shape mismatch into a UserError that names the file."""
+    try:
+        module.load_state_dict(state)
+    except RuntimeError as err:
+        raise UserError(f"checkpoint {path}: {what} weights do not fit ({str(err).splitlines()[0]})") from err
+
+
 def check_match(path: str | Path, saved: dict[str, Any], current: dict[str, Any]) -> None:
     """Refuse a checkpoint whose shapes differ from what the current config builds, naming each key."""
     diffs = [f"{k}: checkpoint {saved.get(k)!r} vs config {v!r}" for k, v in current.items() if saved.get(k) != v]

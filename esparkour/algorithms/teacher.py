@@ -14,9 +14,8 @@ from rsl_rl.models import MLPModel
 from rsl_rl.runners import OnPolicyRunner
 from tensordict import TensorDict
 
-from esparkour.algorithms.checkpoint import check_match, load_checkpoint, save_atomic
+from esparkour.algorithms.checkpoint import check_match, load_checkpoint, load_weights, save_atomic
 from esparkour.config import TeacherConfig
-from esparkour.errors import UserError
 from esparkour.reports.metrics import CsvLog
 
 KIND = "teacher"
@@ -131,9 +130,6 @@ def load_teacher_policy(path: str | Path, obs_dims: dict[str, int], num_actions:
     actor = MLPModel(dummy, {"actor": ["policy"]}, "actor", num_actions, hidden_dims=list(infos["actor_hidden"]),
                      activation=infos["activation"], obs_normalization=normalised,
                      distribution_cfg={"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"})
-    try:
-        actor.load_state_dict(payload["actor_state_dict"])
-    except RuntimeError as err:
-        raise UserError(f"checkpoint {path}: actor weights do not fit ({str(err).splitlines()[0]})") from err
+    load_weights(actor, payload["actor_state_dict"], path, "actor")
     actor.eval()
     return actor, infos

@@ -114,15 +114,11 @@ REQUIRED = ("student_state_dict", "optimizer_state_dict", "iter")
 
 def load_student(path, num_actions: int = 12) -> tuple[Student, dict]:
     """Rebuild a student from its checkpoint alone (its config travels in the file)."""
-    from esparkour.algorithms.checkpoint import load_checkpoint
-    from esparkour.errors import UserError
+    from esparkour.algorithms.checkpoint import load_checkpoint, load_weights
 
     payload = load_checkpoint(path, KIND, REQUIRED)
     infos = payload["infos"]
     student = Student(StudentConfig(**infos["student"]), NeuronConfig(**infos["neuron"]), int(infos["timestep"]), num_actions)
-    try:
-        student.load_state_dict(payload["student_state_dict"])
-    except RuntimeError as err:
-        raise UserError(f"checkpoint {path}: student weights do not fit ({str(err).splitlines()[0]})") from err
+    load_weights(student, payload["student_state_dict"], path, "student")
     student.eval()
     return student, payload

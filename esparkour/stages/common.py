@@ -7,12 +7,23 @@ from pathlib import Path
 from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
+from esparkour.errors import UserError
+
 
 def run_dir() -> Path:
     """The Hydra output directory of this job (``runs/STAGE/DATE/TIME`` by default)."""
     path = Path(HydraConfig.get().runtime.output_dir)
     path.mkdir(parents=True, exist_ok=True)
     return path
+
+
+def latest_checkpoint(stage: str) -> Path:
+    """The newest ``latest.pt`` of any run of ``stage`` under ``runs/`` (what ``resume=true`` continues)."""
+    root = Path("runs") / stage
+    found = sorted(root.glob("**/latest.pt"), key=lambda p: p.stat().st_mtime)
+    if not found:
+        raise UserError(f"resume=true but no checkpoint (latest.pt) under {root}/; pass checkpoint=PATH")
+    return found[-1]
 
 
 def config_snapshot(cfg: DictConfig) -> dict:

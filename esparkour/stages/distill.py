@@ -23,7 +23,7 @@ from esparkour.policies.student import KIND, REQUIRED, Student
 from esparkour.recording.recorder import SampledRecorder
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
-from esparkour.stages.common import config_snapshot, run_dir
+from esparkour.stages.common import config_snapshot, latest_checkpoint, run_dir
 
 DEFAULT_TEACHER = Path("models/teacher/model.pt")
 COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss"]
@@ -39,13 +39,6 @@ def student_sensors(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
-def _latest(root: Path = Path("runs/distill")) -> Path:
-    found = sorted(root.glob("**/latest.pt"), key=lambda p: p.stat().st_mtime)
-    if not found:
-        raise UserError(f"resume=true but no checkpoint (latest.pt) under {root}/; pass checkpoint=PATH")
-    return found[-1]
-
-
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
     """Distil; returns the path of the newest student checkpoint."""
     dcfg = OmegaConf.to_object(cfg.distill)
@@ -54,7 +47,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     teacher_path = Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
     if not teacher_path.is_file():
         raise UserError(f"teacher checkpoint not found: {teacher_path} (pass teacher=PATH, e.g. models/teacher-wip/latest.pt)")
-    resume = Path(cfg.checkpoint) if cfg.checkpoint else (_latest() if cfg.resume else None)
+    resume = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint("distill") if cfg.resume else None)
     payload = load_checkpoint(resume, KIND, REQUIRED) if resume is not None else None
     cfg = student_sensors(cfg)
     env = make_env(cfg)

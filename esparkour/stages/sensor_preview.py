@@ -15,10 +15,9 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 
 from esparkour.config import config_dir
 from esparkour.envs.factory import make_env
-from esparkour.errors import UserError
 from esparkour.reports.sensor_strip import plot_sensor_strip
 from esparkour.sensors.lighting import LightingConfig
-from esparkour.sensors.suite import SensorConfig, SensorSuite
+from esparkour.sensors.suite import SensorSuite
 from esparkour.stages.common import run_dir
 
 CONDITIONS = ("normal", "overexposed", "underexposed", "high_speed")
@@ -58,8 +57,6 @@ def run(cfg: DictConfig) -> None:
         rows[name] = dolly(env, suite, cfg.evaluate.speed * lighting.speed_scale, frames=6)
         totals[name] = {"events_per_frame": float(rows[name][1].sum() / len(rows[name][1])),
                         "depth_holes": float((rows[name][0] == 0).mean())}
-    if not rows:
-        raise UserError("no lighting conditions to preview")
     out = run_dir()
     kind = env.layout.types[env.curriculum.col[0]]
     plot_sensor_strip(rows, out / "sensors.png", sensors.camera.max_depth,

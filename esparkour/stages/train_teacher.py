@@ -9,18 +9,10 @@ from omegaconf import DictConfig, OmegaConf
 
 from esparkour.algorithms.teacher import TeacherRunner, load_teacher_checkpoint
 from esparkour.envs.factory import make_env
-from esparkour.errors import UserError
 from esparkour.recording.recorder import SampledRecorder
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import metrics_json
-from esparkour.stages.common import config_snapshot, run_dir
-
-
-def latest_checkpoint(root: Path = Path("runs/train-teacher")) -> Path:
-    found = sorted(root.glob("**/latest.pt"), key=lambda p: p.stat().st_mtime)
-    if not found:
-        raise UserError(f"resume=true but no checkpoint (latest.pt) under {root}/; pass checkpoint=PATH")
-    return found[-1]
+from esparkour.stages.common import config_snapshot, latest_checkpoint, run_dir
 
 
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
@@ -30,7 +22,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     torch.manual_seed(cfg.seed)
     out = out or run_dir()
     out.mkdir(parents=True, exist_ok=True)
-    resume_path = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint() if cfg.resume else None)
+    resume_path = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint("train-teacher") if cfg.resume else None)
     payload = load_teacher_checkpoint(resume_path) if resume_path is not None else None  # fail before building anything
     env = make_env(cfg)
     runner = TeacherRunner(env, teacher, out, config_snapshot(cfg))
