@@ -166,3 +166,17 @@ def test_evaluate_records_files_that_rerun_verifies(tmp_path):
     verify = subprocess.run([str(Path(sys.executable).with_name("rerun")), "rrd", "verify", *map(str, rrds)], capture_output=True, text=True,
                             env={**os.environ, "XDG_CONFIG_HOME": str(tmp_path), "XDG_DATA_HOME": str(tmp_path)})
     assert verify.returncode == 0, verify.stdout + verify.stderr
+
+
+def test_training_records_sampled_rollouts(tmp_path):
+    run = tmp_path / "train"
+    out = subprocess.run([sys.executable, "-m", "esparkour.cli", "train-teacher", "terrain=flat", "terrain.num_levels=1", "num_envs=2",
+                          "teacher_training.iterations=2", "teacher_training.num_steps_per_env=4", "teacher_training.actor_hidden=[16]",
+                          "teacher_training.critic_hidden=[16]", "record.every_iterations=1", "record.steps=3", f"hydra.run.dir={run}"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-2000:]
+    mcaps = sorted(p.name for p in run.glob("recordings/*.mcap"))
+    assert mcaps == ["flat-robot0-1.mcap", "flat-robot0.mcap"], "one sampled rollout per iteration, never overwritten"
+    reader = make_reader((run / "recordings" / "flat-robot0.mcap").open("rb"), decoder_factories=[DecoderFactory()])
+    assert sum(1 for _, ch, _, _ in reader.iter_decoded_messages() if ch.topic == "/joints") == 3
+    assert (run / "latest.pt").is_file() and (run / "training_curves.png").is_file()

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+from omegaconf import OmegaConf
 
 from esparkour.recording.snapshot import Step, robot_scene
 from esparkour.sensors.events import event_list
@@ -118,6 +120,21 @@ class RolloutRecorder:
         for logs in self.logs.values():
             for log in logs:
                 log.close()
+
+
+@contextmanager
+def sampled_recording(cfg, env, out_dir: Path, stage: str, steps_per_iteration: int, first_iteration: int):
+    """While training: record sampled rollouts when ``cfg.record`` asks for it; files closed on exit."""
+    recorder = None
+    if cfg.record.mcap or cfg.record.rerun:
+        recorder = SampledRecorder(OmegaConf.to_object(cfg.record), env, out_dir, OmegaConf.to_yaml(cfg), stage,
+                                   steps_per_iteration, first_iteration)
+        env.step_hooks.append(recorder)
+    try:
+        yield recorder
+    finally:
+        if recorder is not None:
+            recorder.close()
 
 
 class SampledRecorder:

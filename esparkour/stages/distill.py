@@ -20,7 +20,7 @@ from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import KIND, REQUIRED, Student
-from esparkour.recording.recorder import SampledRecorder
+from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
 from esparkour.stages.common import config_snapshot, latest_checkpoint, run_dir
@@ -81,16 +81,8 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
           f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
           flush=True)
-    recorder = None
-    if cfg.record.mcap or cfg.record.rerun:
-        recorder = SampledRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg), "distill",
-                                   dcfg.num_steps_per_env, dagger.iteration)
-        env.step_hooks.append(recorder)
-    try:
+    with sampled_recording(cfg, env, out, "distill", dcfg.num_steps_per_env, dagger.iteration):
         _loop(dagger, dcfg, env, log, save, env_steps, wall)
-    finally:
-        if recorder is not None:
-            recorder.close()
     metrics_json(out / "metrics.csv")
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")
     print(f"[distill] done: {out / 'latest.pt'}", flush=True)

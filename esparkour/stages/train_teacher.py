@@ -9,7 +9,7 @@ from omegaconf import DictConfig, OmegaConf
 
 from esparkour.algorithms.teacher import TeacherRunner, load_teacher_checkpoint
 from esparkour.envs.factory import make_env
-from esparkour.recording.recorder import SampledRecorder
+from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import metrics_json
 from esparkour.stages.common import config_snapshot, latest_checkpoint, run_dir
@@ -35,16 +35,8 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         return resume_path
     print(f"[train-teacher] {env.num_envs} envs x {teacher.num_steps_per_env} steps, iterations "
           f"{runner.current_learning_iteration}..{teacher.iterations - 1}, run dir {out}", flush=True)
-    recorder = None
-    if cfg.record.mcap or cfg.record.rerun:
-        recorder = SampledRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg), "train-teacher",
-                                   teacher.num_steps_per_env, runner.current_learning_iteration)
-        env.step_hooks.append(recorder)
-    try:
+    with sampled_recording(cfg, env, out, "train-teacher", teacher.num_steps_per_env, runner.current_learning_iteration):
         runner.learn(remaining, init_at_random_ep_len=resume_path is None)
-    finally:
-        if recorder is not None:
-            recorder.close()
     metrics_json(out / "metrics.csv")
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")
     print(f"[train-teacher] done: {out / 'latest.pt'}", flush=True)

@@ -117,6 +117,7 @@ sim:
   episode_length_s: 20.0
   nthread: 0
   unstable_velocity: 500.0
+  exact_motor_energy: false
 env:
   commands:
     speed_range:
@@ -178,11 +179,14 @@ env:
     max_roll_pitch: 1.5
     min_base_height: -0.25
     trunk_contact: true
+    stall_s: 4.0
+    stall_distance: 0.3
   spawn_xy_noise: 0.2
   spawn_yaw_noise: 0.3
 sensors:
   depth: false
   events: false
+  event_bins: 0
   camera:
     width: 87
     height: 58
@@ -239,6 +243,7 @@ record:
   rerun: true
   robots: 1
   flush_every: 50
+  every_steps: 1
   every_iterations: 200
   steps: 500
 teacher: null
@@ -275,6 +280,7 @@ student:
   name: event_snn
   encoder: cnn
   input: events
+  input_coding: counts
   spiking: true
   feature_dim: 32
   hidden: 512
@@ -303,6 +309,20 @@ distill:
   max_grad_norm: 1.0
   save_interval: 20
   torch_threads: 2
+pipeline:
+  students:
+  - event_snn
+  - event_ann
+  - depth_ann
+  lightings:
+  - normal
+  - overexposed
+  - underexposed
+  - high_speed
+  robustness:
+  - event_snn
+  - depth_ann
+  stage_overrides: []
 evaluate:
   policy: teacher
   level: 3
