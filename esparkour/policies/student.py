@@ -22,7 +22,7 @@ import torch
 from torch import nn
 
 from esparkour.envs.observations import PROPRIO_DIM
-from esparkour.policies.encoders import build_encoder
+from esparkour.policies.encoders import INPUT_SHAPE, build_encoder
 from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
 
 YAW_SLICE = slice(6, 8)  # dyaw, dyaw_next in the proprioception vector
@@ -82,9 +82,9 @@ class Student(nn.Module):
     def see(self, frame: torch.Tensor, proprio: torch.Tensor, state: dict) -> dict:
         """Update the recurrent state with a new camera frame (B, C*58*87 flat)."""
         if self.cfg.input_coding == "time_bins":  # [B, T*C*H*W] -> [T, B, C, H, W]: one binary map per step
-            seq = frame.reshape(frame.shape[0], self.timesteps, self.in_channels, 58, 87).transpose(0, 1)
+            seq = frame.reshape(frame.shape[0], self.timesteps, self.in_channels, *INPUT_SHAPE[1:]).transpose(0, 1)
         else:
-            seq = self._repeat(frame.reshape(frame.shape[0], self.in_channels, 58, 87))
+            seq = self._repeat(frame.reshape(frame.shape[0], self.in_channels, *INPUT_SHAPE[1:]))
         features = self.encoder(seq).mean(0)
         blind = proprio.clone()
         blind[:, YAW_SLICE] = 0.0  # the student never sees the privileged yaw

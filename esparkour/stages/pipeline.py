@@ -50,7 +50,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     if unknown or any(c not in CONDITIONS for c in p.lightings):
         raise UserError(f"pipeline: unknown students {unknown} or lightings {list(p.lightings)}; choose from event_snn, event_ann, "
                         f"depth_ann and {CONDITIONS}")
-    teacher = Path(cfg.teacher) if cfg.teacher else train_teacher_default()
+    teacher = Path(cfg.teacher) if cfg.teacher else evaluate.DEFAULT_TEACHER
     if not teacher.is_file():
         print(f"[pipeline] no teacher at {teacher}: training one (profile={cfg.profile})", flush=True)
         teacher = train_teacher.run(_child("train-teacher", cfg, []), out / "teacher")
@@ -81,6 +81,3 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     print("\n".join(lines), flush=True)
     return tables
 
-
-def train_teacher_default() -> Path:
-    return evaluate.DEFAULT_TEACHER
