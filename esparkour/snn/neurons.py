@@ -11,12 +11,13 @@ LIFNode(tau, decay_input=True) is beta = 1 - 1/tau, gamma = 1/tau.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
 from torch import nn
 
-from esparkour.snn.surrogate import spike
+from esparkour.snn.surrogate import SURROGATES, spike
 
 
 @dataclass
@@ -42,6 +43,8 @@ class SpikingNeuron(nn.Module):
         super().__init__()
         if cfg.kind not in ("if", "lif"):
             raise ValueError(f"neuron.kind={cfg.kind!r}; choose 'if' or 'lif'")
+        if cfg.surrogate not in SURROGATES:
+            raise ValueError(f"neuron.surrogate={cfg.surrogate!r}; choose from {list(SURROGATES)}")
         if cfg.v_reset >= cfg.v_threshold:
             raise ValueError(f"neuron.v_reset ({cfg.v_reset}) must lie below neuron.v_threshold ({cfg.v_threshold})")
         self.cfg = cfg
@@ -51,6 +54,11 @@ class SpikingNeuron(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         c = self.cfg
+        if c.detach_reset:
+            spikes, v = _MultiStepNeuron.apply(x, self.beta, self.gamma, c.v_threshold, c.v_reset, c.soft_reset, c.surrogate,
+                                               c.surrogate_alpha)
+            self.last_membrane = v
+            return spikes
         v = torch.full_like(x[0], c.v_reset)
         out = []
         for t in range(x.shape[0]):
@@ -64,6 +72,48 @@ class SpikingNeuron(nn.Module):
 
     def extra_repr(self) -> str:
         return f"kind={self.cfg.kind}, v_threshold={self.cfg.v_threshold}, beta={self.beta}, gamma={self.gamma}"
+
+
+class _MultiStepNeuron(torch.autograd.Function):
+    """All T steps of a detach-reset neuron in one autograd node.
+
+    The generic loop above keeps about six intermediates per step for autograd; here the forward
+    keeps only H[t] and S[t], and the backward runs BPTT by hand:
+        dL/dH[t] = dL/dS[t] * sg'(H[t] - v_th) + dL/dV[t] * dV[t]/dH[t]
+        dV[t]/dH[t] = 1 - S[t] (hard reset) or 1 (soft reset);  dL/dV[t-1] = beta dL/dH[t];  dL/dX[t] = gamma dL/dH[t]
+    which is what autograd computes for the loop (checked against spikingjelly in the tests).
+    """
+
+    @staticmethod
+    def forward(ctx, x, beta, gamma, v_threshold, v_reset, soft_reset, surrogate, alpha):
+        v = torch.full_like(x[0], v_reset)
+        h_all, s_all = torch.empty_like(x), torch.empty_like(x)
+        for t in range(x.shape[0]):
+            h = v_reset + beta * (v - v_reset) + gamma * x[t]
+            s = (h >= v_threshold).to(x.dtype)
+            v = h - s * v_threshold if soft_reset else h - s * (h - v_reset)
+            h_all[t], s_all[t] = h, s
+        ctx.save_for_backward(h_all, s_all)
+        ctx.params = (beta, gamma, v_threshold, soft_reset, surrogate, alpha)
+        return s_all, v
+
+    @staticmethod
+    def backward(ctx, grad_s, grad_v_last):
+        h_all, s_all = ctx.saved_tensors
+        beta, gamma, v_threshold, soft_reset, surrogate, alpha = ctx.params
+        grad_x = torch.empty_like(h_all)
+        grad_v = grad_v_last if grad_v_last is not None else torch.zeros_like(h_all[0])
+        for t in range(h_all.shape[0] - 1, -1, -1):
+            z = h_all[t] - v_threshold
+            if surrogate == "sigmoid":
+                sig = torch.sigmoid(alpha * z)
+                sg = alpha * sig * (1 - sig)
+            else:
+                sg = alpha / 2 / (1 + (math.pi / 2 * alpha * z) ** 2)
+            grad_h = grad_s[t] * sg + (grad_v if soft_reset else grad_v * (1 - s_all[t]))
+            grad_x[t] = gamma * grad_h
+            grad_v = beta * grad_h
+        return grad_x, None, None, None, None, None, None, None
 
 
 class MultiStep(nn.Module):
