@@ -141,6 +141,7 @@ class ParkourEnv(VecEnv):
     def step(self, actions: torch.Tensor) -> tuple[TensorDict, torch.Tensor, torch.Tensor, dict]:
         clip = self.robot_cfg.action_clip
         self.actions = np.clip(actions.detach().cpu().numpy().astype(np.float64), -clip, clip)
+        taken = self.actions.copy()  # what the hooks see, whatever the resets below do to the buffers
         applied = self.delayed_actions if self.env_cfg.randomization.action_delay else self.actions
         self.delayed_actions = self.actions.copy()
         targets = self.default_pose + self.action_scale * applied
@@ -175,6 +176,9 @@ class ParkourEnv(VecEnv):
         time_out = (ep_len >= self.max_episode_length) & ~fell & ~success
         done = fell | success | time_out
         extras = {"time_outs": torch.from_numpy(time_out), "log": {}}
+        self.last_actions = self.actions.copy()  # before the resets, which zero the rows they restart
+        self.last_dof_vel = self.state.dof_vel.copy()
+        self.last_torques = self.torques.copy()
         done_ids = np.flatnonzero(done)
         if len(done_ids):
             extras["log"] = self._episode_log(done_ids, fell, success)
@@ -183,16 +187,12 @@ class ParkourEnv(VecEnv):
             self._reset_envs(done_ids)
             ep_len[done_ids] = 0
         extras["log"]["Episode/unstable_resets"] = float(unstable.sum())
-
-        self.last_actions = self.actions.copy()
-        self.last_dof_vel = self.state.dof_vel.copy()
-        self.last_torques = self.torques.copy()
         self.randomizer.push(ep_len, self.dt, self.rng)
         if self.sensors is not None:
             self.sensors.step(self.state)
         obs = self._observations()
         for hook in self.step_hooks:
-            hook(self.actions, reward, extras)
+            hook(taken, reward, extras)
         return obs, torch.from_numpy(reward.astype(np.float32)), torch.from_numpy(done), extras
 
     # ------------------------------------------------------------------ internals
