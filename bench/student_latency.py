@@ -1,8 +1,8 @@
 """Student cost: batch-1 forward latency per encoder at T = 4, and distillation speed against bare stepping.
 
-In one run: (a) for each encoder (cnn = mlp, resnet18) and kind (SNN, ANN), the median latency of
+In one run: (a) for each encoder (cnn, mlp, resnet18) and kind (SNN, ANN), the median latency of
 one camera-frame update (encoder + GRU) plus one actor step for a single robot; (b) for 32 envs with
-the event camera on, env steps/s of DAgger iterations (teacher labels, student forward and
+the event camera on (T time-bin maps, as event_snn sees them), env steps/s of DAgger iterations (teacher labels, student forward and
 backward, env stepping) against bare VecEnv stepping of the same env. Last line JSON.
 Usage: python bench/student_latency.py [--repeats 20] [--envs 32] [--iterations 3]
 """
@@ -27,14 +27,23 @@ from esparkour.world.robot import RobotConfig
 from esparkour.world.terrain import TerrainConfig
 
 
+TIMESTEPS = 4
+
+
 class ZeroTeacher(torch.nn.Module):
     def forward(self, obs):
         return torch.zeros(obs.batch_size[0], 12)
 
 
+def coding(spiking: bool) -> str:
+    """The shipped students' input coding: event_snn sees T time-bin maps, the ANNs one count frame."""
+    return "time_bins" if spiking else "counts"
+
+
 def latency(encoder: str, spiking: bool, repeats: int) -> float:
-    student = Student(StudentConfig(encoder=encoder, spiking=spiking), NeuronConfig(), timesteps=4).eval()
-    frame, proprio = torch.rand(1, 2 * 58 * 87), torch.zeros(1, PROPRIO_DIM)
+    student = Student(StudentConfig(encoder=encoder, spiking=spiking, input_coding=coding(spiking)), NeuronConfig(), timesteps=4).eval()
+    frames = TIMESTEPS if spiking else 1
+    frame, proprio = (torch.rand(1, frames * 2 * 58 * 87) < 0.05).float(), torch.zeros(1, PROPRIO_DIM)
     state = student.initial_state(1)
     times = []
     with torch.inference_mode():
@@ -47,8 +56,9 @@ def latency(encoder: str, spiking: bool, repeats: int) -> float:
 
 
 def distill_speed(envs: int, iterations: int) -> dict:
-    env = ParkourEnv(envs, EnvConfig(), RobotConfig(), TerrainConfig(), SimConfig(), sensors=SensorConfig(events=True))
-    dagger = DAgger(env, ZeroTeacher(), Student(StudentConfig(), NeuronConfig(), 4), DistillConfig(warmup_iterations=0, mixing_iterations=1))
+    env = ParkourEnv(envs, EnvConfig(), RobotConfig(), TerrainConfig(), SimConfig(), sensors=SensorConfig(events=True, event_bins=TIMESTEPS))
+    student = Student(StudentConfig(input_coding=coding(True)), NeuronConfig(), TIMESTEPS)  # event_snn, cnn, IF
+    dagger = DAgger(env, ZeroTeacher(), student, DistillConfig(warmup_iterations=0, mixing_iterations=1))
     dagger.step()  # warm up
     steps = envs * dagger.cfg.num_steps_per_env
     t = time.perf_counter()
@@ -71,10 +81,10 @@ def main() -> None:
     p.add_argument("--iterations", type=int, default=3)
     args = p.parse_args()
     torch.set_num_threads(2)
-    lat = {f"{enc}_{'snn' if s else 'ann'}_ms": round(latency(enc, s, args.repeats), 2) for enc in ("cnn", "resnet18") for s in (True, False)}
+    lat = {f"{enc}_{'snn' if s else 'ann'}_ms": round(latency(enc, s, args.repeats), 2) for enc in ("cnn", "mlp", "resnet18") for s in (True, False)}
     print(json.dumps(lat), flush=True)
     speed = distill_speed(args.envs, args.iterations)
-    print(json.dumps({"bench": "student_latency", "timestep": 4, **lat, **speed}))
+    print(json.dumps({"bench": "student_latency", "timestep": TIMESTEPS, **lat, **speed}))
 
 
 if __name__ == "__main__":

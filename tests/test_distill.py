@@ -69,6 +69,13 @@ def test_distill_checkpoint_round_trip(tmp_path):
     assert payload["iter"] == 1 and payload["infos"]["student"]["hidden"] == 32
     for k, v in payload["student_state_dict"].items():
         assert torch.equal(student.state_dict()[k], v)
+    shipped, weights_only = load_student(run / "model.pt")  # the file to ship: same weights, no optimiser
+    assert "optimizer_state_dict" not in weights_only and weights_only["iter"] == 1
+    assert all(torch.equal(shipped.state_dict()[k], v) for k, v in payload["student_state_dict"].items())
+    refused = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
+                              "student.hidden=32", "student.actor_hidden=[32]", f"checkpoint={run / 'model.pt'}",
+                              f"hydra.run.dir={tmp_path / 'no-optimiser'}"], capture_output=True, text=True, timeout=300)
+    assert refused.returncode == 2 and "lacks optimizer_state_dict" in refused.stderr
     resumed = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
                               "distill.warmup_iterations=1", "distill.dagger_iterations=2", "distill.num_steps_per_env=5",
                               "student.hidden=32", "student.actor_hidden=[32]", f"checkpoint={run / 'latest.pt'}",

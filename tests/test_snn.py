@@ -71,6 +71,8 @@ def test_energy_of_a_hand_computed_two_layer_network():
 @pytest.mark.parametrize("name, params, macs, first, energy_mj", [
     ("resnet18", 11.19e6, 2.04e8, 8.00e6, 0.94),  # paper Tables II and III
     ("mlp", 8.01e6, 3.31e7, 7.17e6, 0.15),
+    # cnn by hand: 7.17e6 (conv5x5) + 64*32*9*25*39 (conv3x3) + 64*8*13*128 + 128*32 = 2.600e7 MACs
+    ("cnn", 0.876e6, 2.600e7, 7.17e6, 0.1196),
 ])
 def test_encoders_reproduce_the_papers_operation_counts(name, params, macs, first, energy_mj):
     enc = build_encoder(name, 34 if name == "resnet18" else 32, None)
@@ -133,15 +135,16 @@ def test_time_bin_coding_puts_the_stem_on_spikes_and_below_the_count_coding_floo
     assert enc["energy_ratio"] < 4.6 * 7.17e6 / (4.6 * 3.31e7), "below the 21.7 % floor of count coding"
 
 
-@pytest.mark.parametrize("kind", ["if", "lif"])
-def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind):
+@pytest.mark.parametrize("kind, encoder", [("if", "cnn"), ("lif", "cnn"), ("if", "mlp")])  # avg-pool and max-pool paths
+def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind, encoder):
     import nir
 
     from esparkour.policies.student import Student, StudentConfig
     from esparkour.snn.nir_export import export, run_graph
 
     torch.manual_seed(0)
-    student = Student(StudentConfig(hidden=32, actor_hidden=[64, 32]), NeuronConfig(kind=kind, beta=0.75, gamma=0.6), timesteps=4).eval()
+    student = Student(StudentConfig(encoder=encoder, hidden=32, actor_hidden=[64, 32]), NeuronConfig(kind=kind, beta=0.75, gamma=0.6),
+                      timesteps=4).eval()
     with torch.no_grad():
         for p in student.encoder.parameters():
             p.mul_(4.0)  # enough drive that the neurons really fire
@@ -153,4 +156,5 @@ def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind)
         with torch.no_grad():
             expected = net(x)
         assert torch.allclose(run_graph(graph, x), expected, atol=1e-4)
-    assert student.encoder.net[1](student.encoder.net[0](frames)).mean() > 0.01, "the encoder's first layer fires"
+    first_neuron = next(i for i, m in enumerate(student.encoder.net) if isinstance(m, SpikingNeuron))
+    assert student.encoder.net[:first_neuron + 1](frames).mean() > 0.01, "the encoder's first layer fires"

@@ -1,3 +1,3 @@
 # @package student
-# Extreme Parkour's depth backbone (= mlp, the paper's "MLP (8.01 M)"): the CPU default.
+# Extreme Parkour's depth backbone with a 3x3 max-pool before its FC (0.88 M parameters): the CPU default.
 encoder: cnn

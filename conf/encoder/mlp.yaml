@@ -1,3 +1,3 @@
 # @package student
-# The paper's "MLP (8.01 M)" encoder: the same network as cnn.
+# The paper's "MLP (8.01 M)" encoder: Extreme Parkour's depth backbone as published.
 encoder: mlp

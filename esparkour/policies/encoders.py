@@ -6,7 +6,12 @@ the ANN and the SNN of one encoder are the same network with a different nonline
 what the energy comparison needs.
 
 * ``mlp`` (the paper's "MLP (8.01 M)" row) = Extreme Parkour's depth backbone: conv5x5(32) ->
-  maxpool2 -> conv3x3(64) -> FC 128 -> 32; 3.31e7 MACs on 2 x 58 x 87. ``cnn`` is the same network.
+  maxpool2 -> conv3x3(64) -> FC 128 -> 32; 3.31e7 MACs on 2 x 58 x 87.
+* ``cnn``, the CPU default: the same convolutions with average pooling *before* each nonlinearity
+  (conv5x5(32) -> avgpool2 -> act -> conv3x3(64) -> avgpool3 -> act -> FC 128 -> 32). The mlp's FC
+  62400 -> 128 holds 8 M of its 8.01 M weights, and its neurons on the full-size conv maps took half
+  of a distillation step; here the FC has 6656 inputs (0.88 M parameters in all, 2.60e7 MACs) and
+  the neurons see 4x and 9x smaller maps. Pooling is linear, so it stays NIR-expressible (AvgPool2d).
 * ``resnet18``: ResNet-18 (7x7/2 stem, 4 stages of 2 basic blocks, global average pool); as an SNN
   a spiking ResNet whose blocks spike after the residual add, so every conv after the stem sees
   binary input. 2.035e8 MACs on 2 x 58 x 87, 8.00e6 of them in the stem.
@@ -33,7 +38,7 @@ def activation_factory(neuron: NeuronConfig | None) -> Callable[[], nn.Module]:
 
 
 class EPBackbone(nn.Module):
-    """Extreme Parkour's DepthOnlyFCBackbone58x87 with 2 input channels."""
+    """Extreme Parkour's DepthOnlyFCBackbone58x87 with 2 input channels (``mlp``)."""
 
     def __init__(self, out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2):
         super().__init__()
@@ -43,6 +48,24 @@ class EPBackbone(nn.Module):
             MultiStep(nn.Conv2d(32, 64, 3)), act(),
             MultiStep(nn.Flatten()),
             MultiStep(nn.Linear(64 * 25 * 39, 128)), act(),
+            MultiStep(nn.Linear(128, out_dim)),
+        )
+        self.out_dim = out_dim
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.net(x)
+
+
+class PooledBackbone(nn.Module):
+    """``cnn``: the backbone's convolutions with average pooling before each nonlinearity."""
+
+    def __init__(self, out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2):
+        super().__init__()
+        self.net = nn.Sequential(
+            MultiStep(nn.Conv2d(in_channels, 32, 5)), MultiStep(nn.AvgPool2d(2)), act(),  # 54 x 83 -> 27 x 41
+            MultiStep(nn.Conv2d(32, 64, 3)), MultiStep(nn.AvgPool2d(3)), act(),  # 25 x 39 -> 8 x 13
+            MultiStep(nn.Flatten()),
+            MultiStep(nn.Linear(64 * 8 * 13, 128)), act(),
             MultiStep(nn.Linear(128, out_dim)),
         )
         self.out_dim = out_dim
@@ -86,8 +109,10 @@ class ResNet18(nn.Module):
 def build_encoder(name: str, out_dim: int, neuron: NeuronConfig | None, in_channels: int = 2) -> nn.Module:
     """An encoder mapping [T, B, C, 58, 87] to [T, B, out_dim]; ``neuron=None`` builds the ANN."""
     act = activation_factory(neuron)
-    if name in ("mlp", "cnn"):
+    if name == "mlp":
         return EPBackbone(out_dim, act, in_channels)
+    if name == "cnn":
+        return PooledBackbone(out_dim, act, in_channels)
     if name == "resnet18":
         return ResNet18(out_dim, act, in_channels)
     raise ValueError(f"encoder={name!r}; choose from {ENCODERS}")

@@ -109,7 +109,8 @@ class Student(nn.Module):
 
 
 KIND = "student"
-REQUIRED = ("student_state_dict", "optimizer_state_dict", "iter")
+REQUIRED = ("student_state_dict", "iter")  # what inference needs: the shipped weights-only model.pt
+RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume needs: latest.pt, model_N.pt
 
 
 def load_student(path, num_actions: int = 12) -> tuple[Student, dict]:

@@ -2,7 +2,7 @@
 
 What maps: Linear -> Affine, Conv2d -> Conv2d, Flatten -> Flatten, IF -> IF, LIF -> LIF (with dt = 1:
 tau = 1 / (1 - beta), r = gamma * tau, v_leak = v_reset), and MaxPool2d over spikes ->
-SumPool2d + Threshold(0.5), which is exact on binary input. What NIR cannot express: the student's
+SumPool2d + Threshold(0.5), which is exact on binary input; AvgPool2d -> AvgPool2d. What NIR cannot express: the student's
 GRU and its vision head (recurrent, analog), soft reset, BatchNorm (fuse it first) and max pooling
 over non-binary values; ``export`` refuses those with a message naming the layer. ``run_graph``
 executes an exported chain over T steps, so a round trip can be checked against PyTorch.
@@ -61,6 +61,9 @@ def export(seq: nn.Module, input_shape: tuple[int, ...]) -> nir.NIRGraph:
             pd = np.array(layer.padding if isinstance(layer.padding, tuple) else (layer.padding,) * 2)
             add(f"sumpool{k}", nir.SumPool2d(ks, st, pd))
             add(f"maxpool_threshold{k}", nir.Threshold(np.full(layer(x).shape[1:], 0.5, np.float32)))
+        elif isinstance(layer, nn.AvgPool2d):
+            add(f"avgpool{k}", nir.AvgPool2d(*(np.array(v if isinstance(v, tuple) else (v,) * 2)
+                                                 for v in (layer.kernel_size, layer.stride, layer.padding))))
         elif isinstance(layer, nn.Flatten):
             add(f"flatten{k}", nir.Flatten({"input": np.array(shape)}, start_dim=0))
         elif isinstance(layer, SpikingNeuron):
@@ -104,6 +107,9 @@ def run_graph(graph: nir.NIRGraph, x: torch.Tensor) -> torch.Tensor:
                 k = tuple(int(v) for v in node.kernel_size)
                 h = torch.nn.functional.avg_pool2d(h, k, tuple(int(v) for v in node.stride), tuple(int(v) for v in node.padding),
                                                    count_include_pad=True, divisor_override=1)
+            elif isinstance(node, nir.AvgPool2d):
+                h = torch.nn.functional.avg_pool2d(h, tuple(int(v) for v in node.kernel_size), tuple(int(v) for v in node.stride),
+                                                   tuple(int(v) for v in node.padding))
             elif isinstance(node, nir.Threshold):
                 h = (h - torch.as_tensor(node.threshold) >= 0).float()
             elif isinstance(node, nir.Flatten):

@@ -2,7 +2,8 @@
 
 Writes ``model_N.pt`` / ``latest.pt`` (student weights, optimiser, iteration, the student, neuron
 and sensor configs), ``metrics.csv`` / ``.json`` and ``training_curves.png`` to the run directory;
-``resume=true`` or ``checkpoint=PATH`` continues a run with the same optimiser state.
+``resume=true`` or ``checkpoint=PATH`` continues a run with the same optimiser state. At the end it
+also writes ``model.pt``, the same without the optimiser (a third of the size): the file to ship.
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from esparkour.algorithms.distillation import DAgger
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
-from esparkour.policies.student import KIND, REQUIRED, Student
+from esparkour.policies.student import KIND, RESUME_REQUIRED, Student
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
@@ -40,7 +41,7 @@ def student_sensors(cfg: DictConfig) -> DictConfig:
 
 
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
-    """Distil; returns the path of the newest student checkpoint."""
+    """Distil; returns the path of the final weights-only student (``model.pt``)."""
     dcfg = OmegaConf.to_object(cfg.distill)
     torch.set_num_threads(dcfg.torch_threads)
     torch.manual_seed(cfg.seed)
@@ -48,7 +49,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     if not teacher_path.is_file():
         raise UserError(f"teacher checkpoint not found: {teacher_path} (pass teacher=PATH, e.g. models/teacher-wip/latest.pt)")
     resume = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint("distill") if cfg.resume else None)
-    payload = load_checkpoint(resume, KIND, REQUIRED) if resume is not None else None
+    payload = load_checkpoint(resume, KIND, RESUME_REQUIRED) if resume is not None else None
     cfg = student_sensors(cfg)
     env = make_env(cfg)
     obs = env.get_observations()
@@ -70,27 +71,29 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         log.copy_from(resume.parent / "metrics.csv", int(payload["iter"]))
         print(f"[distill] resumed from {resume} at iteration {dagger.iteration}", flush=True)
 
-    def save(name: str, env_steps: int, wall: float) -> None:
+    def save(name: str, env_steps: int, wall: float) -> dict:
         state = {"student_state_dict": student.state_dict(), "optimizer_state_dict": dagger.optimizer.state_dict(),
                  "iter": dagger.iteration - 1,
                  "infos": {"kind": KIND, **signature, "teacher": str(teacher_path), "env_steps": env_steps, "wall_s": wall,
                            "config": config_snapshot(cfg)}}
         save_atomic(state, out / name)
         save_atomic(state, out / "latest.pt")
+        return state
 
     print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
           f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
           flush=True)
     with sampled_recording(cfg, env, out, "distill", dcfg.num_steps_per_env, dagger.iteration):
-        _loop(dagger, dcfg, env, log, save, env_steps, wall)
+        final = _loop(dagger, dcfg, env, log, save, env_steps, wall)
+    save_atomic({k: v for k, v in final.items() if k != "optimizer_state_dict"}, out / "model.pt")
     metrics_json(out / "metrics.csv")
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")
-    print(f"[distill] done: {out / 'latest.pt'}", flush=True)
-    return out / "latest.pt"
+    print(f"[distill] done: {out / 'model.pt'}", flush=True)
+    return out / "model.pt"
 
 
-def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: float) -> None:
-    """Iterate to the end, logging each iteration and saving every ``save_interval``."""
+def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: float) -> dict:
+    """Iterate to the end, logging each iteration and saving every ``save_interval``; returns the last save."""
     while dagger.iteration < dcfg.iterations:
         t = time.perf_counter()
         m = dagger.step()
@@ -106,4 +109,4 @@ def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: fl
               f"action loss {m['action_loss']:.4f}  yaw loss {m['yaw_loss']:.4f}", flush=True)
         if (dagger.iteration - 1) % dcfg.save_interval == 0:
             save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)
-    save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)
+    return save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)
