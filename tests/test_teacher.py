@@ -25,9 +25,12 @@ def test_resume_continues_iteration_and_optimizer_state(tmp_path):
     first.learn(2)
     saved = load_teacher_checkpoint(tmp_path / "a" / "latest.pt")
     assert saved["iter"] == 1 and saved["infos"]["env_steps"] == 2 * 4 * 4
+    assert saved["infos"]["curriculum_level"] == first.env.curriculum.level.tolist()
     second = _runner(tmp_path / "b")
+    second.env.curriculum.level[:] = 9
     second.resume_from(tmp_path / "a" / "latest.pt", saved)
     assert second.current_learning_iteration == 2
+    assert second.env.curriculum.level.tolist() == saved["infos"]["curriculum_level"], "robots keep their terrain levels"
     opt_a, opt_b = first.alg.optimizer.state_dict(), second.alg.optimizer.state_dict()
     for k, state in opt_a["state"].items():
         assert torch.equal(state["exp_avg"], opt_b["state"][k]["exp_avg"])

@@ -71,17 +71,21 @@ class TeacherRunner(OnPolicyRunner):
         payload = self.alg.save()
         payload["iter"] = self.current_learning_iteration
         payload["infos"] = {"kind": KIND, **self.signature, "env_steps": self.env_steps, "wall_s": self.wall_s,
-                            "config": self.config_snapshot, **(infos or {})}
+                            "curriculum_level": self.env.curriculum.level.tolist(), "config": self.config_snapshot, **(infos or {})}
         save_atomic(payload, path)
         save_atomic(payload, Path(path).with_name("latest.pt"))
 
     def resume_from(self, path: str | Path, payload: dict) -> None:
-        """Continue from a checkpoint ``load_teacher_checkpoint`` returned: weights, optimizer, iteration, log."""
+        """Continue from a checkpoint ``load_teacher_checkpoint`` returned: weights, optimizer, iteration, log,
+        and each robot's curriculum level (which would otherwise restart at U{0..5})."""
         check_match(path, payload["infos"], self.signature)
         self.alg.load(payload, None, True)
         self.current_learning_iteration = int(payload["iter"]) + 1  # rsl-rl stores the last finished iteration
         self.env_steps = int(payload["infos"].get("env_steps", 0))
         self.wall_s = float(payload["infos"].get("wall_s", 0.0))
+        levels = payload["infos"].get("curriculum_level")
+        if levels is not None and len(levels) == self.env.num_envs:  # robots keep their levels (same num_envs)
+            self.env.curriculum.level[:] = levels
         self.log.copy_from(Path(path).parent / "metrics.csv", int(payload["iter"]))
 
     def _log_iteration(self, **kw: Any) -> None:

@@ -26,7 +26,6 @@ from torch import nn
 
 from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
 
-ENCODERS = ("mlp", "cnn", "resnet18")
 INPUT_SHAPE = (2, 58, 87)
 
 
@@ -37,41 +36,38 @@ def activation_factory(neuron: NeuronConfig | None) -> Callable[[], nn.Module]:
     return lambda: SpikingNeuron(neuron)
 
 
-class EPBackbone(nn.Module):
-    """Extreme Parkour's DepthOnlyFCBackbone58x87 with 2 input channels (``mlp``)."""
+class Encoder(nn.Module):
+    """A vision encoder: a Sequential ``net`` over [T, B, C, H, W] (NIR export walks it) and its feature size."""
 
-    def __init__(self, out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2):
+    def __init__(self, net: nn.Sequential, out_dim: int):
         super().__init__()
-        self.net = nn.Sequential(
-            MultiStep(nn.Conv2d(in_channels, 32, 5)), act(),
-            MultiStep(nn.MaxPool2d(2, 2)),
-            MultiStep(nn.Conv2d(32, 64, 3)), act(),
-            MultiStep(nn.Flatten()),
-            MultiStep(nn.Linear(64 * 25 * 39, 128)), act(),
-            MultiStep(nn.Linear(128, out_dim)),
-        )
-        self.out_dim = out_dim
+        self.net, self.out_dim = net, out_dim
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         return self.net(x)
 
 
-class PooledBackbone(nn.Module):
+def ep_backbone(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -> Encoder:
+    """``mlp``: Extreme Parkour's DepthOnlyFCBackbone58x87 with 2 input channels."""
+    return Encoder(nn.Sequential(
+        MultiStep(nn.Conv2d(in_channels, 32, 5)), act(),
+        MultiStep(nn.MaxPool2d(2, 2)),
+        MultiStep(nn.Conv2d(32, 64, 3)), act(),
+        MultiStep(nn.Flatten()),
+        MultiStep(nn.Linear(64 * 25 * 39, 128)), act(),
+        MultiStep(nn.Linear(128, out_dim)),
+    ), out_dim)
+
+
+def pooled_backbone(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -> Encoder:
     """``cnn``: the backbone's convolutions with average pooling before each nonlinearity."""
-
-    def __init__(self, out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2):
-        super().__init__()
-        self.net = nn.Sequential(
-            MultiStep(nn.Conv2d(in_channels, 32, 5)), MultiStep(nn.AvgPool2d(2)), act(),  # 54 x 83 -> 27 x 41
-            MultiStep(nn.Conv2d(32, 64, 3)), MultiStep(nn.AvgPool2d(3)), act(),  # 25 x 39 -> 8 x 13
-            MultiStep(nn.Flatten()),
-            MultiStep(nn.Linear(64 * 8 * 13, 128)), act(),
-            MultiStep(nn.Linear(128, out_dim)),
-        )
-        self.out_dim = out_dim
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.net(x)
+    return Encoder(nn.Sequential(
+        MultiStep(nn.Conv2d(in_channels, 32, 5)), MultiStep(nn.AvgPool2d(2)), act(),  # 54 x 83 -> 27 x 41
+        MultiStep(nn.Conv2d(32, 64, 3)), MultiStep(nn.AvgPool2d(3)), act(),  # 25 x 39 -> 8 x 13
+        MultiStep(nn.Flatten()),
+        MultiStep(nn.Linear(64 * 8 * 13, 128)), act(),
+        MultiStep(nn.Linear(128, out_dim)),
+    ), out_dim)
 
 
 class BasicBlock(nn.Module):
@@ -89,30 +85,22 @@ class BasicBlock(nn.Module):
         return self.out(self.body(x) + self.shortcut(x))
 
 
-class ResNet18(nn.Module):
-    def __init__(self, out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2):
-        super().__init__()
-        layers: list[nn.Module] = [MultiStep(nn.Conv2d(in_channels, 64, 7, 2, 3, bias=False)), MultiStep(nn.BatchNorm2d(64)), act(),
-                                   MultiStep(nn.MaxPool2d(3, 2, 1))]
-        cin = 64
-        for cout, stride in ((64, 1), (128, 2), (256, 2), (512, 2)):
-            layers += [BasicBlock(cin, cout, stride, act), BasicBlock(cout, cout, 1, act)]
-            cin = cout
-        layers += [MultiStep(nn.AdaptiveAvgPool2d(1)), MultiStep(nn.Flatten()), MultiStep(nn.Linear(512, out_dim))]
-        self.net = nn.Sequential(*layers)
-        self.out_dim = out_dim
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.net(x)
+def resnet18(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -> Encoder:
+    layers: list[nn.Module] = [MultiStep(nn.Conv2d(in_channels, 64, 7, 2, 3, bias=False)), MultiStep(nn.BatchNorm2d(64)), act(),
+                               MultiStep(nn.MaxPool2d(3, 2, 1))]
+    cin = 64
+    for cout, stride in ((64, 1), (128, 2), (256, 2), (512, 2)):
+        layers += [BasicBlock(cin, cout, stride, act), BasicBlock(cout, cout, 1, act)]
+        cin = cout
+    layers += [MultiStep(nn.AdaptiveAvgPool2d(1)), MultiStep(nn.Flatten()), MultiStep(nn.Linear(512, out_dim))]
+    return Encoder(nn.Sequential(*layers), out_dim)
 
 
-def build_encoder(name: str, out_dim: int, neuron: NeuronConfig | None, in_channels: int = 2) -> nn.Module:
+BUILDERS: dict[str, Callable[..., Encoder]] = {"mlp": ep_backbone, "cnn": pooled_backbone, "resnet18": resnet18}
+
+
+def build_encoder(name: str, out_dim: int, neuron: NeuronConfig | None, in_channels: int = 2) -> Encoder:
     """An encoder mapping [T, B, C, 58, 87] to [T, B, out_dim]; ``neuron=None`` builds the ANN."""
-    act = activation_factory(neuron)
-    if name == "mlp":
-        return EPBackbone(out_dim, act, in_channels)
-    if name == "cnn":
-        return PooledBackbone(out_dim, act, in_channels)
-    if name == "resnet18":
-        return ResNet18(out_dim, act, in_channels)
-    raise ValueError(f"encoder={name!r}; choose from {ENCODERS}")
+    if name not in BUILDERS:
+        raise ValueError(f"encoder={name!r}; choose from {list(BUILDERS)}")
+    return BUILDERS[name](out_dim, activation_factory(neuron), in_channels)

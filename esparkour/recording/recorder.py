@@ -23,10 +23,6 @@ class RecordConfig:
     every_iterations: int = 100  # training: record one rollout every N iterations
     steps: int = 500  # training: policy steps per recorded rollout
 
-    @property
-    def enabled(self) -> bool:
-        return self.mcap or self.rerun
-
 
 def unique_path(path: Path) -> Path:
     """``path``, or ``name-1.ext``, ``name-2.ext``... if it exists: a rerun never overwrites a recording."""
@@ -35,6 +31,11 @@ def unique_path(path: Path) -> Path:
         k += 1
         candidate = path.with_name(f"{path.stem}-{k}{path.suffix}")
     return candidate
+
+
+def is_recording(cfg) -> bool:
+    """Whether a record config (dataclass or DictConfig) asks for any file: a format on and a robot."""
+    return bool((cfg.mcap or cfg.rerun) and cfg.robots > 0)
 
 
 def pick_robots(types_of_env: list[str], count: int) -> list[int]:
@@ -56,6 +57,8 @@ class RolloutRecorder:
         self.cfg, self.env = cfg, env
         types = [env.layout.types[c] for c in env.curriculum.col]
         self.ids = ids if ids is not None else pick_robots(types, cfg.robots)
+        if not self.ids:
+            raise ValueError("RolloutRecorder needs at least one robot to record (record.robots >= 1)")
         self.xquat = env.physics.batch.bind("xquat")
         self.rng = np.random.default_rng(0)
         out_dir = Path(out_dir) / "recordings"
@@ -126,7 +129,7 @@ class RolloutRecorder:
 def sampled_recording(cfg, env, out_dir: Path, stage: str, steps_per_iteration: int, first_iteration: int):
     """While training: record sampled rollouts when ``cfg.record`` asks for it; files closed on exit."""
     recorder = None
-    if cfg.record.mcap or cfg.record.rerun:
+    if is_recording(cfg.record):
         recorder = SampledRecorder(OmegaConf.to_object(cfg.record), env, out_dir, OmegaConf.to_yaml(cfg), stage,
                                    steps_per_iteration, first_iteration)
         env.step_hooks.append(recorder)

@@ -7,18 +7,16 @@ import subprocess
 import sys
 from pathlib import Path
 
+from esparkour.errors import tool_path
+
 
 def find_recordings(run_dir: Path) -> list[Path]:
     return sorted(run_dir.glob("**/*.rrd"))
 
 
 def view(args: list[str]) -> int:
-    if len(args) != 1 or args[0].startswith("-"):
-        print("usage: esparkour view RUN_DIR   (opens RUN_DIR/**/*.rrd in the Rerun viewer)", file=sys.stderr)
-        return 2
-    run_dir = Path(args[0])
-    if not run_dir.exists():
-        print(f"esparkour view: error: {run_dir} does not exist", file=sys.stderr)
+    run_dir = tool_path("view", "RUN_DIR   (opens RUN_DIR/**/*.rrd in the Rerun viewer)", args, want_dir=False)
+    if run_dir is None:
         return 2
     files = [run_dir] if run_dir.suffix == ".rrd" else find_recordings(run_dir)
     if not files:

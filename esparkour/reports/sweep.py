@@ -19,6 +19,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import yaml  # noqa: E402
 
+from esparkour.errors import tool_path  # noqa: E402
+
 FINAL_METRICS = ("action_loss", "yaw_loss", "mean_reward", "terrain_level")
 
 
@@ -77,12 +79,8 @@ def write(sweep: Path, rows: list[dict]) -> None:
 
 
 def report(args: list[str]) -> int:
-    if len(args) != 1 or args[0].startswith("-"):
-        print("usage: esparkour report SWEEP_DIR   (a Hydra multirun directory, e.g. runs/evaluate/multirun/DATE/TIME)", file=sys.stderr)
-        return 2
-    sweep = Path(args[0])
-    if not sweep.is_dir():
-        print(f"esparkour report: error: {sweep} is not a directory", file=sys.stderr)
+    sweep = tool_path("report", "SWEEP_DIR   (a Hydra multirun directory, e.g. runs/evaluate/multirun/DATE/TIME)", args, want_dir=True)
+    if sweep is None:
         return 2
     rows = aggregate(sweep)
     if not rows:

@@ -135,7 +135,7 @@ def export_student(student, out_dir: Path) -> dict[str, str]:
     """Write the spiking encoder and actor of a student as .nir files; returns what went where."""
     out_dir.mkdir(parents=True, exist_ok=True)
     files = {}
-    for name, net, shape in (("encoder", student.encoder.net if hasattr(student.encoder, "net") else student.encoder,
+    for name, net, shape in (("encoder", student.encoder.net,
                               (student.in_channels, 58, 87)),
                              ("actor", student.actor, (student.actor[0].layer.in_features,))):
         path = out_dir / f"student_{name}.nir"

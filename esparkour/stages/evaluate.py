@@ -17,7 +17,7 @@ from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import load_student
-from esparkour.recording.recorder import RolloutRecorder
+from esparkour.recording.recorder import RolloutRecorder, is_recording
 from esparkour.stages.distill import student_sensors
 from esparkour.reports.tables import write_results
 from esparkour.stages.common import run_dir
@@ -114,7 +114,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     out = out or run_dir()
     out.mkdir(parents=True, exist_ok=True)
     recorder = None
-    if cfg.record.mcap or cfg.record.rerun:
+    if is_recording(cfg.record):
         recorder = RolloutRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg), f"evaluate-{out.name}")
         env.step_hooks.append(recorder)
     try:
