@@ -135,12 +135,13 @@ def test_time_bin_coding_puts_the_stem_on_spikes_and_below_the_count_coding_floo
     assert enc["energy_ratio"] < 4.6 * 7.17e6 / (4.6 * 3.31e7), "below the 21.7 % floor of count coding"
 
 
-@pytest.mark.parametrize("kind, encoder", [("if", "cnn"), ("lif", "cnn"), ("if", "mlp")])  # avg-pool and max-pool paths
+# avg-pool, max-pool over spikes, and ResNet blocks (BatchNorm folded, residual adds as summed edges)
+@pytest.mark.parametrize("kind, encoder", [("if", "cnn"), ("lif", "cnn"), ("if", "mlp"), ("if", "resnet18")])
 def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind, encoder):
     import nir
 
     from esparkour.policies.student import Student, StudentConfig
-    from esparkour.snn.nir_export import export, run_graph
+    from esparkour.snn.nir_export import export, fold_batchnorm, run_graph
 
     torch.manual_seed(0)
     student = Student(StudentConfig(encoder=encoder, hidden=32, actor_hidden=[64, 32]), NeuronConfig(kind=kind, beta=0.75, gamma=0.6),
@@ -148,13 +149,19 @@ def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind,
     with torch.no_grad():
         for p in student.encoder.parameters():
             p.mul_(4.0)  # enough drive that the neurons really fire
+        for bn in (m for m in student.encoder.modules() if isinstance(m, nn.BatchNorm2d)):  # statistics worth folding
+            bn.running_mean.uniform_(-0.2, 0.2)
+            bn.running_var.uniform_(0.5, 2.0)
     frames = (torch.rand(4, 3, 2, 58, 87) < 0.2).float()  # binary event maps, T = 4
     for net, x, shape in ((student.encoder.net, frames, (2, 58, 87)), (student.actor, torch.randn(4, 3, 85) * 2, (85,))):
         path = tmp_path / "net.nir"
         nir.write(str(path), export(net, shape))
         graph = nir.read(str(path))
-        with torch.no_grad():
-            expected = net(x)
+        with torch.no_grad():  # the graph runs the folded network (folding changes float rounding, so a spike can flip)
+            expected = fold_batchnorm(net)(x)
         assert torch.allclose(run_graph(graph, x), expected, atol=1e-4)
+    stem = student.encoder.net[:2]  # conv (+ BatchNorm for resnet18): folding keeps the function
+    with torch.no_grad():
+        assert torch.allclose(fold_batchnorm(stem)(frames), stem(frames), atol=1e-4)
     first_neuron = next(i for i, m in enumerate(student.encoder.net) if isinstance(m, SpikingNeuron))
     assert student.encoder.net[:first_neuron + 1](frames).mean() > 0.01, "the encoder's first layer fires"
