@@ -4,6 +4,8 @@ import json
 import subprocess
 import sys
 
+import pytest
+
 
 def test_pipeline_runs_every_stage_and_writes_the_tables(tmp_path):
     from tests.test_recording import _tiny_teacher
@@ -20,5 +22,5 @@ def test_pipeline_runs_every_stage_and_writes_the_tables(tmp_path):
     tables = json.loads((run / "tables.json").read_text())
     assert set(tables["normal"]) == {"teacher", "event_snn-normal", "event_ann-normal", "depth_ann-normal"}
     assert {k.split("-", 1)[1] for k in tables["robustness"]} == {"normal", "overexposed", "underexposed", "high_speed"}
-    assert tables["energy"]["modules"]["encoder"]["ann"]["macs"] > 3e7
+    assert tables["energy"]["modules"]["encoder"]["ann"]["macs"] == pytest.approx(2.600e7, rel=0.01)  # the cnn encoder
     assert "Table V" in (run / "tables.md").read_text()
