@@ -90,3 +90,12 @@ def test_roughness_offsets_tiles_within_bounds():
 def test_unknown_type_is_refused():
     with pytest.raises(ValueError, match="unknown terrain type"):
         generate_terrain(TerrainConfig(types=["lava"]))
+
+
+def test_a_smaller_grid_keeps_the_easiest_levels_of_the_ten_level_scale():
+    small, full = generate_terrain(TerrainConfig(types=["step"], num_levels=4)), generate_terrain(TerrainConfig(types=["step"]))
+    # level 3 is d = 3/9 in both: a step of 0.1 + 0.35 * 3/9 m, not the hardest step
+    assert [f["difficulty"] for f in small.features] == pytest.approx([f["difficulty"] for f in full.features[:4]])
+    assert small.features[3]["difficulty"] == pytest.approx(1 / 3)
+    with pytest.raises(ValueError, match="num_levels=11"):
+        generate_terrain(TerrainConfig(num_levels=11))

@@ -2,7 +2,7 @@
 # At most 10 minutes on 2 cores: small networks, fewer epochs, easy levels only.
 profile: quick
 num_envs: 256
-terrain:
+terrain:  # levels 0-3 of the 10-level scale
   num_levels: 4
 env:
   curriculum:

@@ -1,7 +1,8 @@
 """Parkour terrain generator: a grid of box-built sub-terrains and its analytic height map.
 
-Rows are difficulty levels (d = row / (levels - 1)), columns are terrain types, as in Extreme
-Parkour's ``terrain.py``. Every obstacle is a MuJoCo box, so gaps, steps, hurdles and stones are
+Rows are difficulty levels on the paper's 10-level scale (d = row / 9), columns are terrain types,
+as in Extreme Parkour's ``terrain.py``. A grid of fewer levels holds the easiest ones, so "level 3"
+means the same obstacles whatever the grid size. Every obstacle is a MuJoCo box, so gaps, steps, hurdles and stones are
 exact and cheap to collide with and ray-cast; the height map is rasterised from the same boxes, so
 scandots, goals and measurements agree with the geometry by construction.
 
@@ -19,6 +20,7 @@ import numba
 import numpy as np
 
 TERRAIN_TYPES = ("gap", "step", "hurdle", "parkour", "flat")
+DIFFICULTY_LEVELS = 10  # Extreme Parkour's grid: level r has difficulty d = r / 9
 FLOOR_Z = -1.0  # everything sits on a floor plane here; pits reach down to at most this depth
 
 
@@ -36,7 +38,7 @@ class TerrainConfig:
 
     types: List[str] = field(default_factory=lambda: list(TERRAIN_TYPES))
     columns_per_type: int = 1
-    num_levels: int = 10
+    num_levels: int = 10  # rows 0..num_levels-1 of the 10-level difficulty scale
     length: float = 18.0
     width: float = 4.0
     start_platform: float = 2.5
@@ -352,6 +354,8 @@ def generate_terrain(cfg: TerrainConfig) -> TerrainLayout:
         raise ValueError(f"unknown terrain type(s) {unknown}; choose from {list(BUILDERS)}")
     if cfg.num_levels < 1 or cfg.columns_per_type < 1 or not cfg.types:
         raise ValueError("terrain needs at least one level, one type and one column per type")
+    if cfg.num_levels > DIFFICULTY_LEVELS:
+        raise ValueError(f"terrain.num_levels={cfg.num_levels}: the difficulty scale has {DIFFICULTY_LEVELS} levels (0..{DIFFICULTY_LEVELS - 1})")
     types = [t for t in cfg.types for _ in range(cfg.columns_per_type)]
     rng = np.random.default_rng(cfg.seed)
     n_rows, n_cols = cfg.num_levels, len(types)
@@ -367,7 +371,7 @@ def generate_terrain(cfg: TerrainConfig) -> TerrainLayout:
     goals = np.zeros((n_rows, n_cols, cfg.num_goals, 3))
     features = []
     for r in range(n_rows):
-        d = r / max(1, n_rows - 1)
+        d = r / (DIFFICULTY_LEVELS - 1)
         for c, kind in enumerate(types):
             track = _Track(cfg, d, rng)
             sizes = BUILDERS[kind](track)
