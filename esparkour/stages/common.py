@@ -1,4 +1,4 @@
-"""What every stage does the same way: the run directory and the saved config."""
+"""What every stage does the same way: the run directory, the shipped models and the saved config."""
 
 from __future__ import annotations
 
@@ -15,6 +15,17 @@ def run_dir() -> Path:
     path = Path(HydraConfig.get().runtime.output_dir)
     path.mkdir(parents=True, exist_ok=True)
     return path
+
+
+def shipped_model(relative: str) -> Path:
+    """A model shipped in the repository's ``models/``: found from the checkout of this package (an
+    editable install), else relative to the working directory."""
+    in_checkout = Path(__file__).resolve().parents[2] / relative
+    return in_checkout if in_checkout.is_file() else Path(relative)
+
+
+DEFAULT_TEACHER = shipped_model("models/teacher/model.pt")
+DEFAULT_STUDENT = shipped_model("models/student/event_snn/model.pt")
 
 
 def latest_checkpoint(stage: str) -> Path:

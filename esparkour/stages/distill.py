@@ -24,9 +24,8 @@ from esparkour.policies.student import KIND, RESUME_REQUIRED, Student
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
-from esparkour.stages.common import config_snapshot, latest_checkpoint, run_dir
+from esparkour.stages.common import DEFAULT_TEACHER, config_snapshot, latest_checkpoint, run_dir
 
-DEFAULT_TEACHER = Path("models/teacher/model.pt")
 COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss"]
 
 

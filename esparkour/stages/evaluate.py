@@ -20,9 +20,8 @@ from esparkour.policies.student import load_student
 from esparkour.recording.recorder import RolloutRecorder, is_recording
 from esparkour.stages.distill import student_sensors
 from esparkour.reports.tables import write_results
-from esparkour.stages.common import run_dir
+from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, run_dir
 
-DEFAULT_TEACHER = Path("models/teacher/model.pt")
 
 
 def evaluation_config(cfg: DictConfig) -> DictConfig:
@@ -85,12 +84,10 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     ev = cfg.evaluate
     if ev.policy not in ("teacher", "student"):
         raise UserError(f"evaluate.policy={ev.policy!r}; choose teacher or student")
-    default = DEFAULT_TEACHER if ev.policy == "teacher" else None
-    if not cfg.checkpoint and default is None:
-        raise UserError("evaluate.policy=student needs checkpoint=PATH (a distill run's latest.pt)")
-    checkpoint = Path(cfg.checkpoint) if cfg.checkpoint else default
+    checkpoint = Path(cfg.checkpoint) if cfg.checkpoint else (DEFAULT_TEACHER if ev.policy == "teacher" else DEFAULT_STUDENT)
     if not checkpoint.is_file():
-        raise UserError(f"checkpoint not found: {checkpoint} (train one with `esparkour train-teacher` or pass checkpoint=PATH)")
+        stage = "train-teacher" if ev.policy == "teacher" else "distill"
+        raise UserError(f"checkpoint not found: {checkpoint} (make one with `esparkour {stage}` or pass checkpoint=PATH)")
     student = payload = None
     if ev.policy == "student":
         student, payload = load_student(checkpoint)
