@@ -13,11 +13,10 @@ from typing import Callable
 
 from omegaconf import DictConfig
 
-from esparkour import __version__
 from esparkour.errors import UserError
 
-# stage -> (module with run(cfg), or None while the stage is not built; one-line description)
-STAGES: dict[str, tuple[str | None, str]] = {
+# stage -> (module with run(cfg), one-line description)
+STAGES: dict[str, tuple[str, str]] = {
     "train-teacher": ("esparkour.stages.train_teacher", "train the privileged ANN teacher with PPO"),
     "distill": ("esparkour.stages.distill", "distill the teacher into a spiking event-camera student"),
     "evaluate": ("esparkour.stages.evaluate", "fixed-level success, distance and motor energy per terrain"),
@@ -26,7 +25,6 @@ STAGES: dict[str, tuple[str | None, str]] = {
     "terrain-preview": ("esparkour.stages.terrain_preview", "top-down PNG of the generated terrain grid"),
     "sensor-preview": ("esparkour.stages.sensor_preview", "depth and event frames under each lighting condition"),
 }
-NOT_BUILT_EXIT = 1
 TOOLS = {"view": "open a run's Rerun recordings: esparkour view RUN_DIR",
          "report": "aggregate a sweep into one table and one plot: esparkour report SWEEP_DIR"}
 USAGE_EXIT = 2
@@ -34,9 +32,9 @@ USAGE_EXIT = 2
 
 def _usage() -> str:
     lines = ["usage: esparkour STAGE [key=value ...] [-m] [--cfg job] [hydra options]", "", "stages:"]
-    lines += [f"  {name:<16} {desc}{'' if mod else '  [not built yet]'}" for name, (mod, desc) in STAGES.items()]
+    lines += [f"  {name:<16} {desc}" for name, (_, desc) in STAGES.items()]
     lines += [f"  {name:<16} {desc}" for name, desc in TOOLS.items()]
-    lines += ["", "Config groups: terrain, robot, sim, lighting, profile. Example: esparkour train-teacher profile=quick",
+    lines += ["", "Config groups: terrain, robot, sim, lighting, profile, student, encoder, neuron. Example: esparkour train-teacher profile=quick",
               "Stage help (config and options): esparkour STAGE --help"]
     return "\n".join(lines)
 
@@ -125,9 +123,6 @@ def main(argv: list[str] | None = None) -> None:
     if stage not in STAGES:
         print(f"esparkour: error: unknown stage '{stage}' (choose from {', '.join([*STAGES, *TOOLS])})", file=sys.stderr)
         sys.exit(USAGE_EXIT)
-    if STAGES[stage][0] is None:
-        print(f"esparkour {stage}: this stage is not built yet in esparkour {__version__}; see CHANGELOG.md", file=sys.stderr)
-        sys.exit(NOT_BUILT_EXIT)
     validate_overrides(stage, rest)
 
     import hydra

@@ -6,8 +6,6 @@ import sys
 import pytest
 import yaml
 
-from esparkour.cli import STAGES
-
 
 def esparkour(*args: str, cwd=None) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "esparkour.cli", *args], capture_output=True, text=True, timeout=120, cwd=cwd)
@@ -53,13 +51,6 @@ def test_profile_group_switches_settings():
     out = esparkour("train-teacher", "--cfg", "job", "profile=quick")
     cfg = yaml.safe_load(out.stdout)
     assert cfg["profile"] == "quick" and cfg["teacher_training"]["actor_hidden"] == [128, 128, 128]
-
-
-def test_stages_not_built_yet_say_so_and_fail():
-    for stage, (module, _) in STAGES.items():
-        if module is None:
-            out = esparkour(stage)
-            assert out.returncode != 0 and "not built yet" in out.stderr
 
 
 def test_missing_checkpoint_is_a_clear_error(tmp_path):

@@ -1,3 +1,3 @@
 # @package student
-# Extreme Parkour's depth backbone with a 3x3 max-pool before its FC (0.88 M parameters): the CPU default.
+# Extreme Parkour's convolutions with average pooling before each nonlinearity (0.88 M parameters): the CPU default.
 encoder: cnn
