@@ -39,13 +39,18 @@ def evaluation_config(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
+PROGRESS_EVERY = 250  # policy steps (5 s of simulated time) between progress lines
+
+
 def run_episodes(env, policy, max_steps: int) -> dict[str, np.ndarray]:
     """Step until every robot has finished its first episode; returns each robot's outcome."""
     outcome: dict[str, np.ndarray] = {}
     recorded = np.zeros(env.num_envs, dtype=bool)
     obs = env.get_observations()
     with torch.no_grad():
-        for _ in range(max_steps + 1):
+        for step in range(max_steps + 1):
+            if step % PROGRESS_EVERY == 0 and step:
+                print(f"[evaluate] step {step}/{max_steps}: {int(recorded.sum())} of {env.num_envs} episodes finished", flush=True)
             obs, _, _, extras = env.step(policy(obs))
             end = extras.get("episode_end")
             if end is not None:
