@@ -46,7 +46,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     torch.manual_seed(cfg.seed)
     teacher_path = Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
     if not teacher_path.is_file():
-        raise UserError(f"teacher checkpoint not found: {teacher_path} (pass teacher=PATH, e.g. models/teacher-wip/latest.pt)")
+        raise UserError(f"teacher checkpoint not found: {teacher_path} (pass teacher=PATH, e.g. a train-teacher run's latest.pt)")
     resume = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint("distill") if cfg.resume else None)
     payload = load_checkpoint(resume, KIND, RESUME_REQUIRED) if resume is not None else None
     cfg = student_sensors(cfg)

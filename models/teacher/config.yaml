@@ -3,7 +3,7 @@ profile: full
 seed: 0
 num_envs: 512
 timestep: 4
-checkpoint: models/teacher-wip/latest.pt
+checkpoint: runs/train-teacher/full5/latest.pt
 resume: false
 terrain:
   types:
@@ -248,7 +248,7 @@ record:
   steps: 500
 teacher: null
 teacher_training:
-  iterations: 3000
+  iterations: 6000
   num_steps_per_env: 24
   save_interval: 20
   actor_hidden:
@@ -280,7 +280,7 @@ student:
   name: event_snn
   encoder: cnn
   input: events
-  input_coding: counts
+  input_coding: time_bins
   spiking: true
   feature_dim: 32
   hidden: 512
@@ -329,4 +329,3 @@ evaluate:
   episodes: 32
   speed: 1.0
   terrain_seed: 1000
-extra: null
