@@ -72,6 +72,7 @@ class SensorSuite:
         self.depth_frame = np.zeros((num_envs,) + self.shape, np.float32)
         self.event_frame = np.zeros((num_envs, 2) + self.shape, np.float32)
         self._pending = np.zeros_like(self.event_frame)  # frame_diff events of the current window
+        self.event_obs = self._event_obs()  # the events group, rebuilt once per frame (not every step)
         self.last_render: Render | None = None
         self.new_frame = False  # True right after a step that produced frames
         self.steps = 0
@@ -121,16 +122,20 @@ class SensorSuite:
             else:
                 counts, self._pending = self._pending, np.zeros_like(self._pending)
             self.event_frame = self.event_model.noise(counts, log_i, ev.window_s, self.lighting.shot_noise_hz, self.lighting.leak_hz)
+            self.event_obs = self._event_obs()
         if self.cfg.depth:
             self.depth_frame = degrade_depth(img(r.depth), img(r.intensity), img(r.flow), self.lighting, cam.max_depth, self.rng)
         self.new_frame = True
         return True
+
+    def _event_obs(self) -> np.ndarray:
+        frames = time_bins(self.event_frame, self.cfg.event_bins) if self.cfg.event_bins > 0 else self.event_frame
+        return frames.reshape(self.num_envs, -1)
 
     def observations(self) -> dict[str, np.ndarray]:
         groups = {}
         if self.cfg.depth:
             groups["depth"] = self.depth_frame.reshape(self.num_envs, -1)
         if self.cfg.events:
-            frames = time_bins(self.event_frame, self.cfg.event_bins) if self.cfg.event_bins > 0 else self.event_frame
-            groups["events"] = frames.reshape(self.num_envs, -1)
+            groups["events"] = self.event_obs
         return groups
