@@ -165,12 +165,9 @@ def run_graph(graph: nir.NIRGraph, x: torch.Tensor) -> torch.Tensor:
             elif isinstance(node, nir.Conv2d):
                 h = torch.nn.functional.conv2d(h, torch.as_tensor(node.weight), torch.as_tensor(node.bias), tuple(node.stride),
                                                tuple(node.padding), tuple(node.dilation), node.groups)
-            elif isinstance(node, nir.SumPool2d):
-                h = torch.nn.functional.avg_pool2d(h, tuple(int(v) for v in node.kernel_size), tuple(int(v) for v in node.stride),
-                                                   tuple(int(v) for v in node.padding), count_include_pad=True, divisor_override=1)
-            elif isinstance(node, nir.AvgPool2d):
-                h = torch.nn.functional.avg_pool2d(h, tuple(int(v) for v in node.kernel_size), tuple(int(v) for v in node.stride),
-                                                   tuple(int(v) for v in node.padding))
+            elif isinstance(node, (nir.SumPool2d, nir.AvgPool2d)):  # a sum pool is an average pool with divisor 1
+                h = torch.nn.functional.avg_pool2d(h, *(tuple(int(v) for v in p) for p in (node.kernel_size, node.stride, node.padding)),
+                                                   divisor_override=1 if isinstance(node, nir.SumPool2d) else None)
             elif isinstance(node, nir.Threshold):
                 h = (h - torch.as_tensor(node.threshold) >= 0).float()
             elif isinstance(node, nir.Flatten):
