@@ -8,8 +8,8 @@ stage: distill
 num_envs: 32  # the paper's
 env:
   curriculum:
-    enabled: false  # frozen while distilling: levels spread over the whole grid
-    max_init_level: 9
+    enabled: false  # frozen while distilling: each robot keeps its level
+    max_init_level: 6  # levels 0-6 (evaluation uses 3 and 6); the teacher mostly fails above
 record:  # a sampled rollout of one robot every 100 iterations (5 s), in MCAP and Rerun
   mcap: true
   rerun: true

@@ -56,7 +56,6 @@ class TeacherConfig:
     init_noise_std: float = 0.5  # 1.0 (Extreme Parkour) drowns every reward in the action-rate penalty at our batch size
     obs_normalization: bool = True
     ppo: PPOConfig = field(default_factory=PPOConfig)
-    torch_threads: int = 2
 
 
 @dataclass
@@ -88,6 +87,7 @@ class ExperimentConfig:
     seed: int = 0
     num_envs: int = 512
     timestep: int = 4  # SNN time steps T
+    threads: int = 2  # CPU threads of torch and of the sensors' numba loops: 1 per job when two jobs share 2 cores
     checkpoint: Optional[str] = None
     resume: bool = False
     terrain: TerrainConfig = field(default_factory=TerrainConfig)

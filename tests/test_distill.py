@@ -17,17 +17,22 @@ from esparkour.world.terrain import TerrainConfig
 
 
 class ConstantTeacher(torch.nn.Module):
-    """A teacher whose actions are recognisable: every joint 0.7."""
+    """A teacher whose actions are recognisable: every joint ``value``."""
+
+    def __init__(self, value: float = 0.7):
+        super().__init__()
+        self.value = value
 
     def forward(self, obs):
-        return torch.full((obs.batch_size[0], 12), 0.7)
+        return torch.full((obs.batch_size[0], 12), self.value)
 
 
-def _dagger(warmup=1, mixing=1):
+def _dagger(warmup=1, mixing=1, teacher_action=0.7, **distill):
     env = ParkourEnv(4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1),
                      sensors=SensorConfig(events=True))
     student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32]), NeuronConfig(), timesteps=2)
-    return env, DAgger(env, ConstantTeacher(), student, DistillConfig(warmup_iterations=warmup, mixing_iterations=mixing, num_steps_per_env=3))
+    cfg = DistillConfig(warmup_iterations=warmup, mixing_iterations=mixing, num_steps_per_env=3, **distill)
+    return env, DAgger(env, ConstantTeacher(teacher_action), student, cfg)
 
 
 def test_warmup_has_the_teacher_act_and_dagger_the_student():
@@ -43,6 +48,29 @@ def test_warmup_has_the_teacher_act_and_dagger_the_student():
     assert m2["beta"] == 0.0 and m2["teacher_fraction"] == 0.0 and not teacher_acts.any()
     assert torch.allclose(executed, student_action) and not torch.allclose(executed, target)
     assert torch.allclose(torch.from_numpy(seen[-1]).float(), student_action.clamp(-4.8, 4.8), atol=1e-6), "the env ran the student's actions"
+
+
+def test_labels_are_clipped_and_actor_updates_train_the_actor_alone_on_buffered_teacher_data():
+    env, dagger = _dagger(teacher_action=9.0, actor_updates=0, learning_rate=1e-2)  # beyond the env's |a| <= 4.8
+    dagger.step()
+    assert dagger.buffered == 3 * 4 and torch.all(dagger.buffer_actions[:12] == env.robot_cfg.action_clip)
+    encoder = {k: v.clone() for k, v in dagger.student.encoder.state_dict().items()}
+    actor = {k: v.clone() for k, v in dagger.student.actor.state_dict().items()}
+    losses = [dagger._actor_update() for _ in range(40)]
+    assert np.mean(losses[-5:]) < 0.5 * np.mean(losses[:5]), "actor-only steps fit the buffered labels"
+    assert all(torch.equal(encoder[k], v) for k, v in dagger.student.encoder.state_dict().items()), "the encoder stays put"
+    assert any(not torch.equal(actor[k], v) for k, v in dagger.student.actor.state_dict().items())
+
+
+def test_a_latent_that_cannot_hold_the_scandots_is_refused():
+    import pytest
+
+    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat"], num_levels=1), SimConfig(nthread=1))
+    student = Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False), NeuronConfig(), 1)
+    with pytest.raises(ValueError, match="132 scandots"):
+        DAgger(env, ConstantTeacher(), student, DistillConfig())
+    DAgger(env, ConstantTeacher(), Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False,
+                                                         scan_weight=0.0), NeuronConfig(), 1), DistillConfig(actor_updates=0))
 
 
 def test_mixing_schedule_falls_linearly_after_warmup():

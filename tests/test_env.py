@@ -98,6 +98,18 @@ def test_goal_reached_advances_and_finishing_all_goals_ends_the_episode():
     assert extras["log"]["Episode/success"] == 1.0
 
 
+def test_a_goal_counts_within_its_radius_or_once_the_robot_is_past_it():
+    from esparkour.envs.goals import CommandConfig, GoalTracker
+
+    goals = np.array([[[2.0, 2.0, 0.0], [4.0, 2.0, 0.0]]] * 3)
+    robots = np.array([[1.9, 2.1], [2.1, 2.6], [1.5, 2.6]])  # within 0.2 m; 0.6 m aside but past x = 2; short and aside
+    for pass_line, expected in ((True, [1, 1, 0]), (False, [1, 0, 0])):
+        tracker = GoalTracker(CommandConfig(pass_goal_line=pass_line), 3, 2)
+        tracker.reset(np.arange(3), goals, np.random.default_rng(0))
+        tracker.update(robots)
+        assert tracker.index.tolist() == expected
+
+
 def test_rsl_rl_runner_trains_two_iterations(tmp_path):
     from rsl_rl.runners import OnPolicyRunner
 

@@ -153,7 +153,8 @@ def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind,
             bn.running_mean.uniform_(-0.2, 0.2)
             bn.running_var.uniform_(0.5, 2.0)
     frames = (torch.rand(4, 3, 2, 58, 87) < 0.2).float()  # binary event maps, T = 4
-    for net, x, shape in ((student.encoder.net, frames, (2, 58, 87)), (student.actor, torch.randn(4, 3, 85) * 2, (85,))):
+    width = student.actor[0].layer.in_features  # [proprio | latent]
+    for net, x, shape in ((student.encoder.net, frames, (2, 58, 87)), (student.actor, torch.randn(4, 3, width) * 2, (width,))):
         path = tmp_path / "net.nir"
         nir.write(str(path), export(net, shape))
         graph = nir.read(str(path))

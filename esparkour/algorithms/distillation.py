@@ -2,10 +2,19 @@
 
 Each iteration runs ``num_steps_per_env`` policy steps of every env with the student's graph kept
 (truncated BPTT through the GRU over that window), then one optimiser step on
-L = MSE(actions) + yaw_weight * MSE(yaw) against the teacher's labels (the paper's L_action and
-L_yaw). Who acts is drawn per robot and step: the teacher with probability beta, else the student;
-beta is 1 during warm-up, then falls linearly to 0 over ``mixing_iterations``. The recurrent state
-is reset at episode ends exactly as in evaluation (``StudentPolicy``).
+L = MSE(actions) + yaw_weight * MSE(yaw) + scan_weight * MSE(latent, scandots) against the
+teacher's labels (the paper's L_action and L_yaw, plus the scandot estimate the actor relies on).
+The action labels are the teacher's actions clipped as the env clips them.
+
+Who acts is drawn per robot and step: the teacher with probability beta, else the student; beta is
+1 during warm-up, then falls linearly to 0 over ``mixing_iterations``. The recurrent state is reset
+at episode ends exactly as in evaluation (``StudentPolicy``).
+
+Why ``actor_updates``: a spiking actor needs thousands of optimiser steps to copy the teacher
+closely enough to walk, but one end-to-end step costs about 1.5 s, nearly all of it the spiking
+encoder. With a scandot latent the actor's input is the teacher's own observation, so after the
+end-to-end step the actor takes ``actor_updates`` cheap steps on teacher observations and labels
+from the last ``actor_buffer`` iterations (dataset aggregation, as DAgger's name says).
 """
 
 from __future__ import annotations
@@ -28,8 +37,9 @@ class DistillConfig:
     num_steps_per_env: int = 24  # truncated BPTT window (policy steps)
     learning_rate: float = 1.0e-3
     max_grad_norm: float = 1.0
+    actor_updates: int = 8  # actor-only steps per iteration on buffered teacher observations (0: off)
+    actor_buffer: int = 100  # iterations of teacher observations and labels those steps draw from
     save_interval: int = 20
-    torch_threads: int = 2
 
     @property
     def iterations(self) -> int:
@@ -68,9 +78,20 @@ class DAgger:
         self.env, self.teacher, self.student, self.cfg = env, teacher, student, cfg
         self.optimizer = torch.optim.Adam(student.parameters(), lr=cfg.learning_rate)
         self.rng = np.random.default_rng(seed)
+        self.generator = torch.Generator().manual_seed(seed)
         self.policy = StudentPolicy(student, env)
         self.obs = env.get_observations()
         self.iteration = 0
+        self.action_clip = env.robot_cfg.action_clip
+        teacher_dim = int(self.obs["policy"].shape[1])
+        scan_dim = teacher_dim - PROPRIO_DIM
+        if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and student.cfg.latent_dim != scan_dim:
+            raise ValueError(f"student.latent_dim={student.cfg.latent_dim} but the teacher sees {scan_dim} scandots: "
+                             f"scan_weight > 0 or distill.actor_updates > 0 need them equal")
+        capacity = max(1, cfg.actor_buffer) * cfg.num_steps_per_env * env.num_envs
+        self.buffer_obs = torch.zeros(capacity, teacher_dim)
+        self.buffer_actions = torch.zeros(capacity, env.num_actions)
+        self.buffered = 0  # rows written so far (the ring wraps at capacity)
 
     def beta(self, iteration: int) -> float:
         """Probability that the teacher acts."""
@@ -83,33 +104,56 @@ class DAgger:
         """One iteration: collect with mixing, then one update. Returns its metrics."""
         beta = self.beta(self.iteration)
         n = self.env.num_envs
-        action_loss = yaw_loss = 0.0
+        weights = self.student.cfg
+        action_loss = yaw_loss = scan_loss = 0.0
         teacher_acted = 0
         loss = torch.zeros(())
         self.student.train()
         for _ in range(self.cfg.num_steps_per_env):
             obs = self.obs
+            teacher_obs = obs["policy"]
             with torch.no_grad():
-                target = self.teacher(obs)
-            yaw_target = obs["policy"][:, YAW_SLICE]
+                target = self.teacher(obs).clamp(-self.action_clip, self.action_clip)
+            self._remember(teacher_obs, target)
             student_action = self.policy(obs)
+            state = self.policy.state
             l_act = torch.mean((student_action - target) ** 2)
-            l_yaw = torch.mean((self.policy.state["yaw"] - yaw_target) ** 2)
-            loss = loss + l_act + self.student.cfg.yaw_weight * l_yaw
+            l_yaw = torch.mean((state["yaw"] - teacher_obs[:, YAW_SLICE]) ** 2)
+            l_scan = torch.mean((state["latent"] - teacher_obs[:, PROPRIO_DIM:]) ** 2) if weights.scan_weight > 0 else torch.zeros(())
+            loss = loss + l_act + weights.yaw_weight * l_yaw + weights.scan_weight * l_scan
             action_loss += l_act.item()
             yaw_loss += l_yaw.item()
+            scan_loss += l_scan.item()
             teacher_acts = torch.from_numpy(self.rng.random(n) < beta)
             teacher_acted += int(teacher_acts.sum())
             executed = torch.where(teacher_acts[:, None], target, student_action.detach())
             self.last_executed = (executed, target, student_action.detach(), teacher_acts)
             self.obs, rewards, dones, extras = self.env.step(executed)
             self.policy.after_step(executed, rewards, extras)
-        self.optimizer.zero_grad()
-        (loss / self.cfg.num_steps_per_env).backward()
-        nn.utils.clip_grad_norm_(self.student.parameters(), self.cfg.max_grad_norm)
-        self.optimizer.step()
+        self._optimise(loss / self.cfg.num_steps_per_env)
         self.policy.state = Student.detach_state(self.policy.state)
+        actor_loss = sum(self._actor_update() for _ in range(self.cfg.actor_updates)) / max(1, self.cfg.actor_updates)
         self.iteration += 1
         steps = self.cfg.num_steps_per_env
-        return {"beta": beta, "action_loss": action_loss / steps, "yaw_loss": yaw_loss / steps,
-                "teacher_fraction": teacher_acted / (steps * n)}
+        return {"beta": beta, "action_loss": action_loss / steps, "yaw_loss": yaw_loss / steps, "scan_loss": scan_loss / steps,
+                "actor_loss": actor_loss, "teacher_fraction": teacher_acted / (steps * n)}
+
+    def _optimise(self, loss: torch.Tensor) -> None:
+        self.optimizer.zero_grad(set_to_none=True)  # parameters without a gradient keep their Adam state untouched
+        loss.backward()
+        nn.utils.clip_grad_norm_(self.student.parameters(), self.cfg.max_grad_norm)
+        self.optimizer.step()
+
+    def _remember(self, teacher_obs: torch.Tensor, target: torch.Tensor) -> None:
+        """Write one step of teacher observations and labels into the ring buffer."""
+        rows = (self.buffered + torch.arange(len(target))) % len(self.buffer_obs)
+        self.buffer_obs[rows], self.buffer_actions[rows] = teacher_obs, target
+        self.buffered += len(target)
+
+    def _actor_update(self) -> float:
+        """One actor-only step on a window-sized batch of buffered teacher observations (teacher yaw and scandots)."""
+        size = self.cfg.num_steps_per_env * self.env.num_envs
+        rows = torch.randint(0, min(self.buffered, len(self.buffer_obs)), (size,), generator=self.generator)
+        loss = torch.mean((self.student.actor_on(self.buffer_obs[rows]) - self.buffer_actions[rows]) ** 2)
+        self._optimise(loss)
+        return loss.item()

@@ -16,6 +16,10 @@ class CommandConfig:
     zero_below: float = 0.2
     fixed_speed: Optional[float] = None  # evaluation uses one speed for every robot
     goal_radius: float = 0.2
+    # A goal also counts once the robot is past it along the track (tracks run along +x). Without
+    # this a robot that misses a goal by more than goal_radius must turn back to it, and a vision
+    # student, which cannot see goals, never recovers: the yaw label points behind it.
+    pass_goal_line: bool = True
 
 
 class GoalTracker:
@@ -48,10 +52,13 @@ class GoalTracker:
         return self._goal(0)
 
     def update(self, base_xy: np.ndarray) -> np.ndarray:
-        """Advance robots within the goal radius to their next goal and cache the vectors to the
+        """Advance robots within the goal radius (or past the goal's line) to their next goal and cache the vectors to the
         current and next goal, which the yaw targets and the goal direction read; returns who advanced."""
         to_goal = self._goal(0)[:, :2] - base_xy
-        reached = (np.einsum("ni,ni->n", to_goal, to_goal) < self.cfg.goal_radius**2) & (self.index < self.num_goals)
+        reached = np.einsum("ni,ni->n", to_goal, to_goal) < self.cfg.goal_radius**2
+        if self.cfg.pass_goal_line:
+            reached |= to_goal[:, 0] <= 0.0
+        reached &= self.index < self.num_goals
         self.index += reached
         self.observe(base_xy)
         return reached

@@ -3,9 +3,12 @@
 As in Extreme Parkour's depth student, the vision stack runs once per camera frame (10 Hz):
 
     frame [T, B, C, 58, 87] -> encoder (ANN or SNN) -> mean over T -> [features | proprio without yaw]
-        -> GRU (hidden state carried across frames, reset at episode ends) -> latent (32) and yaw (2)
+        -> GRU (hidden state carried across frames, reset at episode ends) -> latent (132) and yaw (2)
 
-and the actor runs every policy step on [proprio with the predicted yaw | latent]. The SNN actor
+and the actor runs every policy step on [proprio with the predicted yaw | latent]. The latent is
+trained to estimate the teacher's 132 scandots (``scan_weight``, a documented addition to the
+paper's L_action + L_yaw), so the actor sees what the teacher sees, [proprio | scandots], and can be
+fitted to the teacher on its own observations (``distill.actor_updates``). The SNN actor
 is a spiking MLP [512, 256, 128]; its actions are read from a non-spiking output layer averaged
 over T (a membrane-potential readout), because at T = 4 a spike count has only 5 levels.
 
@@ -40,9 +43,10 @@ class StudentConfig:
     spiking: bool = True
     feature_dim: int = 32
     hidden: int = 512  # GRU
-    latent_dim: int = 32
+    latent_dim: int = 132  # the teacher's scandot count when scan_weight > 0 (the latent estimates them)
     actor_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
-    yaw_weight: float = 1.0  # L = L_action + yaw_weight * L_yaw
+    yaw_weight: float = 1.0  # L = L_action + yaw_weight * L_yaw + scan_weight * L_scan
+    scan_weight: float = 1.0  # 0: the paper's loss, a free latent
 
 
 def _actor(inp: int, hidden: list[int], out: int, neuron: NeuronConfig | None) -> nn.Sequential:
@@ -95,7 +99,11 @@ class Student(nn.Module):
     def act(self, proprio: torch.Tensor, state: dict) -> torch.Tensor:
         x = proprio.clone()
         x[:, YAW_SLICE] = state["yaw"]
-        return self.actor(self._repeat(torch.cat([x, state["latent"]], 1))).mean(0)
+        return self.actor_on(torch.cat([x, state["latent"]], 1))
+
+    def actor_on(self, actor_input: torch.Tensor) -> torch.Tensor:
+        """Actions from [proprio with yaw | latent]; with a scandot latent, the teacher's own observation fits."""
+        return self.actor(self._repeat(actor_input)).mean(0)
 
     @staticmethod
     def reset_state(state: dict, done: torch.Tensor) -> dict:

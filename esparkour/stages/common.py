@@ -10,6 +10,17 @@ from omegaconf import DictConfig, OmegaConf
 from esparkour.errors import UserError
 
 
+def use_threads(threads: int) -> None:
+    """Cap torch's and numba's thread pools: two jobs that each spin 2 threads on 2 cores run 2-4x slower."""
+    import numba
+    import torch
+
+    if threads < 1:
+        raise UserError(f"threads={threads}; it must be at least 1")
+    torch.set_num_threads(threads)
+    numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
 def run_dir() -> Path:
     """The Hydra output directory of this job (``runs/STAGE/DATE/TIME`` by default)."""
     path = Path(HydraConfig.get().runtime.output_dir)

@@ -24,9 +24,10 @@ from esparkour.policies.student import KIND, RESUME_REQUIRED, Student
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
-from esparkour.stages.common import DEFAULT_TEACHER, config_snapshot, latest_checkpoint, run_dir
+from esparkour.stages.common import DEFAULT_TEACHER, config_snapshot, latest_checkpoint, run_dir, use_threads
 
-COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss"]
+COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss", "scan_loss",
+           "actor_loss"]
 
 
 def student_sensors(cfg: DictConfig) -> DictConfig:
@@ -42,7 +43,7 @@ def student_sensors(cfg: DictConfig) -> DictConfig:
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
     """Distil; returns the path of the final weights-only student (``model.pt``)."""
     dcfg = OmegaConf.to_object(cfg.distill)
-    torch.set_num_threads(dcfg.torch_threads)
+    use_threads(int(cfg.threads))
     torch.manual_seed(cfg.seed)
     teacher_path = Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
     if not teacher_path.is_file():
@@ -54,9 +55,12 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     obs = env.get_observations()
     teacher, _ = load_teacher_policy(teacher_path, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
     student_cfg, neuron = OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron)
-    student = Student(student_cfg, neuron, int(cfg.timestep), env.num_actions)
+    try:  # a student or distill key that does not fit is a bad override, not a crash
+        student = Student(student_cfg, neuron, int(cfg.timestep), env.num_actions)
+        dagger = DAgger(env, teacher, student, dcfg, int(cfg.seed))
+    except ValueError as err:
+        raise UserError(str(err)) from err
     signature = {"student": asdict(student_cfg), "neuron": asdict(neuron), "timestep": int(cfg.timestep)}
-    dagger = DAgger(env, teacher, student, dcfg, int(cfg.seed))
     out = out or run_dir()
     out.mkdir(parents=True, exist_ok=True)
     log = CsvLog(out / "metrics.csv", COLUMNS + [f"{m}_{t}" for m in ("success", "fall") for t in env.type_names])
@@ -105,7 +109,8 @@ def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: fl
                **{f"{k}_{kind}": round(s[k], 3) for kind, s in stats.items() for k in ("success", "fall") if s["episodes"]}}
         log.append([row])
         print(f"[distill] it {row['iteration']:>5}  steps {env_steps:>9}  {row['steps_per_s']:>6.0f} steps/s  beta {m['beta']:.2f}  "
-              f"action loss {m['action_loss']:.4f}  yaw loss {m['yaw_loss']:.4f}", flush=True)
+              f"action loss {m['action_loss']:.4f}  yaw loss {m['yaw_loss']:.4f}  scan loss {m['scan_loss']:.4f}  "
+              f"actor loss {m['actor_loss']:.4f}", flush=True)
         if (dagger.iteration - 1) % dcfg.save_interval == 0:
             save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)
     return save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)

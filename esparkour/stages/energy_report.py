@@ -24,7 +24,7 @@ from esparkour.errors import UserError
 from esparkour.policies.student import Student, load_student
 from esparkour.snn.energy import E_MAC_PJ, OpCounter, energy_table
 from esparkour.snn.nir_export import export_student
-from esparkour.stages.common import run_dir
+from esparkour.stages.common import run_dir, use_threads
 from esparkour.stages.distill import student_sensors
 from esparkour.stages.evaluate import evaluation_config
 
@@ -96,6 +96,7 @@ def markdown(r: dict) -> str:
 
 def run(cfg: DictConfig, out: Path | None = None) -> dict:
     """Write energy.json / energy.md; returns the report."""
+    use_threads(int(cfg.threads))
     if cfg.checkpoint:
         path = Path(cfg.checkpoint)
         if not path.is_file():

@@ -20,7 +20,7 @@ from esparkour.policies.student import load_student
 from esparkour.recording.recorder import RolloutRecorder, is_recording
 from esparkour.stages.distill import student_sensors
 from esparkour.reports.tables import write_results
-from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, run_dir
+from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, run_dir, use_threads
 
 
 
@@ -86,6 +86,7 @@ def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
 
 def run(cfg: DictConfig, out: Path | None = None) -> dict:
     """Evaluate; returns the results (also written as results.json / .md / .csv)."""
+    use_threads(int(cfg.threads))
     ev = cfg.evaluate
     if ev.policy not in ("teacher", "student"):
         raise UserError(f"evaluate.policy={ev.policy!r}; choose teacher or student")

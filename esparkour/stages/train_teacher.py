@@ -12,13 +12,13 @@ from esparkour.envs.factory import make_env
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import metrics_json
-from esparkour.stages.common import config_snapshot, latest_checkpoint, run_dir
+from esparkour.stages.common import config_snapshot, latest_checkpoint, run_dir, use_threads
 
 
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
     """Train; returns the path of the newest checkpoint."""
     teacher = OmegaConf.to_object(cfg.teacher_training)
-    torch.set_num_threads(teacher.torch_threads)
+    use_threads(int(cfg.threads))
     torch.manual_seed(cfg.seed)
     out = out or run_dir()
     out.mkdir(parents=True, exist_ok=True)
