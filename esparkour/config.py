@@ -65,6 +65,7 @@ class EvaluateConfig:
     episodes: int = 32  # per terrain type
     speed: float = 1.0  # commanded m/s
     terrain_seed: int = 1000  # a terrain not used in training
+    student_oracle: str = "none"  # diagnostic: yaw | yaw_scandots give a student the privileged yaw (and scandots)
 
 
 CONDITIONS = ["normal", "overexposed", "underexposed", "high_speed"]

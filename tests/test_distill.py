@@ -113,3 +113,25 @@ def test_distill_checkpoint_round_trip(tmp_path):
                                "student.hidden=64", f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'bad'}"],
                               capture_output=True, text=True, timeout=300)
     assert mismatch.returncode == 2 and "does not match" in mismatch.stderr
+
+
+def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
+    import pytest
+
+    from esparkour.algorithms.distillation import StudentPolicy
+
+    env, dagger = _dagger()
+    student, obs = dagger.student.eval(), env.get_observations()
+    obs["policy"][:, 6:8] = 2.5  # a privileged yaw no untrained student predicts
+    seen = []
+    actor_on = student.actor_on
+    student.actor_on = lambda x: seen.append(x.clone()) or actor_on(x)
+    with torch.no_grad():
+        for oracle in ("none", "yaw", "yaw_scandots"):
+            StudentPolicy(student, env, oracle)(obs)
+    none, yaw, both = seen
+    assert not torch.allclose(none[:, 6:8], torch.tensor(2.5)), "by default the actor sees the predicted yaw"
+    assert torch.all(yaw[:, 6:8] == 2.5) and torch.equal(yaw[:, 53:], none[:, 53:]), "yaw: privileged yaw, estimated scandots"
+    assert torch.equal(both, obs["policy"]), "yaw_scandots: the teacher's own observation"
+    with pytest.raises(ValueError, match="student_oracle"):
+        StudentPolicy(student, env, "scandots")

@@ -50,11 +50,23 @@ def vision_group(student: Student) -> str:
     return student.cfg.input  # "events" or "depth": the env observation group the student sees
 
 
-class StudentPolicy:
-    """The student as evaluation runs it: call with observations, reset memory at episode ends (a step hook)."""
+ORACLES = ("none", "yaw", "yaw_scandots")
 
-    def __init__(self, student: Student, env):
-        self.student, self.env = student, env
+
+class StudentPolicy:
+    """The student as evaluation runs it: call with observations, reset memory at episode ends (a step hook).
+
+    ``oracle`` is a diagnostic that tells which of the student's estimates fails it: ``yaw`` hands the
+    actor the privileged yaw instead of the predicted one, ``yaw_scandots`` the scandots as well (the
+    actor alone on the teacher's observation). Training always uses ``none``.
+    """
+
+    def __init__(self, student: Student, env, oracle: str = "none"):
+        if oracle not in ORACLES:
+            raise ValueError(f"evaluate.student_oracle={oracle!r}; choose from {ORACLES}")
+        if oracle == "yaw_scandots" and student.cfg.latent_dim != int(env.get_observations()["policy"].shape[1]) - PROPRIO_DIM:
+            raise ValueError("evaluate.student_oracle=yaw_scandots needs a student whose latent estimates the scandots")
+        self.student, self.env, self.oracle = student, env, oracle
         self.state = student.initial_state(env.num_envs)
         self.fresh = True
 
@@ -62,7 +74,10 @@ class StudentPolicy:
         proprio = obs["policy"][:, :PROPRIO_DIM]
         if self.fresh:
             self.state = self.student.see(obs[vision_group(self.student)], proprio, self.state)
-        return self.student.act(proprio, self.state)
+        if self.oracle == "none":
+            return self.student.act(proprio, self.state)
+        latent = obs["policy"][:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.state["latent"]
+        return self.student.actor_on(torch.cat([proprio, latent], 1))  # proprio still holds the privileged yaw
 
     def after_step(self, actions, rewards, extras) -> None:
         self.fresh = self.env.sensors.new_frame

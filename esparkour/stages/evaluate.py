@@ -109,9 +109,12 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         policy, _ = load_teacher_policy(checkpoint, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
         name = "teacher"
     else:
-        policy = StudentPolicy(student, env)
+        try:
+            policy = StudentPolicy(student, env, str(ev.student_oracle))
+        except ValueError as err:
+            raise UserError(str(err)) from err
         env.step_hooks.append(policy.after_step)
-        name = student.cfg.name
+        name = student.cfg.name if ev.student_oracle == "none" else f"{student.cfg.name}+oracle_{ev.student_oracle}"
     print(f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types at "
           f"{ev.speed * cfg.lighting.speed_scale} m/s, lighting {cfg.lighting.name}", flush=True)
     out = out or run_dir()
