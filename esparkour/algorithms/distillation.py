@@ -50,6 +50,11 @@ def vision_group(student: Student) -> str:
     return student.cfg.input  # "events" or "depth": the env observation group the student sees
 
 
+def latent_holds_scandots(student: Student, env) -> bool:
+    """Whether the student's latent has one entry per scandot the teacher sees (its layout is then the teacher's)."""
+    return student.cfg.latent_dim == len(env.scan_pattern)
+
+
 ORACLES = ("none", "yaw", "yaw_scandots")
 
 
@@ -64,7 +69,7 @@ class StudentPolicy:
     def __init__(self, student: Student, env, oracle: str = "none"):
         if oracle not in ORACLES:
             raise ValueError(f"evaluate.student_oracle={oracle!r}; choose from {ORACLES}")
-        if oracle == "yaw_scandots" and student.cfg.latent_dim != int(env.get_observations()["policy"].shape[1]) - PROPRIO_DIM:
+        if oracle == "yaw_scandots" and not latent_holds_scandots(student, env):
             raise ValueError("evaluate.student_oracle=yaw_scandots needs a student whose latent estimates the scandots")
         self.student, self.env, self.oracle = student, env, oracle
         self.state = student.initial_state(env.num_envs)
@@ -98,13 +103,11 @@ class DAgger:
         self.obs = env.get_observations()
         self.iteration = 0
         self.action_clip = env.robot_cfg.action_clip
-        teacher_dim = int(self.obs["policy"].shape[1])
-        scan_dim = teacher_dim - PROPRIO_DIM
-        if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and student.cfg.latent_dim != scan_dim:
-            raise ValueError(f"student.latent_dim={student.cfg.latent_dim} but the teacher sees {scan_dim} scandots: "
+        if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and not latent_holds_scandots(student, env):
+            raise ValueError(f"student.latent_dim={student.cfg.latent_dim} but the teacher sees {len(env.scan_pattern)} scandots: "
                              f"scan_weight > 0 or distill.actor_updates > 0 need them equal")
         capacity = max(1, cfg.actor_buffer) * cfg.num_steps_per_env * env.num_envs
-        self.buffer_obs = torch.zeros(capacity, teacher_dim)
+        self.buffer_obs = torch.zeros(capacity, int(self.obs["policy"].shape[1]))
         self.buffer_actions = torch.zeros(capacity, env.num_actions)
         self.buffered = 0  # rows written so far (the ring wraps at capacity)
 
