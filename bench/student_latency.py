@@ -43,14 +43,14 @@ def coding(spiking: bool) -> str:
 def latency(encoder: str, spiking: bool, repeats: int) -> float:
     student = Student(StudentConfig(encoder=encoder, spiking=spiking, input_coding=coding(spiking)), NeuronConfig(), timesteps=4).eval()
     frames = TIMESTEPS if spiking else 1
-    frame, proprio = (torch.rand(1, frames * 2 * 58 * 87) < 0.05).float(), torch.zeros(1, PROPRIO_DIM)
+    frame, proprio, heading = (torch.rand(1, frames * 2 * 58 * 87) < 0.05).float(), torch.zeros(1, PROPRIO_DIM), torch.zeros(1, 1)
     state = student.initial_state(1)
     times = []
     with torch.inference_mode():
         for _ in range(repeats + 2):
             t = time.perf_counter()
-            s = student.see(frame, proprio, state)
-            student.act(proprio, s)
+            s = student.see(frame, proprio, heading, state)
+            student.act(proprio, heading, s)
             times.append(time.perf_counter() - t)
     return statistics.median(times[2:]) * 1e3
 

@@ -1,5 +1,6 @@
 """Distillation: who acts in warm-up and DAgger, recurrent memory at episode ends, checkpoint round trip."""
 
+import math
 import subprocess
 import sys
 
@@ -51,9 +52,10 @@ def test_warmup_has_the_teacher_act_and_dagger_the_student():
 
 
 def test_labels_are_clipped_and_actor_updates_train_the_actor_alone_on_buffered_teacher_data():
-    env, dagger = _dagger(teacher_action=9.0, actor_updates=0, learning_rate=1e-2)  # beyond the env's |a| <= 4.8
+    env, dagger = _dagger(teacher_action=9.0, actor_updates=1, vision_updates=0, learning_rate=1e-2)  # beyond the env's |a| <= 4.8
     dagger.step()
-    assert dagger.buffered == 3 * 4 and torch.all(dagger.buffer_actions[:12] == env.robot_cfg.action_clip)
+    memory = dagger.actor_memory
+    assert len(memory) == 3 * 4 and torch.all(memory.data["label"][:12] == env.robot_cfg.action_clip)
     encoder = {k: v.clone() for k, v in dagger.student.encoder.state_dict().items()}
     actor = {k: v.clone() for k, v in dagger.student.actor.state_dict().items()}
     losses = [dagger._actor_update() for _ in range(40)]
@@ -62,11 +64,30 @@ def test_labels_are_clipped_and_actor_updates_train_the_actor_alone_on_buffered_
     assert any(not torch.equal(actor[k], v) for k, v in dagger.student.actor.state_dict().items())
 
 
+def test_vision_updates_fit_buffered_frames_to_scandots_and_yaw_leaving_the_actor_alone():
+    env, dagger = _dagger(actor_updates=0, vision_updates=1, learning_rate=3e-3)
+    first = dagger.obs
+    dagger.step()  # 3 steps: the first observation's frame and the camera's first render, of each of the 4 robots
+    memory = dagger.vision_memory
+    assert len(memory) == 8 and torch.equal(memory.data["scandots"][:4], first["policy"][:, 53:])
+    assert torch.equal(memory.data["yaw"][:4], first["policy"][:, 6:8]) and torch.equal(memory.data["heading"][:4], first["heading"])
+    assert torch.equal(memory.data["frame"][:4].float(), first["events"].half().float()), "the frame the student saw"
+    assert memory.data["h"][:4].abs().sum() == 0, "first frames arrive in a zero GRU state"
+    actor = {k: v.clone() for k, v in dagger.student.actor.state_dict().items()}
+    dagger.cfg.vision_batch = 4
+    losses = [dagger._vision_update() for _ in range(40)]
+    assert np.mean(losses[-5:]) < 0.5 * np.mean(losses[:5]), "the encoder, GRU and head fit the stored targets"
+    assert all(torch.equal(actor[k], v) for k, v in dagger.student.actor.state_dict().items()), "the actor stays put"
+
+
 def test_a_latent_that_cannot_hold_the_scandots_is_refused():
     import pytest
 
-    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat"], num_levels=1), SimConfig(nthread=1))
+    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat"], num_levels=1), SimConfig(nthread=1),
+                     sensors=SensorConfig(depth=True))
     student = Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False), NeuronConfig(), 1)
+    with pytest.raises(ValueError, match="'events' frames but the env makes none"):
+        DAgger(env, ConstantTeacher(), Student(StudentConfig(hidden=16, actor_hidden=[16]), NeuronConfig(), 1), DistillConfig())
     with pytest.raises(ValueError, match="132 scandots"):
         DAgger(env, ConstantTeacher(), student, DistillConfig())
     DAgger(env, ConstantTeacher(), Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False,
@@ -79,9 +100,26 @@ def test_mixing_schedule_falls_linearly_after_warmup():
 
 
 def test_memory_is_cleared_for_robots_whose_episode_ended():
-    state = {"h": torch.ones(1, 3, 4), "latent": torch.ones(3, 2), "yaw": torch.ones(3, 2)}
+    state = {"h": torch.ones(1, 3, 4), "latent": torch.ones(3, 2), "yaw": torch.ones(3, 2), "heading": torch.ones(3, 1)}
     reset = Student.reset_state(state, torch.tensor([False, True, False]))
     assert reset["h"][0, 1].abs().sum() == 0 and reset["h"][0, 0].sum() == 4 and reset["yaw"][1].sum() == 0
+    assert reset["heading"][1].sum() == 0 and reset["heading"][0].sum() == 1
+
+
+def test_the_yaw_estimate_follows_the_heading_between_frames():
+    cfg = dict(hidden=16, actor_hidden=[16], input="depth", spiking=False)
+    state = {"yaw": torch.tensor([[0.1, 0.2], [3.0, 3.0]]), "heading": torch.tensor([[0.0], [3.1]])}
+    now = torch.tensor([[0.3], [-3.1]])  # the second robot turned 0.083 rad left, across the +-pi seam
+    turned = Student(StudentConfig(**cfg), NeuronConfig(), 1).yaw(state, now)
+    assert torch.allclose(turned, torch.tensor([[-0.2, -0.1], [3.0 - (2 * math.pi - 6.2)] * 2]), atol=1e-5)
+    assert torch.equal(Student(StudentConfig(heading=False, **cfg), NeuronConfig(), 1).yaw(state, now), state["yaw"])
+
+
+def test_the_heading_observation_is_the_robots_yaw_about_the_track():
+    env = ParkourEnv(6, EnvConfig(spawn_yaw_noise=0.3), RobotConfig(), TerrainConfig(types=["flat"], num_levels=2), SimConfig())
+    heading = env.get_observations()["heading"]
+    assert heading.shape == (6, 1) and torch.allclose(heading[:, 0], torch.from_numpy(env.state.yaw).float(), atol=1e-6)
+    assert heading.abs().max() <= 0.3 and heading.std() > 0.01, "spawned with yaw noise, each robot its own heading"
 
 
 def test_distill_checkpoint_round_trip(tmp_path):

@@ -15,6 +15,14 @@ closely enough to walk, but one end-to-end step costs about 1.5 s, nearly all of
 encoder. With a scandot latent the actor's input is the teacher's own observation, so after the
 end-to-end step the actor takes ``actor_updates`` cheap steps on teacher observations and labels
 from the last ``actor_buffer`` iterations (dataset aggregation, as DAgger's name says).
+
+Why ``vision_updates``: one window of 32 robots holds only about 160 camera frames, and they are
+alike, so the encoder learned almost nothing of the terrain in a thousand iterations (scandot MSE
+stuck near the scandots' own variance). Fitted offline to frames drawn at random, the same encoder
+learns them. So every camera frame is also kept, with the GRU state it arrived in, and after each
+end-to-end step the encoder, GRU and head take ``vision_updates`` steps of ``vision_batch`` frames
+drawn from the last ``vision_buffer`` iterations' frames, on the scandot and yaw losses (one GRU
+step from the stored state: the end-to-end step keeps the gradient through time).
 """
 
 from __future__ import annotations
@@ -25,6 +33,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from esparkour.algorithms.replay import ReplayBuffer
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.student import YAW_SLICE, Student
 
@@ -39,6 +48,9 @@ class DistillConfig:
     max_grad_norm: float = 1.0
     actor_updates: int = 8  # actor-only steps per iteration on buffered teacher observations (0: off)
     actor_buffer: int = 100  # iterations of teacher observations and labels those steps draw from
+    vision_updates: int = 4  # encoder + GRU steps per iteration on buffered camera frames (0: off)
+    vision_batch: int = 256  # frames per such step
+    vision_buffer: int = 30  # iterations of camera frames they draw from
     save_interval: int = 20
 
     @property
@@ -74,13 +86,16 @@ class StudentPolicy:
         self.student, self.env, self.oracle = student, env, oracle
         self.state = student.initial_state(env.num_envs)
         self.fresh = True
+        self.state_before_frame: torch.Tensor | None = None  # the GRU state the last frame arrived in, if this call saw one
 
     def __call__(self, obs) -> torch.Tensor:
-        proprio = obs["policy"][:, :PROPRIO_DIM]
+        proprio, heading = obs["policy"][:, :PROPRIO_DIM], obs["heading"]
+        self.state_before_frame = None
         if self.fresh:
-            self.state = self.student.see(obs[vision_group(self.student)], proprio, self.state)
+            self.state_before_frame = self.state["h"][0].detach()
+            self.state = self.student.see(obs[vision_group(self.student)], proprio, heading, self.state)
         if self.oracle == "none":
-            return self.student.act(proprio, self.state)
+            return self.student.act(proprio, heading, self.state)
         latent = obs["policy"][:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.state["latent"]
         return self.student.actor_on(torch.cat([proprio, latent], 1))  # proprio still holds the privileged yaw
 
@@ -101,15 +116,23 @@ class DAgger:
         self.generator = torch.Generator().manual_seed(seed)
         self.policy = StudentPolicy(student, env)
         self.obs = env.get_observations()
+        if vision_group(student) not in self.obs.keys():
+            raise ValueError(f"the student sees {vision_group(student)!r} frames but the env makes none (sensors.{vision_group(student)}=false)")
         self.iteration = 0
         self.action_clip = env.robot_cfg.action_clip
         if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and not latent_holds_scandots(student, env):
             raise ValueError(f"student.latent_dim={student.cfg.latent_dim} but the teacher sees {len(env.scan_pattern)} scandots: "
                              f"scan_weight > 0 or distill.actor_updates > 0 need them equal")
-        capacity = max(1, cfg.actor_buffer) * cfg.num_steps_per_env * env.num_envs
-        self.buffer_obs = torch.zeros(capacity, int(self.obs["policy"].shape[1]))
-        self.buffer_actions = torch.zeros(capacity, env.num_actions)
-        self.buffered = 0  # rows written so far (the ring wraps at capacity)
+        n, steps = env.num_envs, cfg.num_steps_per_env
+        self.actor_memory = ReplayBuffer(cfg.actor_buffer * steps * n, {
+            "obs": ((int(self.obs["policy"].shape[1]),), torch.float32), "label": ((env.num_actions,), torch.float32)},
+            self.generator) if cfg.actor_updates > 0 else None
+        frames_per_iteration = -(-steps // env.sensors.cfg.camera.period_steps) * n
+        self.vision_memory = ReplayBuffer(cfg.vision_buffer * frames_per_iteration, {
+            "frame": ((int(self.obs[vision_group(student)].shape[1]),), torch.float16), "proprio": ((PROPRIO_DIM,), torch.float32),
+            "heading": ((1,), torch.float32), "h": ((student.cfg.hidden,), torch.float32),
+            "scandots": ((len(env.scan_pattern),), torch.float32), "yaw": ((2,), torch.float32)},
+            self.generator) if cfg.vision_updates > 0 else None
 
     def beta(self, iteration: int) -> float:
         """Probability that the teacher acts."""
@@ -132,11 +155,15 @@ class DAgger:
             teacher_obs = obs["policy"]
             with torch.no_grad():
                 target = self.teacher(obs).clamp(-self.action_clip, self.action_clip)
-            self._remember(teacher_obs, target)
+            if self.actor_memory is not None:
+                self.actor_memory.add(obs=teacher_obs, label=target)
             student_action = self.policy(obs)
+            if self.vision_memory is not None and self.policy.state_before_frame is not None:
+                self.vision_memory.add(frame=obs[vision_group(self.student)], proprio=teacher_obs[:, :PROPRIO_DIM], heading=obs["heading"],
+                                       h=self.policy.state_before_frame, scandots=teacher_obs[:, PROPRIO_DIM:], yaw=teacher_obs[:, YAW_SLICE])
             state = self.policy.state
             l_act = torch.mean((student_action - target) ** 2)
-            l_yaw = torch.mean((state["yaw"] - teacher_obs[:, YAW_SLICE]) ** 2)
+            l_yaw = torch.mean((self.student.yaw(state, obs["heading"]) - teacher_obs[:, YAW_SLICE]) ** 2)
             l_scan = torch.mean((state["latent"] - teacher_obs[:, PROPRIO_DIM:]) ** 2) if weights.scan_weight > 0 else torch.zeros(())
             loss = loss + l_act + weights.yaw_weight * l_yaw + weights.scan_weight * l_scan
             action_loss += l_act.item()
@@ -151,10 +178,11 @@ class DAgger:
         self._optimise(loss / self.cfg.num_steps_per_env)
         self.policy.state = Student.detach_state(self.policy.state)
         actor_loss = sum(self._actor_update() for _ in range(self.cfg.actor_updates)) / max(1, self.cfg.actor_updates)
+        vision_loss = sum(self._vision_update() for _ in range(self.cfg.vision_updates)) / max(1, self.cfg.vision_updates)
         self.iteration += 1
         steps = self.cfg.num_steps_per_env
         return {"beta": beta, "action_loss": action_loss / steps, "yaw_loss": yaw_loss / steps, "scan_loss": scan_loss / steps,
-                "actor_loss": actor_loss, "teacher_fraction": teacher_acted / (steps * n)}
+                "actor_loss": actor_loss, "vision_loss": vision_loss, "teacher_fraction": teacher_acted / (steps * n)}
 
     def _optimise(self, loss: torch.Tensor) -> None:
         self.optimizer.zero_grad(set_to_none=True)  # parameters without a gradient keep their Adam state untouched
@@ -162,16 +190,20 @@ class DAgger:
         nn.utils.clip_grad_norm_(self.student.parameters(), self.cfg.max_grad_norm)
         self.optimizer.step()
 
-    def _remember(self, teacher_obs: torch.Tensor, target: torch.Tensor) -> None:
-        """Write one step of teacher observations and labels into the ring buffer."""
-        rows = (self.buffered + torch.arange(len(target))) % len(self.buffer_obs)
-        self.buffer_obs[rows], self.buffer_actions[rows] = teacher_obs, target
-        self.buffered += len(target)
-
     def _actor_update(self) -> float:
         """One actor-only step on a window-sized batch of buffered teacher observations (teacher yaw and scandots)."""
-        size = self.cfg.num_steps_per_env * self.env.num_envs
-        rows = torch.randint(0, min(self.buffered, len(self.buffer_obs)), (size,), generator=self.generator)
-        loss = torch.mean((self.student.actor_on(self.buffer_obs[rows]) - self.buffer_actions[rows]) ** 2)
+        batch = self.actor_memory.sample(self.cfg.num_steps_per_env * self.env.num_envs)
+        loss = torch.mean((self.student.actor_on(batch["obs"]) - batch["label"]) ** 2)
+        self._optimise(loss)
+        return loss.item()
+
+    def _vision_update(self) -> float:
+        """One encoder + GRU step on buffered frames: each from the GRU state it arrived in, against the scandots and yaw then."""
+        batch = self.vision_memory.sample(self.cfg.vision_batch)
+        seen = self.student.see(batch["frame"], batch["proprio"], batch["heading"], {"h": batch["h"][None]})
+        weights = self.student.cfg
+        loss = weights.yaw_weight * torch.mean((seen["yaw"] - batch["yaw"]) ** 2)
+        if weights.scan_weight > 0:
+            loss = loss + weights.scan_weight * torch.mean((seen["latent"] - batch["scandots"]) ** 2)
         self._optimise(loss)
         return loss.item()

@@ -1,4 +1,4 @@
-"""Observation terms: proprioception (53), scandots (132) and the critic's privileged state (DESIGN section 4)."""
+"""Observation terms: proprioception (53), scandots (132), the critic's privileged state (DESIGN section 4) and the heading."""
 
 from __future__ import annotations
 
@@ -54,6 +54,11 @@ def proprioception(cfg: ObservationConfig, state: RobotState, target_yaw: np.nda
     out[:, 37:49] = last_actions
     out[:, 49:53] = state.foot_contact - 0.5
     return out
+
+
+def heading(state: RobotState) -> np.ndarray:
+    """(N,) the base's yaw about the track's axis (+x), as an IMU and odometry measure it: the students' compass."""
+    return wrap_angle(state.yaw).astype(np.float32)
 
 
 PRIVILEGED_DIM = 17

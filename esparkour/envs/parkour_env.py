@@ -305,7 +305,8 @@ class ParkourEnv(VecEnv):
         critic[:, p:p + k] = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s)
         obs_terms.privileged(o, s, self.randomizer.friction, self.randomizer.added_mass, self.randomizer.motor_strength, critic[:, p + k:])
         np.clip(critic, -o.clip, o.clip, out=critic)
-        groups = {"policy": torch.from_numpy(critic[:, :p + k].copy()), "critic": torch.from_numpy(critic)}
+        groups = {"policy": torch.from_numpy(critic[:, :p + k].copy()), "critic": torch.from_numpy(critic),
+                  "heading": torch.from_numpy(obs_terms.heading(s)[:, None])}
         if self.sensors is not None:
             groups.update({name: torch.from_numpy(v) for name, v in self.sensors.observations().items()})
         return TensorDict(groups, batch_size=[self.num_envs])

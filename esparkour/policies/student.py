@@ -2,10 +2,14 @@
 
 As in Extreme Parkour's depth student, the vision stack runs once per camera frame (10 Hz):
 
-    frame [T, B, C, 58, 87] -> encoder (ANN or SNN) -> mean over T -> [features | proprio without yaw]
+    frame [T, B, C, 58, 87] -> encoder (ANN or SNN) -> mean over T -> [features | proprio without yaw | heading]
         -> GRU (hidden state carried across frames, reset at episode ends) -> latent (132) and yaw (2)
 
-and the actor runs every policy step on [proprio with the predicted yaw | latent]. The latent is
+and the actor runs every policy step on [proprio with the predicted yaw | latent]. The heading is the
+robot's yaw about the track's axis, as its IMU and odometry give it (``heading``, an addition to the
+paper): the goals are invisible, so on a flat track nothing else tells which way they lie, and the
+predicted yaw then fails the student however good its vision. Between frames the predicted yaw follows
+the heading (it drops by the turn made since the frame). The latent is
 trained to estimate the teacher's 132 scandots (``scan_weight``, a documented addition to the
 paper's L_action + L_yaw), so the actor sees what the teacher sees, [proprio | scandots], and can be
 fitted to the teacher on its own observations (``distill.actor_updates``). The SNN actor
@@ -47,6 +51,7 @@ class StudentConfig:
     actor_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
     yaw_weight: float = 1.0  # L = L_action + yaw_weight * L_yaw + scan_weight * L_scan
     scan_weight: float = 1.0  # 0: the paper's loss, a free latent
+    heading: bool = True  # the GRU reads the IMU heading and the yaw estimate follows it between frames (False: the paper's input)
 
 
 def _actor(inp: int, hidden: list[int], out: int, neuron: NeuronConfig | None) -> nn.Sequential:
@@ -72,19 +77,19 @@ class Student(nn.Module):
         spiking_neuron = neuron if cfg.spiking else None
         self.in_channels = 2 if cfg.input == "events" else 1
         self.encoder = build_encoder(cfg.encoder, cfg.feature_dim, spiking_neuron, in_channels=self.in_channels)
-        self.gru = nn.GRU(cfg.feature_dim + PROPRIO_DIM, cfg.hidden)
+        self.gru = nn.GRU(cfg.feature_dim + PROPRIO_DIM + int(cfg.heading), cfg.hidden)
         self.vision_head = nn.Linear(cfg.hidden, cfg.latent_dim + 2)
         self.actor = _actor(PROPRIO_DIM + cfg.latent_dim, list(cfg.actor_hidden), num_actions, spiking_neuron)
 
     def initial_state(self, batch: int) -> dict[str, torch.Tensor]:
         return {"h": torch.zeros(1, batch, self.cfg.hidden), "latent": torch.zeros(batch, self.cfg.latent_dim),
-                "yaw": torch.zeros(batch, 2)}
+                "yaw": torch.zeros(batch, 2), "heading": torch.zeros(batch, 1)}
 
     def _repeat(self, x: torch.Tensor) -> torch.Tensor:
         return x.unsqueeze(0).expand(self.timesteps, *x.shape)
 
-    def see(self, frame: torch.Tensor, proprio: torch.Tensor, state: dict) -> dict:
-        """Update the recurrent state with a new camera frame (B, C*58*87 flat)."""
+    def see(self, frame: torch.Tensor, proprio: torch.Tensor, heading: torch.Tensor, state: dict) -> dict:
+        """Update the recurrent state with a new camera frame (B, C*58*87 flat) and the heading (B, 1) at that frame."""
         if self.cfg.input_coding == "time_bins":  # [B, T*C*H*W] -> [T, B, C, H, W]: one binary map per step
             seq = frame.reshape(frame.shape[0], self.timesteps, self.in_channels, *INPUT_SHAPE[1:]).transpose(0, 1)
         else:
@@ -92,13 +97,21 @@ class Student(nn.Module):
         features = self.encoder(seq).mean(0)
         blind = proprio.clone()
         blind[:, YAW_SLICE] = 0.0  # the student never sees the privileged yaw
-        out, h = self.gru(torch.cat([features, blind], 1).unsqueeze(0), state["h"])
+        inputs = [features, blind, heading] if self.cfg.heading else [features, blind]
+        out, h = self.gru(torch.cat(inputs, 1).unsqueeze(0), state["h"])
         head = self.vision_head(out[0])
-        return {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:]}
+        return {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:], "heading": heading}
 
-    def act(self, proprio: torch.Tensor, state: dict) -> torch.Tensor:
+    def yaw(self, state: dict, heading: torch.Tensor) -> torch.Tensor:
+        """The yaw estimate now (B, 2): the frame's, less the turn since that frame when the student reads its heading."""
+        if not self.cfg.heading:
+            return state["yaw"]
+        turn = heading - state["heading"]
+        return state["yaw"] - torch.atan2(torch.sin(turn), torch.cos(turn))
+
+    def act(self, proprio: torch.Tensor, heading: torch.Tensor, state: dict) -> torch.Tensor:
         x = proprio.clone()
-        x[:, YAW_SLICE] = state["yaw"]
+        x[:, YAW_SLICE] = self.yaw(state, heading)
         return self.actor_on(torch.cat([x, state["latent"]], 1))
 
     def actor_on(self, actor_input: torch.Tensor) -> torch.Tensor:
@@ -109,7 +122,7 @@ class Student(nn.Module):
     def reset_state(state: dict, done: torch.Tensor) -> dict:
         """Zero the memory of robots whose episode ended (the same in training and evaluation)."""
         keep = (~done).float()
-        return {"h": state["h"] * keep[None, :, None], "latent": state["latent"] * keep[:, None], "yaw": state["yaw"] * keep[:, None]}
+        return {"h": state["h"] * keep[None, :, None], **{k: state[k] * keep[:, None] for k in ("latent", "yaw", "heading")}}
 
     @staticmethod
     def detach_state(state: dict) -> dict:
@@ -127,6 +140,7 @@ def load_student(path, num_actions: int = 12) -> tuple[Student, dict]:
 
     payload = load_checkpoint(path, KIND, REQUIRED)
     infos = payload["infos"]
+    infos["student"].setdefault("heading", False)  # students distilled before the heading input existed
     student = Student(StudentConfig(**infos["student"]), NeuronConfig(**infos["neuron"]), int(infos["timestep"]), num_actions)
     load_weights(student, payload["student_state_dict"], path, "student")
     student.eval()

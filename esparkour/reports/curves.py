@@ -1,4 +1,4 @@
-"""Training curves as a PNG: reward, terrain level and success per terrain type against env steps."""
+"""Training curves as a PNG against env steps: reward and terrain level (teacher) or losses and mixing (distillation), and success per terrain type."""
 
 from __future__ import annotations
 
@@ -21,13 +21,23 @@ def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
         return
     steps = [float(r["env_steps"]) / 1e6 for r in rows]
     fig, axes = plt.subplots(1, 3, figsize=(15, 4))
-    axes[0].plot(steps, _column(rows, "mean_reward"))
-    axes[0].set_title("mean episode reward")
     keys = rows[-1].keys()
-    for k in [k for k in keys if k.startswith("level_")] or ["terrain_level"]:
-        axes[1].plot(steps, _column(rows, k), label=k.replace("level_", ""))
-    axes[1].set_title("terrain level (curriculum)")
-    axes[1].legend(fontsize=8)
+    losses = [k for k in keys if k.endswith("_loss")]
+    if losses:  # a distillation
+        for k in losses:
+            axes[0].semilogy(steps, _column(rows, k), label=k)
+        axes[0].set_title("distillation losses")
+        for k in ("beta", "teacher_fraction"):
+            axes[1].plot(steps, _column(rows, k), label=k)
+        axes[1].set_title("who acts (teacher probability)")
+    else:
+        axes[0].plot(steps, _column(rows, "mean_reward"))
+        axes[0].set_title("mean episode reward")
+        for k in [k for k in keys if k.startswith("level_")] or ["terrain_level"]:
+            axes[1].plot(steps, _column(rows, k), label=k.replace("level_", ""))
+        axes[1].set_title("terrain level (curriculum)")
+    for ax in axes[:2]:
+        ax.legend(fontsize=8)
     for k in [k for k in keys if k.startswith("success_")]:
         axes[2].plot(steps, _column(rows, k), label=k.replace("success_", ""))
     axes[2].set_title("success of finished episodes")
