@@ -48,8 +48,8 @@ class DistillConfig:
     max_grad_norm: float = 1.0
     actor_updates: int = 8  # actor-only steps per iteration on buffered teacher observations (0: off)
     actor_buffer: int = 100  # iterations of teacher observations and labels those steps draw from
-    vision_updates: int = 4  # encoder + GRU steps per iteration on buffered camera frames (0: off)
-    vision_batch: int = 256  # frames per such step
+    vision_updates: int = 2  # encoder + GRU steps per iteration on buffered camera frames (0: off)
+    vision_batch: int = 64  # frames per such step
     vision_buffer: int = 30  # iterations of camera frames they draw from
     save_interval: int = 20
 
