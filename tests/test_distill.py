@@ -56,6 +56,10 @@ def test_labels_are_clipped_and_actor_updates_train_the_actor_alone_on_buffered_
     dagger.step()
     memory = dagger.actor_memory
     assert len(memory) == 3 * 4 and torch.all(memory.data["label"][:12] == env.robot_cfg.action_clip)
+    teacher_view, own_view = memory.data["obs"][:12], memory.data["own"][:12]
+    same = [i for i in range(53) if i not in (6, 7)]
+    assert torch.equal(own_view[:, same], teacher_view[:, same]), "the student's input shares the proprioception"
+    assert not torch.allclose(own_view[:, 53:], teacher_view[:, 53:]), "but holds its estimated scandots, not the true ones"
     encoder = {k: v.clone() for k, v in dagger.student.encoder.state_dict().items()}
     actor = {k: v.clone() for k, v in dagger.student.actor.state_dict().items()}
     losses = [dagger._actor_update() for _ in range(40)]

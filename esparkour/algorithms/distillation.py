@@ -14,7 +14,9 @@ Why ``actor_updates``: a spiking actor needs thousands of optimiser steps to cop
 closely enough to walk, but one end-to-end step costs about 1.5 s, nearly all of it the spiking
 encoder. With a scandot latent the actor's input is the teacher's own observation, so after the
 end-to-end step the actor takes ``actor_updates`` cheap steps on teacher observations and labels
-from the last ``actor_buffer`` iterations (dataset aggregation, as DAgger's name says).
+from the last ``actor_buffer`` iterations (dataset aggregation, as DAgger's name says). With
+``actor_own_inputs`` each step also fits the same labels from what the student itself saw then, its
+estimated yaw and scandots: the actor learns to act on the estimates it will be given, errors and all.
 
 Why ``vision_updates``: one window of 32 robots holds only about 160 camera frames, and they are
 alike, so the encoder learned almost nothing of the terrain in a thousand iterations (scandot MSE
@@ -48,6 +50,7 @@ class DistillConfig:
     max_grad_norm: float = 1.0
     actor_updates: int = 8  # actor-only steps per iteration on buffered teacher observations (0: off)
     actor_buffer: int = 100  # iterations of teacher observations and labels those steps draw from
+    actor_own_inputs: bool = True  # those steps also fit the labels from the student's own estimates
     vision_updates: int = 2  # encoder + GRU steps per iteration on buffered camera frames (0: off)
     vision_batch: int = 64  # frames per such step
     vision_buffer: int = 30  # iterations of camera frames they draw from
@@ -125,7 +128,8 @@ class DAgger:
                              f"scan_weight > 0 or distill.actor_updates > 0 need them equal")
         n, steps = env.num_envs, cfg.num_steps_per_env
         self.actor_memory = ReplayBuffer(cfg.actor_buffer * steps * n, {
-            "obs": ((int(self.obs["policy"].shape[1]),), torch.float32), "label": ((env.num_actions,), torch.float32)},
+            "obs": ((int(self.obs["policy"].shape[1]),), torch.float32), "own": ((PROPRIO_DIM + student.cfg.latent_dim,), torch.float32),
+            "label": ((env.num_actions,), torch.float32)},
             self.generator) if cfg.actor_updates > 0 else None
         frames_per_iteration = -(-steps // env.sensors.cfg.camera.period_steps) * n
         self.vision_memory = ReplayBuffer(cfg.vision_buffer * frames_per_iteration, {
@@ -155,9 +159,10 @@ class DAgger:
             teacher_obs = obs["policy"]
             with torch.no_grad():
                 target = self.teacher(obs).clamp(-self.action_clip, self.action_clip)
-            if self.actor_memory is not None:
-                self.actor_memory.add(obs=teacher_obs, label=target)
             student_action = self.policy(obs)
+            if self.actor_memory is not None:
+                own = self.student.actor_input(obs["policy"][:, :PROPRIO_DIM], obs["heading"], self.policy.state)
+                self.actor_memory.add(obs=teacher_obs, own=own, label=target)
             if self.vision_memory is not None and self.policy.state_before_frame is not None:
                 self.vision_memory.add(frame=obs[vision_group(self.student)], proprio=teacher_obs[:, :PROPRIO_DIM], heading=obs["heading"],
                                        h=self.policy.state_before_frame, scandots=teacher_obs[:, PROPRIO_DIM:], yaw=teacher_obs[:, YAW_SLICE])
@@ -191,9 +196,12 @@ class DAgger:
         self.optimizer.step()
 
     def _actor_update(self) -> float:
-        """One actor-only step on a window-sized batch of buffered teacher observations (teacher yaw and scandots)."""
+        """One actor-only step on a window-sized batch of buffered teacher observations (teacher yaw and scandots)
+        and, with ``actor_own_inputs``, the student's own estimates at those steps, against the teacher's labels."""
         batch = self.actor_memory.sample(self.cfg.num_steps_per_env * self.env.num_envs)
-        loss = torch.mean((self.student.actor_on(batch["obs"]) - batch["label"]) ** 2)
+        inputs = [batch["obs"], batch["own"]] if self.cfg.actor_own_inputs else [batch["obs"]]
+        actions = self.student.actor_on(torch.cat(inputs)).reshape(len(inputs), *batch["label"].shape)
+        loss = torch.mean((actions - batch["label"]) ** 2)
         self._optimise(loss)
         return loss.item()
 

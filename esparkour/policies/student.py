@@ -109,10 +109,14 @@ class Student(nn.Module):
         turn = heading - state["heading"]
         return state["yaw"] - torch.atan2(torch.sin(turn), torch.cos(turn))
 
-    def act(self, proprio: torch.Tensor, heading: torch.Tensor, state: dict) -> torch.Tensor:
+    def actor_input(self, proprio: torch.Tensor, heading: torch.Tensor, state: dict) -> torch.Tensor:
+        """[proprio with the estimated yaw | latent]: what the actor sees."""
         x = proprio.clone()
         x[:, YAW_SLICE] = self.yaw(state, heading)
-        return self.actor_on(torch.cat([x, state["latent"]], 1))
+        return torch.cat([x, state["latent"]], 1)
+
+    def act(self, proprio: torch.Tensor, heading: torch.Tensor, state: dict) -> torch.Tensor:
+        return self.actor_on(self.actor_input(proprio, heading, state))
 
     def actor_on(self, actor_input: torch.Tensor) -> torch.Tensor:
         """Actions from [proprio with yaw | latent]; with a scandot latent, the teacher's own observation fits."""
