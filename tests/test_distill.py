@@ -177,3 +177,27 @@ def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
     assert torch.equal(both, obs["policy"]), "yaw_scandots: the teacher's own observation"
     with pytest.raises(ValueError, match="student_oracle"):
         StudentPolicy(student, env, "scandots")
+
+
+def test_evaluation_reports_each_episodes_mean_estimate_errors():
+    from esparkour.algorithms.distillation import StudentPolicy
+
+    env, dagger = _dagger()
+    student = dagger.student.eval()
+    policy = StudentPolicy(student, env, track_errors=True)
+    expected_yaw, expected_scan = np.zeros(4), np.zeros(4)
+    obs = env.get_observations()
+    with torch.no_grad():
+        for step in range(3):
+            policy(obs)
+            truth = obs["policy"]
+            expected_yaw += ((student.yaw(policy.state, obs["heading"]) - truth[:, 6:8]) ** 2).mean(1).numpy() / 3
+            expected_scan += ((policy.state["latent"] - truth[:, 53:]) ** 2).mean(1).numpy() / 3
+            obs, rewards, _, _ = env.step(torch.zeros(4, 12))
+            if step < 2:
+                policy.after_step(None, rewards, {})
+    end = {"ids": np.array([1, 3])}
+    policy.after_step(None, rewards, {"episode_end": end})  # robots 1 and 3 end after 3 steps
+    assert np.allclose(end["yaw_mse"], expected_yaw[[1, 3]]) and np.allclose(end["scandot_mse"], expected_scan[[1, 3]])
+    assert expected_scan.min() > 0 and policy.error_steps.tolist() == [3, 0, 3, 0], "their sums restart with their next episode"
+    assert policy.error_sums["yaw_mse"][[1, 3]].sum() == 0 and policy.error_sums["yaw_mse"][[0, 2]].min() > 0

@@ -79,9 +79,13 @@ class StudentPolicy:
     ``oracle`` is a diagnostic that tells which of the student's estimates fails it: ``yaw`` hands the
     actor the privileged yaw instead of the predicted one, ``yaw_scandots`` the scandots as well (the
     actor alone on the teacher's observation). Training always uses ``none``.
+
+    ``track_errors`` keeps, per robot and episode, the mean squared error of the yaw estimate and (for a
+    scandot latent) of the scandot estimate against the privileged truth, and hands them out with the
+    episode's outcome (``yaw_mse``, ``scandot_mse`` in ``extras["episode_end"]``): where the estimates fail.
     """
 
-    def __init__(self, student: Student, env, oracle: str = "none"):
+    def __init__(self, student: Student, env, oracle: str = "none", track_errors: bool = False):
         if oracle not in ORACLES:
             raise ValueError(f"evaluate.student_oracle={oracle!r}; choose from {ORACLES}")
         if oracle == "yaw_scandots" and not latent_holds_scandots(student, env):
@@ -90,6 +94,9 @@ class StudentPolicy:
         self.state = student.initial_state(env.num_envs)
         self.fresh = True
         self.state_before_frame: torch.Tensor | None = None  # the GRU state the last frame arrived in, if this call saw one
+        names = ("yaw_mse", "scandot_mse") if latent_holds_scandots(student, env) else ("yaw_mse",)
+        self.error_sums = {k: np.zeros(env.num_envs) for k in names} if track_errors else {}
+        self.error_steps = np.zeros(env.num_envs)
 
     def __call__(self, obs) -> torch.Tensor:
         proprio, heading = obs["policy"][:, :PROPRIO_DIM], obs["heading"]
@@ -97,15 +104,31 @@ class StudentPolicy:
         if self.fresh:
             self.state_before_frame = self.state["h"][0].detach()
             self.state = self.student.see(obs[vision_group(self.student)], proprio, heading, self.state)
+        if self.error_sums:
+            self._track_errors(obs)
         if self.oracle == "none":
             return self.student.act(proprio, heading, self.state)
         latent = obs["policy"][:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.state["latent"]
         return self.student.actor_on(torch.cat([proprio, latent], 1))  # proprio still holds the privileged yaw
 
+    def _track_errors(self, obs) -> None:
+        truth = obs["policy"]
+        with torch.no_grad():
+            yaw = self.student.yaw(self.state, obs["heading"])
+            self.error_sums["yaw_mse"] += ((yaw - truth[:, YAW_SLICE]) ** 2).mean(1).numpy()
+            if "scandot_mse" in self.error_sums:
+                self.error_sums["scandot_mse"] += ((self.state["latent"] - truth[:, PROPRIO_DIM:]) ** 2).mean(1).numpy()
+        self.error_steps += 1
+
     def after_step(self, actions, rewards, extras) -> None:
         self.fresh = self.env.sensors.new_frame
         end = extras.get("episode_end")
         if end is not None:
+            ids = end["ids"]
+            for name, sums in self.error_sums.items():
+                end[name] = sums[ids] / np.maximum(self.error_steps[ids], 1)
+                sums[ids] = 0.0
+            self.error_steps[ids] = 0
             done = torch.zeros(self.env.num_envs, dtype=torch.bool)
             done[torch.as_tensor(end["ids"])] = True
             self.state = Student.reset_state(self.state, done)

@@ -39,6 +39,7 @@ def evaluation_config(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
+ESTIMATE_ERRORS = ("yaw_mse", "scandot_mse")
 PROGRESS_EVERY = 250  # policy steps (5 s of simulated time) between progress lines
 
 
@@ -80,6 +81,8 @@ def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
             "motor_energy_j": float(energy.mean()),
             # per metre over the episodes that went somewhere, so a robot that falls at once saves nothing
             "motor_energy_j_per_m": float(energy[dist > 0.5].sum() / dist[dist > 0.5].sum()) if (dist > 0.5).any() else float("nan"),
+            # students: how far their yaw and scandot estimates were from the truth, per step, over the episode
+            **{key: float(outcome[key][m].mean()) for key in ESTIMATE_ERRORS if key in outcome},
         }
     return table
 
@@ -110,7 +113,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         name = "teacher"
     else:
         try:
-            policy = StudentPolicy(student, env, str(ev.student_oracle))
+            policy = StudentPolicy(student, env, str(ev.student_oracle), track_errors=True)
         except ValueError as err:
             raise UserError(str(err)) from err
         env.step_hooks.append(policy.after_step)
