@@ -16,8 +16,8 @@ SCANDOTS = 132
 def test_observation_groups_shapes_and_ranges():
     env = make_test_env(num_envs=6, types=("gap", "step", "flat"))
     obs = env.get_observations()
-    assert set(obs.keys()) == {"policy", "critic"}
-    assert obs["policy"].shape == (6, PROPRIO_DIM + SCANDOTS)
+    assert set(obs.keys()) == {"policy", "critic", "heading"}
+    assert obs["policy"].shape == (6, PROPRIO_DIM + SCANDOTS) and obs["heading"].shape == (6, 1)
     assert obs["critic"].shape == (6, PROPRIO_DIM + SCANDOTS + 17)
     for _ in range(20):
         obs, rew, done, extras = env.step(torch.randn(6, 12) * 0.3)

@@ -146,7 +146,7 @@ def test_overexposed_depth_drops_out_while_events_hold():
 
 def test_sensor_groups_join_the_env_only_when_enabled():
     plain = make_test_env(num_envs=2)
-    assert set(plain.get_observations().keys()) == {"policy", "critic"} and plain.sensors is None
+    assert set(plain.get_observations().keys()) == {"policy", "critic", "heading"} and plain.sensors is None
     from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
     from esparkour.world.physics import SimConfig
     from esparkour.world.robot import RobotConfig

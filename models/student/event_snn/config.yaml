@@ -3,7 +3,8 @@ profile: full
 seed: 0
 num_envs: 32
 timestep: 4
-checkpoint: null
+threads: 2
+checkpoint: runs/session4/distill-event_snn-b/model_840.pt
 resume: false
 terrain:
   types:
@@ -126,6 +127,7 @@ env:
     zero_below: 0.2
     fixed_speed: null
     goal_radius: 0.2
+    pass_goal_line: true
   rewards:
     tracking_goal_vel: 1.5
     tracking_yaw: 0.5
@@ -144,7 +146,7 @@ env:
     only_positive: true
   curriculum:
     enabled: false
-    max_init_level: 9
+    max_init_level: 6
     promote_fraction: 0.8
     demote_fraction: 0.4
     fixed_level: -1
@@ -246,7 +248,7 @@ record:
   every_steps: 1
   every_iterations: 100
   steps: 250
-teacher: models/teacher/model.pt
+teacher: null
 teacher_training:
   iterations: 3000
   num_steps_per_env: 24
@@ -275,7 +277,6 @@ teacher_training:
     value_loss_coef: 1.0
     max_grad_norm: 1.0
     use_clipped_value_loss: true
-  torch_threads: 2
 student:
   name: event_snn
   encoder: cnn
@@ -284,12 +285,14 @@ student:
   spiking: true
   feature_dim: 32
   hidden: 512
-  latent_dim: 32
+  latent_dim: 132
   actor_hidden:
   - 512
   - 256
   - 128
   yaw_weight: 1.0
+  scan_weight: 1.0
+  heading: true
 neuron:
   kind: if
   v_threshold: 1.0
@@ -301,14 +304,19 @@ neuron:
   surrogate_alpha: 4.0
   detach_reset: true
 distill:
-  warmup_iterations: 40
-  dagger_iterations: 260
-  mixing_iterations: 120
+  warmup_iterations: 100
+  dagger_iterations: 741
+  mixing_iterations: 300
   num_steps_per_env: 24
   learning_rate: 0.001
   max_grad_norm: 1.0
+  actor_updates: 8
+  actor_buffer: 100
+  actor_own_inputs: true
+  vision_updates: 2
+  vision_batch: 64
+  vision_buffer: 30
   save_interval: 20
-  torch_threads: 1
 pipeline:
   students:
   - event_snn
@@ -329,3 +337,4 @@ evaluate:
   episodes: 32
   speed: 1.0
   terrain_seed: 1000
+  student_oracle: none
