@@ -70,6 +70,15 @@ def latent_holds_scandots(student: Student, env) -> bool:
     return student.cfg.latent_dim == len(env.scan_pattern)
 
 
+def estimate_errors(student: Student, state: dict, heading: torch.Tensor, teacher_obs: torch.Tensor,
+                    with_scandots: bool) -> dict[str, torch.Tensor]:
+    """Per robot, the mean squared error of the yaw estimate (and of the scandot estimate) over its entries."""
+    errors = {"yaw_mse": ((student.yaw(state, heading) - teacher_obs[:, YAW_SLICE]) ** 2).mean(1)}
+    if with_scandots:
+        errors["scandot_mse"] = ((state["latent"] - teacher_obs[:, PROPRIO_DIM:]) ** 2).mean(1)
+    return errors
+
+
 ORACLES = ("none", "yaw", "yaw_scandots")
 
 
@@ -94,6 +103,7 @@ class StudentPolicy:
         self.state = student.initial_state(env.num_envs)
         self.fresh = True
         self.state_before_frame: torch.Tensor | None = None  # the GRU state the last frame arrived in, if this call saw one
+        self.actor_input: torch.Tensor | None = None  # what the actor saw on the last call (oracle none)
         names = ("yaw_mse", "scandot_mse") if latent_holds_scandots(student, env) else ("yaw_mse",)
         self.error_sums = {k: np.zeros(env.num_envs) for k in names} if track_errors else {}
         self.error_steps = np.zeros(env.num_envs)
@@ -107,17 +117,16 @@ class StudentPolicy:
         if self.error_sums:
             self._track_errors(obs)
         if self.oracle == "none":
-            return self.student.act(proprio, heading, self.state)
+            self.actor_input = self.student.actor_input(proprio, heading, self.state)
+            return self.student.actor_on(self.actor_input)
         latent = obs["policy"][:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.state["latent"]
         return self.student.actor_on(torch.cat([proprio, latent], 1))  # proprio still holds the privileged yaw
 
     def _track_errors(self, obs) -> None:
-        truth = obs["policy"]
         with torch.no_grad():
-            yaw = self.student.yaw(self.state, obs["heading"])
-            self.error_sums["yaw_mse"] += ((yaw - truth[:, YAW_SLICE]) ** 2).mean(1).numpy()
-            if "scandot_mse" in self.error_sums:
-                self.error_sums["scandot_mse"] += ((self.state["latent"] - truth[:, PROPRIO_DIM:]) ** 2).mean(1).numpy()
+            errors = estimate_errors(self.student, self.state, obs["heading"], obs["policy"], "scandot_mse" in self.error_sums)
+        for name, error in errors.items():
+            self.error_sums[name] += error.numpy()
         self.error_steps += 1
 
     def after_step(self, actions, rewards, extras) -> None:
@@ -130,7 +139,7 @@ class StudentPolicy:
                 sums[ids] = 0.0
             self.error_steps[ids] = 0
             done = torch.zeros(self.env.num_envs, dtype=torch.bool)
-            done[torch.as_tensor(end["ids"])] = True
+            done[torch.as_tensor(ids)] = True
             self.state = Student.reset_state(self.state, done)
 
 
@@ -184,15 +193,15 @@ class DAgger:
                 target = self.teacher(obs).clamp(-self.action_clip, self.action_clip)
             student_action = self.policy(obs)
             if self.actor_memory is not None:
-                own = self.student.actor_input(obs["policy"][:, :PROPRIO_DIM], obs["heading"], self.policy.state)
-                self.actor_memory.add(obs=teacher_obs, own=own, label=target)
+                self.actor_memory.add(obs=teacher_obs, own=self.policy.actor_input, label=target)
             if self.vision_memory is not None and self.policy.state_before_frame is not None:
                 self.vision_memory.add(frame=obs[vision_group(self.student)], proprio=teacher_obs[:, :PROPRIO_DIM], heading=obs["heading"],
                                        h=self.policy.state_before_frame, scandots=teacher_obs[:, PROPRIO_DIM:], yaw=teacher_obs[:, YAW_SLICE])
             state = self.policy.state
             l_act = torch.mean((student_action - target) ** 2)
-            l_yaw = torch.mean((self.student.yaw(state, obs["heading"]) - teacher_obs[:, YAW_SLICE]) ** 2)
-            l_scan = torch.mean((state["latent"] - teacher_obs[:, PROPRIO_DIM:]) ** 2) if weights.scan_weight > 0 else torch.zeros(())
+            errors = estimate_errors(self.student, state, obs["heading"], teacher_obs, weights.scan_weight > 0)
+            l_yaw = errors["yaw_mse"].mean()
+            l_scan = errors["scandot_mse"].mean() if "scandot_mse" in errors else torch.zeros(())
             loss = loss + l_act + weights.yaw_weight * l_yaw + weights.scan_weight * l_scan
             action_loss += l_act.item()
             yaw_loss += l_yaw.item()
