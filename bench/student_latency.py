@@ -1,6 +1,8 @@
 """Student cost: batch-1 forward latency per encoder at T = 4, and distillation speed against bare stepping.
 
-In one run: (a) for each encoder (cnn, mlp, resnet18) and kind (SNN, ANN), the median latency of
+In one run: (0) the cnn SNN encoder's training cost per frame (forward and backward of a 64-frame
+batch of T time-bin maps) as ``Encoder`` runs it, with each conv + avgpool pair fused into one strided
+convolution, and layer by layer as defined (``encoder.net``); (a) for each encoder (cnn, mlp, resnet18) and kind (SNN, ANN), the median latency of
 one camera-frame update (encoder + GRU) plus one actor step for a single robot; (b) for 32 envs with
 the event camera on (T time-bin maps, as event_snn sees them), env steps/s of DAgger iterations (teacher labels, student forward and
 backward, env stepping) against bare VecEnv stepping of the same env. Last line JSON.
@@ -19,6 +21,7 @@ import torch
 from esparkour.algorithms.distillation import DAgger, DistillConfig
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
+from esparkour.policies.encoders import build_encoder
 from esparkour.policies.student import Student, StudentConfig
 from esparkour.sensors.suite import SensorConfig
 from esparkour.snn.neurons import NeuronConfig
@@ -55,6 +58,19 @@ def latency(encoder: str, spiking: bool, repeats: int) -> float:
     return statistics.median(times[2:]) * 1e3
 
 
+def encoder_training_ms(fused: bool, repeats: int, batch: int = 64) -> float:
+    """Median ms per frame of one forward + backward of the spiking cnn encoder on binary time-bin maps."""
+    encoder = build_encoder("cnn", 32, NeuronConfig())
+    run = encoder if fused else encoder.net
+    x = (torch.rand(TIMESTEPS, batch, 2, 58, 87) < 0.05).float()
+    times = []
+    for _ in range(repeats + 1):
+        t = time.perf_counter()
+        run(x).square().mean().backward()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times[1:]) * 1e3 / batch
+
+
 def distill_speed(envs: int, iterations: int) -> dict:
     env = ParkourEnv(envs, EnvConfig(), RobotConfig(), TerrainConfig(), SimConfig(), sensors=SensorConfig(events=True, event_bins=TIMESTEPS))
     student = Student(StudentConfig(input_coding=coding(True)), NeuronConfig(), TIMESTEPS)  # event_snn, cnn, IF
@@ -81,10 +97,14 @@ def main() -> None:
     p.add_argument("--iterations", type=int, default=3)
     args = p.parse_args()
     torch.set_num_threads(2)
+    fused, defined = (encoder_training_ms(f, max(3, args.repeats // 4)) for f in (True, False))
+    training = {"cnn_snn_train_ms_per_frame": round(fused, 2), "cnn_snn_train_ms_per_frame_unfused": round(defined, 2),
+                "fusion_speedup": round(defined / fused, 2)}
+    print(json.dumps(training), flush=True)
     lat = {f"{enc}_{'snn' if s else 'ann'}_ms": round(latency(enc, s, args.repeats), 2) for enc in ("cnn", "mlp", "resnet18") for s in (True, False)}
     print(json.dumps(lat), flush=True)
     speed = distill_speed(args.envs, args.iterations)
-    print(json.dumps({"bench": "student_latency", "timestep": TIMESTEPS, **lat, **speed}))
+    print(json.dumps({"bench": "student_latency", "timestep": TIMESTEPS, **training, **lat, **speed}))
 
 
 if __name__ == "__main__":

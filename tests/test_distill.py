@@ -94,13 +94,29 @@ def test_a_latent_that_cannot_hold_the_scandots_is_refused():
         DAgger(env, ConstantTeacher(), Student(StudentConfig(hidden=16, actor_hidden=[16]), NeuronConfig(), 1), DistillConfig())
     with pytest.raises(ValueError, match="132 scandots"):
         DAgger(env, ConstantTeacher(), student, DistillConfig())
-    DAgger(env, ConstantTeacher(), Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False,
-                                                         scan_weight=0.0), NeuronConfig(), 1), DistillConfig(actor_updates=0))
+    free_latent = Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False, scan_weight=0.0),
+                          NeuronConfig(), 1)
+    with pytest.raises(ValueError, match="end_to_end=false needs student.scan_weight > 0"):
+        DAgger(env, ConstantTeacher(), free_latent, DistillConfig(actor_updates=0))
+    DAgger(env, ConstantTeacher(), free_latent, DistillConfig(actor_updates=0, end_to_end=True))  # the paper's loss
 
 
 def test_mixing_schedule_falls_linearly_after_warmup():
     _, dagger = _dagger(warmup=10, mixing=4)
     assert [dagger.beta(i) for i in (0, 9, 10, 11, 12, 14, 20)] == [1.0, 1.0, 1.0, 0.75, 0.5, 0.0, 0.0]
+
+
+def test_the_action_loss_reaches_the_vision_stack_only_end_to_end():
+    """end_to_end=false: the estimates learn from their own losses; the action loss trains the actor alone."""
+    for end_to_end in (False, True):
+        env, dagger = _dagger(end_to_end=end_to_end)
+        student = dagger.student
+        student.zero_grad()
+        dagger.policy(env.get_observations()).square().sum().backward()
+        vision_grad = sum(float(p.grad.abs().sum()) for p in student.gru.parameters() if p.grad is not None)
+        actor_grad = sum(float(p.grad.abs().sum()) for p in student.actor.parameters() if p.grad is not None)
+        assert actor_grad > 0
+        assert (vision_grad > 0) == end_to_end
 
 
 def test_memory_is_cleared_for_robots_whose_episode_ended():

@@ -166,3 +166,23 @@ def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind,
         assert torch.allclose(fold_batchnorm(stem)(frames), stem(frames), atol=1e-4)
     first_neuron = next(i for i, m in enumerate(student.encoder.net) if isinstance(m, SpikingNeuron))
     assert student.encoder.net[:first_neuron + 1](frames).mean() > 0.01, "the encoder's first layer fires"
+
+
+def test_fused_convolution_and_pooling_compute_the_layers_as_defined():
+    """The cnn encoder runs conv + avgpool pairs as one strided convolution: same output and gradients."""
+    torch.manual_seed(0)
+    encoder = build_encoder("cnn", 32, None)
+    assert encoder._fused, "the cnn encoder has conv + avgpool pairs to fuse"
+    x = torch.rand(1, 3, 2, 58, 87)
+    fused = encoder(x)
+    grads = torch.autograd.grad(fused.square().sum(), list(encoder.parameters()))
+    as_defined = encoder.net(x)
+    reference = torch.autograd.grad(as_defined.square().sum(), list(encoder.parameters()))
+    assert torch.allclose(fused, as_defined, atol=1e-5)
+    for g, r in zip(grads, reference):
+        assert torch.allclose(g, r, rtol=1e-4, atol=1e-5)
+    seen = []  # a hooked convolution (the energy meter) sees its own input, so it runs as defined
+    handle = encoder.net[0].layer.register_forward_hook(lambda mod, inputs, out: seen.append(out.shape))
+    assert torch.allclose(encoder(x), as_defined, atol=1e-5)
+    handle.remove()
+    assert seen == [torch.Size([3, 32, 54, 83])]

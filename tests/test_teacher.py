@@ -62,6 +62,18 @@ def test_mismatched_checkpoint_names_the_mismatch(tmp_path):
         check_match("x.pt", saved["infos"], {"obs_dims": {"policy": 3}})
 
 
+def test_groups_the_teacher_does_not_read_do_not_block_a_resume(tmp_path):
+    """A checkpoint from an env without the students' heading group resumes in one that has it."""
+    runner = _runner(tmp_path)
+    runner.learn(1)
+    saved = load_teacher_checkpoint(tmp_path / "latest.pt")
+    assert set(saved["infos"]["obs_dims"]) == {"policy", "critic"}
+    resumed = _runner(tmp_path / "b")
+    assert "heading" in resumed.env.get_observations().keys()
+    resumed.resume_from(tmp_path / "latest.pt", saved)
+    assert resumed.current_learning_iteration == 1
+
+
 def test_loaded_policy_acts_like_the_trained_actor(tmp_path):
     env = make_test_env(num_envs=4)
     runner = _runner(tmp_path, env)

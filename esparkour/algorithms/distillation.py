@@ -25,6 +25,11 @@ learns them. So every camera frame is also kept, with the GRU state it arrived i
 end-to-end step the encoder, GRU and head take ``vision_updates`` steps of ``vision_batch`` frames
 drawn from the last ``vision_buffer`` iterations' frames, on the scandot and yaw losses (one GRU
 step from the stored state: the end-to-end step keeps the gradient through time).
+
+Why ``end_to_end`` is off by default: with a scandot latent the estimates have their own targets,
+and letting the action loss reach the encoder and GRU through them only pulls them off those targets
+(depth_ann's on-policy scan loss over its first 60 iterations: 0.020-0.027 without, 0.024-0.032
+with). The paper's free latent (``student.scan_weight=0``) needs ``end_to_end=true``.
 """
 
 from __future__ import annotations
@@ -54,6 +59,9 @@ class DistillConfig:
     vision_updates: int = 2  # encoder + GRU steps per iteration on buffered camera frames (0: off)
     vision_batch: int = 64  # frames per such step
     vision_buffer: int = 30  # iterations of camera frames they draw from
+    # True: the action loss also trains the encoder and GRU through the estimated yaw and scandots (the
+    # paper's, whose latent is free); False: the estimates learn from their own losses alone
+    end_to_end: bool = False
     save_interval: int = 20
 
     @property
@@ -92,14 +100,17 @@ class StudentPolicy:
     ``track_errors`` keeps, per robot and episode, the mean squared error of the yaw estimate and (for a
     scandot latent) of the scandot estimate against the privileged truth, and hands them out with the
     episode's outcome (``yaw_mse``, ``scandot_mse`` in ``extras["episode_end"]``): where the estimates fail.
+
+    ``detach_estimates`` hands the actor its estimated yaw and latent without their graph, so a loss on
+    the actions trains the actor alone (DAgger with ``end_to_end=false``).
     """
 
-    def __init__(self, student: Student, env, oracle: str = "none", track_errors: bool = False):
+    def __init__(self, student: Student, env, oracle: str = "none", track_errors: bool = False, detach_estimates: bool = False):
         if oracle not in ORACLES:
             raise ValueError(f"evaluate.student_oracle={oracle!r}; choose from {ORACLES}")
         if oracle == "yaw_scandots" and not latent_holds_scandots(student, env):
             raise ValueError("evaluate.student_oracle=yaw_scandots needs a student whose latent estimates the scandots")
-        self.student, self.env, self.oracle = student, env, oracle
+        self.student, self.env, self.oracle, self.detach_estimates = student, env, oracle, detach_estimates
         self.state = student.initial_state(env.num_envs)
         self.fresh = True
         self.state_before_frame: torch.Tensor | None = None  # the GRU state the last frame arrived in, if this call saw one
@@ -118,6 +129,8 @@ class StudentPolicy:
             self._track_errors(obs)
         if self.oracle == "none":
             self.actor_input = self.student.actor_input(proprio, heading, self.state)
+            if self.detach_estimates:
+                self.actor_input = self.actor_input.detach()
             return self.student.actor_on(self.actor_input)
         latent = obs["policy"][:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.state["latent"]
         return self.student.actor_on(torch.cat([proprio, latent], 1))  # proprio still holds the privileged yaw
@@ -149,7 +162,9 @@ class DAgger:
         self.optimizer = torch.optim.Adam(student.parameters(), lr=cfg.learning_rate)
         self.rng = np.random.default_rng(seed)
         self.generator = torch.Generator().manual_seed(seed)
-        self.policy = StudentPolicy(student, env)
+        if not cfg.end_to_end and student.cfg.scan_weight <= 0:
+            raise ValueError("distill.end_to_end=false needs student.scan_weight > 0: a free latent learns only through the action loss")
+        self.policy = StudentPolicy(student, env, detach_estimates=not cfg.end_to_end)
         self.obs = env.get_observations()
         if vision_group(student) not in self.obs.keys():
             raise ValueError(f"the student sees {vision_group(student)!r} frames but the env makes none (sensors.{vision_group(student)}=false)")
@@ -182,7 +197,7 @@ class DAgger:
         beta = self.beta(self.iteration)
         n = self.env.num_envs
         weights = self.student.cfg
-        action_loss = yaw_loss = scan_loss = 0.0
+        action_loss = yaw_loss = scan_loss = scan_variance = 0.0
         teacher_acted = 0
         loss = torch.zeros(())
         self.student.train()
@@ -206,6 +221,8 @@ class DAgger:
             action_loss += l_act.item()
             yaw_loss += l_yaw.item()
             scan_loss += l_scan.item()
+            scandots = teacher_obs[:, PROPRIO_DIM:]
+            scan_variance += ((scandots - scandots.mean(0)) ** 2).mean().item()  # the scan loss of the best constant guess
             teacher_acts = torch.from_numpy(self.rng.random(n) < beta)
             teacher_acted += int(teacher_acts.sum())
             executed = torch.where(teacher_acts[:, None], target, student_action.detach())
@@ -219,7 +236,7 @@ class DAgger:
         self.iteration += 1
         steps = self.cfg.num_steps_per_env
         return {"beta": beta, "action_loss": action_loss / steps, "yaw_loss": yaw_loss / steps, "scan_loss": scan_loss / steps,
-                "actor_loss": actor_loss, "vision_loss": vision_loss, "teacher_fraction": teacher_acted / (steps * n)}
+                "scan_variance": scan_variance / steps, "actor_loss": actor_loss, "vision_loss": vision_loss, "teacher_fraction": teacher_acted / (steps * n)}
 
     def _optimise(self, loss: torch.Tensor) -> None:
         self.optimizer.zero_grad(set_to_none=True)  # parameters without a gradient keep their Adam state untouched

@@ -20,6 +20,7 @@ from esparkour.reports.metrics import CsvLog
 
 KIND = "teacher"
 REQUIRED = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter")
+OBS_GROUPS = {"actor": ["policy"], "critic": ["critic"]}  # the env groups the teacher reads; the others are the students'
 
 
 def runner_config(cfg: TeacherConfig) -> dict[str, Any]:
@@ -27,7 +28,7 @@ def runner_config(cfg: TeacherConfig) -> dict[str, Any]:
     return {
         "num_steps_per_env": cfg.num_steps_per_env,
         "save_interval": cfg.save_interval,
-        "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
+        "obs_groups": {k: list(v) for k, v in OBS_GROUPS.items()},
         "logger": "tensorboard",
         "check_for_nan": True,
         "algorithm": {"class_name": "PPO", **asdict(cfg.ppo)},
@@ -40,7 +41,10 @@ def runner_config(cfg: TeacherConfig) -> dict[str, Any]:
 
 
 def shape_signature(cfg: TeacherConfig, obs_dims: dict[str, int], num_actions: int) -> dict[str, Any]:
-    return {"obs_dims": obs_dims, "num_actions": num_actions, "actor_hidden": list(cfg.actor_hidden),
+    """What a checkpoint must share with the run that resumes it. Only the groups the teacher reads count, so a
+    sensor or student group added to the env later does not orphan trained teachers."""
+    read = sorted({g for groups in OBS_GROUPS.values() for g in groups})
+    return {"obs_dims": {g: obs_dims[g] for g in read}, "num_actions": num_actions, "actor_hidden": list(cfg.actor_hidden),
             "critic_hidden": list(cfg.critic_hidden), "activation": cfg.activation}
 
 

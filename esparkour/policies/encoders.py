@@ -12,6 +12,9 @@ what the energy comparison needs.
   62400 -> 128 holds 8 M of its 8.01 M weights, and its neurons on the full-size conv maps took half
   of a distillation step; here the FC has 6656 inputs (0.88 M parameters in all, 2.60e7 MACs) and
   the neurons see 4x and 9x smaller maps. Pooling is linear, so it stays NIR-expressible (AvgPool2d).
+  A convolution followed by an average pooling is one strided convolution, so ``Encoder`` runs each
+  such pair as one (``conv_then_avgpool``): the same linear map, about 4x faster forward and backward
+  on this CPU, where the pair took 84 % of a spiking encoder's training step.
 * ``resnet18``: ResNet-18 (7x7/2 stem, 4 stages of 2 basic blocks, global average pool); as an SNN
   a spiking ResNet whose blocks spike after the residual add, so every conv after the stem sees
   binary input. 2.035e8 MACs on 2 x 58 x 87, 8.00e6 of them in the stem.
@@ -22,6 +25,7 @@ from __future__ import annotations
 from typing import Callable
 
 import torch
+import torch.nn.functional as F
 from torch import nn
 
 from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
@@ -36,15 +40,46 @@ def activation_factory(neuron: NeuronConfig | None) -> Callable[[], nn.Module]:
     return lambda: SpikingNeuron(neuron)
 
 
+def _fusable(conv: nn.Module, pool: nn.Module) -> bool:
+    """A plain convolution (stride 1, no padding) followed by a non-overlapping average pooling."""
+    return (isinstance(conv, nn.Conv2d) and isinstance(pool, nn.AvgPool2d) and conv.stride == (1, 1)
+            and conv.padding == (0, 0) and conv.dilation == (1, 1) and conv.groups == 1
+            and isinstance(pool.kernel_size, int) and pool.stride == pool.kernel_size and pool.padding == 0 and not pool.ceil_mode)
+
+
+def conv_then_avgpool(conv: nn.Conv2d, k: int, x: torch.Tensor) -> torch.Tensor:
+    """avg_pool(conv(x), k) as one convolution of stride k whose kernel is conv's smoothed by a k x k box.
+
+    The pooling's floor drops the same trailing rows and columns the strided convolution never reaches.
+    """
+    out_c, in_c, kh, kw = conv.weight.shape
+    box = torch.full((1, 1, k, k), 1.0 / (k * k), dtype=conv.weight.dtype)
+    kernel = F.conv2d(F.pad(conv.weight.reshape(out_c * in_c, 1, kh, kw), (k - 1,) * 4), box)
+    return F.conv2d(x, kernel.reshape(out_c, in_c, kh + k - 1, kw + k - 1), conv.bias, stride=k)
+
+
 class Encoder(nn.Module):
-    """A vision encoder: a Sequential ``net`` over [T, B, C, H, W] (NIR export walks it) and its feature size."""
+    """A vision encoder: a Sequential ``net`` over [T, B, C, H, W] (NIR export and the energy meter walk it) and its
+    feature size. ``forward`` runs each convolution + average pooling pair of ``net`` as one strided convolution,
+    except where the convolution carries hooks (the energy meter), which then sees the layers as defined."""
 
     def __init__(self, net: nn.Sequential, out_dim: int):
         super().__init__()
         self.net, self.out_dim = net, out_dim
+        layers = [m.layer if isinstance(m, MultiStep) else m for m in net]
+        self._fused = {i for i in range(len(layers) - 1) if _fusable(layers[i], layers[i + 1])}
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
-        return self.net(x)
+        i = 0
+        while i < len(self.net):
+            conv = self.net[i].layer if i in self._fused else None
+            if conv is not None and not (conv._forward_hooks or conv._forward_pre_hooks):
+                t, b = x.shape[:2]
+                y = conv_then_avgpool(conv, self.net[i + 1].layer.kernel_size, x.flatten(0, 1))
+                x, i = y.reshape(t, b, *y.shape[1:]), i + 2
+            else:
+                x, i = self.net[i](x), i + 1
+        return x
 
 
 def ep_backbone(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -> Encoder:

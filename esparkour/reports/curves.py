@@ -26,6 +26,8 @@ def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
     if losses:  # a distillation
         for k in losses:
             axes[0].semilogy(steps, _column(rows, k), label=k)
+        if "scan_variance" in keys:  # what the scan loss of a constant guess would be
+            axes[0].semilogy(steps, _column(rows, "scan_variance"), "k:", label="scan_variance")
         axes[0].set_title("distillation losses")
         for k in ("beta", "teacher_fraction"):
             axes[1].plot(steps, _column(rows, k), label=k)

@@ -27,7 +27,7 @@ from esparkour.reports.metrics import CsvLog, metrics_json
 from esparkour.stages.common import DEFAULT_TEACHER, config_snapshot, latest_checkpoint, run_dir, use_threads
 
 COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss", "scan_loss",
-           "actor_loss", "vision_loss"]
+           "scan_variance", "actor_loss", "vision_loss"]
 
 
 def student_sensors(cfg: DictConfig) -> DictConfig:
@@ -109,7 +109,7 @@ def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: fl
                **{f"{k}_{kind}": round(s[k], 3) for kind, s in stats.items() for k in ("success", "fall") if s["episodes"]}}
         log.append([row])
         print(f"[distill] it {row['iteration']:>5}  steps {env_steps:>9}  {row['steps_per_s']:>6.0f} steps/s  beta {m['beta']:.2f}  "
-              f"action loss {m['action_loss']:.4f}  yaw loss {m['yaw_loss']:.4f}  scan loss {m['scan_loss']:.4f}  "
+              f"action loss {m['action_loss']:.4f}  yaw loss {m['yaw_loss']:.4f}  scan loss {m['scan_loss']:.4f} (var {m['scan_variance']:.4f})  "
               f"actor loss {m['actor_loss']:.4f}  vision loss {m['vision_loss']:.4f}", flush=True)
         if (dagger.iteration - 1) % dcfg.save_interval == 0:
             save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)
