@@ -130,9 +130,25 @@ def test_the_yaw_estimate_follows_the_heading_between_frames():
     cfg = dict(hidden=16, actor_hidden=[16], input="depth", spiking=False)
     state = {"yaw": torch.tensor([[0.1, 0.2], [3.0, 3.0]]), "heading": torch.tensor([[0.0], [3.1]])}
     now = torch.tensor([[0.3], [-3.1]])  # the second robot turned 0.083 rad left, across the +-pi seam
-    turned = Student(StudentConfig(**cfg), NeuronConfig(), 1).yaw(state, now)
+    turned = Student(StudentConfig(goal_bearing=False, **cfg), NeuronConfig(), 1).yaw(state, now)
     assert torch.allclose(turned, torch.tensor([[-0.2, -0.1], [3.0 - (2 * math.pi - 6.2)] * 2]), atol=1e-5)
-    assert torch.equal(Student(StudentConfig(heading=False, **cfg), NeuronConfig(), 1).yaw(state, now), state["yaw"])
+    blind = Student(StudentConfig(heading=False, goal_bearing=False, **cfg), NeuronConfig(), 1)
+    assert torch.equal(blind.yaw(state, now), state["yaw"])
+
+
+def test_the_yaw_to_a_goal_is_its_estimated_bearing_less_the_heading():
+    """goal_bearing: the head estimates where the goals lie about the track's axis; the yaw to them is that less
+    the heading now, wrapped: a robot at heading 0.3 with the goal dead ahead along the track has yaw -0.3."""
+    student = Student(StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False), NeuronConfig(), 1)
+    assert student.cfg.goal_bearing, "the default"
+    state = {"yaw": torch.tensor([[0.0, 0.5], [3.0, -3.0]]), "heading": torch.zeros(2, 1)}
+    now = torch.tensor([[0.3], [-3.0]])
+    expected = torch.tensor([[-0.3, 0.2], [6.0 - 2 * math.pi, 0.0]])
+    assert torch.allclose(student.yaw(state, now), expected, atol=1e-5)
+    import pytest
+
+    with pytest.raises(ValueError, match="goal_bearing=true needs student.heading=true"):
+        Student(StudentConfig(heading=False, hidden=16, actor_hidden=[16]), NeuronConfig(), 1)
 
 
 def test_the_heading_observation_is_the_robots_yaw_about_the_track():

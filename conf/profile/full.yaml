@@ -1,11 +1,17 @@
 # @package _global_
-# The long CPU run: paper-sized teacher networks, DESIGN section 4 PPO settings.
+# The long CPU run: paper-sized teacher networks, DESIGN section 4 PPO settings except the epochs.
+# Chosen for 2 cores with bench/ppo_settings.py (from scratch, 240 s each, same seed): 512 envs x 24
+# steps x 2 epochs x 4 minibatches trained at 7214 env steps/s against 4712 with the paper's 5 epochs,
+# and its policy scored the highest reward per step (0.0124 against 0.0115; 1024 envs x 2 epochs 0.0103,
+# 256 envs x 5 epochs 0.0116). The teacher shipped so far trained its first 3830 iterations with 5.
 profile: full
 num_envs: 512
 teacher_training:
   iterations: 3000
   num_steps_per_env: 24
   save_interval: 20
+  ppo:
+    num_learning_epochs: 2
 distill:
   warmup_iterations: 100
   dagger_iterations: 900

@@ -259,7 +259,7 @@ class DAgger:
         batch = self.vision_memory.sample(self.cfg.vision_batch)
         seen = self.student.see(batch["frame"], batch["proprio"], batch["heading"], {"h": batch["h"][None]})
         weights = self.student.cfg
-        loss = weights.yaw_weight * torch.mean((seen["yaw"] - batch["yaw"]) ** 2)
+        loss = weights.yaw_weight * torch.mean((self.student.yaw(seen, batch["heading"]) - batch["yaw"]) ** 2)
         if weights.scan_weight > 0:
             loss = loss + weights.scan_weight * torch.mean((seen["latent"] - batch["scandots"]) ** 2)
         self._optimise(loss)

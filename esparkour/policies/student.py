@@ -52,6 +52,12 @@ class StudentConfig:
     yaw_weight: float = 1.0  # L = L_action + yaw_weight * L_yaw + scan_weight * L_scan
     scan_weight: float = 1.0  # 0: the paper's loss, a free latent
     heading: bool = True  # the GRU reads the IMU heading and the yaw estimate follows it between frames (False: the paper's input)
+    goal_bearing: bool = True  # the head estimates the goals' bearings about the track axis; yaw = bearing - heading (needs heading)
+
+
+def wrap(angle: torch.Tensor) -> torch.Tensor:
+    """Angles to (-pi, pi], differentiably."""
+    return torch.atan2(torch.sin(angle), torch.cos(angle))
 
 
 def _actor(inp: int, hidden: list[int], out: int, neuron: NeuronConfig | None) -> nn.Sequential:
@@ -72,6 +78,8 @@ class Student(nn.Module):
             raise ValueError(f"student.input_coding={cfg.input_coding!r}; choose counts or time_bins")
         if cfg.input_coding == "time_bins" and not (cfg.spiking and cfg.input == "events"):
             raise ValueError("student.input_coding=time_bins needs a spiking student on events")
+        if cfg.goal_bearing and not cfg.heading:
+            raise ValueError("student.goal_bearing=true needs student.heading=true: the yaw is the bearing less the heading")
         self.cfg, self.num_actions = cfg, num_actions
         self.timesteps = timesteps if cfg.spiking else 1
         spiking_neuron = neuron if cfg.spiking else None
@@ -103,11 +111,13 @@ class Student(nn.Module):
         return {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:], "heading": heading}
 
     def yaw(self, state: dict, heading: torch.Tensor) -> torch.Tensor:
-        """The yaw estimate now (B, 2): the frame's, less the turn since that frame when the student reads its heading."""
+        """The yaw estimate now (B, 2): the estimated goal bearings less the heading now (``goal_bearing``), or the
+        frame's estimate less the turn since that frame (``heading``), or the frame's estimate as it is."""
+        if self.cfg.goal_bearing:
+            return wrap(state["yaw"] - heading)
         if not self.cfg.heading:
             return state["yaw"]
-        turn = heading - state["heading"]
-        return state["yaw"] - torch.atan2(torch.sin(turn), torch.cos(turn))
+        return state["yaw"] - wrap(heading - state["heading"])
 
     def actor_input(self, proprio: torch.Tensor, heading: torch.Tensor, state: dict) -> torch.Tensor:
         """[proprio with the estimated yaw | latent]: what the actor sees."""
@@ -145,6 +155,7 @@ def load_student(path, num_actions: int = 12) -> tuple[Student, dict]:
     payload = load_checkpoint(path, KIND, REQUIRED)
     infos = payload["infos"]
     infos["student"].setdefault("heading", False)  # students distilled before the heading input existed
+    infos["student"].setdefault("goal_bearing", False)  # ... and before the bearing head
     student = Student(StudentConfig(**infos["student"]), NeuronConfig(**infos["neuron"]), int(infos["timestep"]), num_actions)
     load_weights(student, payload["student_state_dict"], path, "student")
     student.eval()
