@@ -39,7 +39,8 @@ def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
             axes[1].plot(steps, _column(rows, k), label=k.replace("level_", ""))
         axes[1].set_title("terrain level (curriculum)")
     for ax in axes[:2]:
-        ax.legend(fontsize=8)
+        if ax.get_legend_handles_labels()[0]:  # the teacher's reward panel has one unlabelled curve
+            ax.legend(fontsize=8)
     for k in [k for k in keys if k.startswith("success_")]:
         axes[2].plot(steps, _column(rows, k), label=k.replace("success_", ""))
     axes[2].set_title("success of finished episodes")

@@ -3,7 +3,8 @@ profile: full
 seed: 0
 num_envs: 512
 timestep: 4
-checkpoint: runs/train-teacher/full5/latest.pt
+threads: 1
+checkpoint: runs/train-teacher/full12/latest.pt
 resume: false
 terrain:
   types:
@@ -115,7 +116,7 @@ sim:
   dt: 0.005
   decimation: 4
   episode_length_s: 20.0
-  nthread: 0
+  nthread: 1
   unstable_velocity: 500.0
   exact_motor_energy: false
 env:
@@ -126,6 +127,7 @@ env:
     zero_below: 0.2
     fixed_speed: null
     goal_radius: 0.2
+    pass_goal_line: true
   rewards:
     tracking_goal_vel: 1.5
     tracking_yaw: 0.5
@@ -268,14 +270,13 @@ teacher_training:
     desired_kl: 0.01
     clip_param: 0.2
     entropy_coef: 0.01
-    num_learning_epochs: 5
+    num_learning_epochs: 2
     num_mini_batches: 4
     gamma: 0.99
     lam: 0.95
     value_loss_coef: 1.0
     max_grad_norm: 1.0
     use_clipped_value_loss: true
-  torch_threads: 2
 student:
   name: event_snn
   encoder: cnn
@@ -284,12 +285,15 @@ student:
   spiking: true
   feature_dim: 32
   hidden: 512
-  latent_dim: 32
+  latent_dim: 132
   actor_hidden:
   - 512
   - 256
   - 128
   yaw_weight: 1.0
+  scan_weight: 1.0
+  heading: true
+  goal_bearing: true
 neuron:
   kind: if
   v_threshold: 1.0
@@ -307,8 +311,14 @@ distill:
   num_steps_per_env: 24
   learning_rate: 0.001
   max_grad_norm: 1.0
+  actor_updates: 8
+  actor_buffer: 100
+  actor_own_inputs: true
+  vision_updates: 2
+  vision_batch: 64
+  vision_buffer: 30
+  end_to_end: false
   save_interval: 20
-  torch_threads: 2
 pipeline:
   students:
   - event_snn
@@ -329,3 +339,4 @@ evaluate:
   episodes: 32
   speed: 1.0
   terrain_seed: 1000
+  student_oracle: none

@@ -3,8 +3,8 @@ profile: full
 seed: 0
 num_envs: 32
 timestep: 4
-threads: 2
-checkpoint: runs/session4/distill-event_snn-b/model_840.pt
+threads: 1
+checkpoint: null
 resume: false
 terrain:
   types:
@@ -116,7 +116,7 @@ sim:
   dt: 0.005
   decimation: 4
   episode_length_s: 20.0
-  nthread: 0
+  nthread: 1
   unstable_velocity: 500.0
   exact_motor_energy: false
 env:
@@ -270,7 +270,7 @@ teacher_training:
     desired_kl: 0.01
     clip_param: 0.2
     entropy_coef: 0.01
-    num_learning_epochs: 5
+    num_learning_epochs: 2
     num_mini_batches: 4
     gamma: 0.99
     lam: 0.95
@@ -293,6 +293,7 @@ student:
   yaw_weight: 1.0
   scan_weight: 1.0
   heading: true
+  goal_bearing: true
 neuron:
   kind: if
   v_threshold: 1.0
@@ -305,7 +306,7 @@ neuron:
   detach_reset: true
 distill:
   warmup_iterations: 100
-  dagger_iterations: 741
+  dagger_iterations: 900
   mixing_iterations: 300
   num_steps_per_env: 24
   learning_rate: 0.001
@@ -313,9 +314,10 @@ distill:
   actor_updates: 8
   actor_buffer: 100
   actor_own_inputs: true
-  vision_updates: 2
+  vision_updates: 4
   vision_batch: 64
   vision_buffer: 30
+  end_to_end: false
   save_interval: 20
 pipeline:
   students:
