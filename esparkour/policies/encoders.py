@@ -13,8 +13,8 @@ what the energy comparison needs.
   of a distillation step; here the FC has 6656 inputs (0.88 M parameters in all, 2.60e7 MACs) and
   the neurons see 4x and 9x smaller maps. Pooling is linear, so it stays NIR-expressible (AvgPool2d).
   A convolution followed by an average pooling is one strided convolution, so ``Encoder`` runs each
-  such pair as one (``conv_then_avgpool``): the same linear map, about 4x faster forward and backward
-  on this CPU, where the pair took 84 % of a spiking encoder's training step.
+  such pair as one (``conv_then_avgpool``): the same linear map. The pairs took 84 % of the spiking
+  encoder's training step on this CPU; fused, it trains 2.7x faster (``bench/student_latency.py``).
 * ``resnet18``: ResNet-18 (7x7/2 stem, 4 stages of 2 basic blocks, global average pool); as an SNN
   a spiking ResNet whose blocks spike after the residual add, so every conv after the stem sees
   binary input. 2.035e8 MACs on 2 x 58 x 87, 8.00e6 of them in the stem.
@@ -66,7 +66,7 @@ class Encoder(nn.Module):
     def __init__(self, net: nn.Sequential, out_dim: int):
         super().__init__()
         self.net, self.out_dim = net, out_dim
-        layers = [m.layer if isinstance(m, MultiStep) else m for m in net]
+        layers = [m.layer if isinstance(m, MultiStep) else None for m in net]  # only MultiStep layers fold T into the batch
         self._fused = {i for i in range(len(layers) - 1) if _fusable(layers[i], layers[i + 1])}
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
