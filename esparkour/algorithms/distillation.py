@@ -78,12 +78,16 @@ def latent_holds_scandots(student: Student, env) -> bool:
     return student.cfg.latent_dim == len(env.scan_pattern)
 
 
-def estimate_errors(student: Student, state: dict, heading: torch.Tensor, teacher_obs: torch.Tensor,
-                    with_scandots: bool) -> dict[str, torch.Tensor]:
-    """Per robot, the mean squared error of the yaw estimate (and of the scandot estimate) over its entries."""
-    errors = {"yaw_mse": ((student.yaw(state, heading) - teacher_obs[:, YAW_SLICE]) ** 2).mean(1)}
-    if with_scandots:
-        errors["scandot_mse"] = ((state["latent"] - teacher_obs[:, PROPRIO_DIM:]) ** 2).mean(1)
+ESTIMATE_ERRORS = ("yaw_mse", "scandot_mse")  # the names of ``estimate_errors``' entries
+
+
+def estimate_errors(student: Student, state: dict, heading: torch.Tensor, yaw: torch.Tensor,
+                    scandots: torch.Tensor | None) -> dict[str, torch.Tensor]:
+    """Per robot, the mean squared error of the yaw estimate against ``yaw`` (and of the scandot estimate against
+    ``scandots``, unless None) over its entries: the distillation losses and evaluate's error columns."""
+    errors = {"yaw_mse": ((student.yaw(state, heading) - yaw) ** 2).mean(1)}
+    if scandots is not None:
+        errors["scandot_mse"] = ((state["latent"] - scandots) ** 2).mean(1)
     return errors
 
 
@@ -115,7 +119,7 @@ class StudentPolicy:
         self.fresh = True
         self.state_before_frame: torch.Tensor | None = None  # the GRU state the last frame arrived in, if this call saw one
         self.actor_input: torch.Tensor | None = None  # what the actor saw on the last call (oracle none)
-        names = ("yaw_mse", "scandot_mse") if latent_holds_scandots(student, env) else ("yaw_mse",)
+        names = ESTIMATE_ERRORS if latent_holds_scandots(student, env) else ESTIMATE_ERRORS[:1]
         self.error_sums = {k: np.zeros(env.num_envs) for k in names} if track_errors else {}
         self.error_steps = np.zeros(env.num_envs)
 
@@ -137,7 +141,9 @@ class StudentPolicy:
 
     def _track_errors(self, obs) -> None:
         with torch.no_grad():
-            errors = estimate_errors(self.student, self.state, obs["heading"], obs["policy"], "scandot_mse" in self.error_sums)
+            truth = obs["policy"]
+            errors = estimate_errors(self.student, self.state, obs["heading"], truth[:, YAW_SLICE],
+                                     truth[:, PROPRIO_DIM:] if "scandot_mse" in self.error_sums else None)
         for name, error in errors.items():
             self.error_sums[name] += error.numpy()
         self.error_steps += 1
@@ -214,14 +220,15 @@ class DAgger:
                                        h=self.policy.state_before_frame, scandots=teacher_obs[:, PROPRIO_DIM:], yaw=teacher_obs[:, YAW_SLICE])
             state = self.policy.state
             l_act = torch.mean((student_action - target) ** 2)
-            errors = estimate_errors(self.student, state, obs["heading"], teacher_obs, weights.scan_weight > 0)
+            scandots = teacher_obs[:, PROPRIO_DIM:]
+            errors = estimate_errors(self.student, state, obs["heading"], teacher_obs[:, YAW_SLICE],
+                                     scandots if weights.scan_weight > 0 else None)
             l_yaw = errors["yaw_mse"].mean()
             l_scan = errors["scandot_mse"].mean() if "scandot_mse" in errors else torch.zeros(())
             loss = loss + l_act + weights.yaw_weight * l_yaw + weights.scan_weight * l_scan
             action_loss += l_act.item()
             yaw_loss += l_yaw.item()
             scan_loss += l_scan.item()
-            scandots = teacher_obs[:, PROPRIO_DIM:]
             scan_variance += ((scandots - scandots.mean(0)) ** 2).mean().item()  # the scan loss of the best constant guess
             teacher_acts = torch.from_numpy(self.rng.random(n) < beta)
             teacher_acted += int(teacher_acts.sum())
@@ -259,8 +266,9 @@ class DAgger:
         batch = self.vision_memory.sample(self.cfg.vision_batch)
         seen = self.student.see(batch["frame"], batch["proprio"], batch["heading"], {"h": batch["h"][None]})
         weights = self.student.cfg
-        loss = weights.yaw_weight * torch.mean((self.student.yaw(seen, batch["heading"]) - batch["yaw"]) ** 2)
-        if weights.scan_weight > 0:
-            loss = loss + weights.scan_weight * torch.mean((seen["latent"] - batch["scandots"]) ** 2)
+        errors = estimate_errors(self.student, seen, batch["heading"], batch["yaw"], batch["scandots"] if weights.scan_weight > 0 else None)
+        loss = weights.yaw_weight * errors["yaw_mse"].mean()
+        if "scandot_mse" in errors:
+            loss = loss + weights.scan_weight * errors["scandot_mse"].mean()
         self._optimise(loss)
         return loss.item()

@@ -12,7 +12,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-from esparkour.algorithms.distillation import StudentPolicy
+from esparkour.algorithms.distillation import ESTIMATE_ERRORS, StudentPolicy
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
@@ -39,7 +39,6 @@ def evaluation_config(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
-ESTIMATE_ERRORS = ("yaw_mse", "scandot_mse")
 PROGRESS_EVERY = 250  # policy steps (5 s of simulated time) between progress lines
 
 
