@@ -84,6 +84,44 @@ def test_vision_updates_fit_buffered_frames_to_scandots_and_yaw_leaving_the_acto
     assert all(torch.equal(actor[k], v) for k, v in dagger.student.actor.state_dict().items()), "the actor stays put"
 
 
+def test_replay_windows_are_one_robots_consecutive_rows_in_the_order_written():
+    from esparkour.algorithms.replay import ReplayBuffer
+
+    robots = 3
+    memory = ReplayBuffer(4 * robots, {"t": ((), torch.int64), "robot": ((), torch.int64)}, torch.Generator().manual_seed(0))
+    for t in range(6):  # six writes into room for four: the first two are overwritten
+        memory.add(t=torch.full((robots,), t), robot=torch.arange(robots))
+    window = memory.sample_windows(200, 3, robots)
+    assert window["t"].shape == (3, 200)
+    assert torch.all(window["robot"] == window["robot"][0]), "a window follows one robot"
+    assert torch.all(window["t"][1:] - window["t"][:-1] == 1), "through consecutive writes"
+    assert set(window["t"][0].tolist()) == {2, 3}, "starting only where the whole window is still held"
+    import pytest
+
+    with pytest.raises(ValueError, match="too few for a window of 5 rows"):
+        memory.sample_windows(1, 5, robots)
+
+
+def test_vision_windows_replay_the_gru_through_time_and_reset_it_where_an_episode_ended():
+    env, dagger = _dagger(actor_updates=0, vision_updates=1, vision_batch=4, vision_sequence=2, learning_rate=3e-3)
+    env.max_episode_length = 4  # every robot times out at its 4th step, between the camera's frames
+    for _ in range(4):
+        dagger.step()
+    memory = dagger.vision_memory
+    frames = len(memory) // env.num_envs
+    reset = memory.data["reset"][:len(memory)].reshape(frames, env.num_envs)
+    assert frames >= 3 and not reset[:2].any() and reset.any(), "frames after a time-out are marked, the first ones are not"
+    assert torch.all(reset == reset[:, :1]), "the robots timed out together"
+    after = int(torch.nonzero(reset[:, 0])[0])
+    assert memory.data["h"][after * env.num_envs:(after + 1) * env.num_envs].abs().sum() == 0, "their GRU state was zeroed"
+    losses = [dagger._vision_update() for _ in range(40)]
+    assert np.mean(losses[-5:]) < 0.5 * np.mean(losses[:5]), "windows of frames fit the stored targets"
+    import pytest
+
+    with pytest.raises(ValueError, match="vision_sequence=400 frames exceeds"):
+        _dagger(vision_batch=400, vision_sequence=400)
+
+
 def test_a_latent_that_cannot_hold_the_scandots_is_refused():
     import pytest
 
@@ -149,6 +187,19 @@ def test_the_yaw_to_a_goal_is_its_estimated_bearing_less_the_heading():
 
     with pytest.raises(ValueError, match="goal_bearing=true needs student.heading=true"):
         Student(StudentConfig(heading=False, hidden=16, actor_hidden=[16]), NeuronConfig(), 1)
+
+
+def test_the_yaw_error_of_a_goal_bearing_is_measured_around_the_circle():
+    from esparkour.algorithms.distillation import estimate_errors
+
+    cfg = dict(hidden=16, actor_hidden=[16], input="depth", spiking=False)
+    state = {"yaw": torch.tensor([[-3.1, 0.5]]), "heading": torch.zeros(1, 1)}
+    bearing = Student(StudentConfig(**cfg), NeuronConfig(), 1)
+    error = estimate_errors(bearing, state, torch.zeros(1, 1), torch.tensor([[3.1, 0.4]]), None)["yaw_mse"]
+    assert torch.allclose(error, torch.tensor([((2 * math.pi - 6.2) ** 2 + 0.1 ** 2) / 2]), atol=1e-5), "-3.1 is 0.083 from 3.1"
+    raw = Student(StudentConfig(heading=False, goal_bearing=False, **cfg), NeuronConfig(), 1)  # the actor reads this output as it is
+    error = estimate_errors(raw, state, torch.zeros(1, 1), torch.tensor([[3.1, 0.4]]), None)["yaw_mse"]
+    assert torch.allclose(error, torch.tensor([(6.2 ** 2 + 0.1 ** 2) / 2]), atol=1e-5)
 
 
 def test_the_heading_observation_is_the_robots_yaw_about_the_track():
@@ -217,7 +268,9 @@ def test_evaluation_reports_each_episodes_mean_estimate_errors():
     env, dagger = _dagger()
     student = dagger.student.eval()
     policy = StudentPolicy(student, env, track_errors=True)
-    expected_yaw, expected_scan = np.zeros(4), np.zeros(4)
+    expected_yaw, expected_scan, expected_unseen = np.zeros(4), np.zeros(4), np.zeros(4)
+    unseen = policy.unseen
+    assert 0 < int(unseen.sum()) < 132 and not unseen[-11:].any(), "the farthest row of scandots is in view, some are not"
     obs = env.get_observations()
     with torch.no_grad():
         for step in range(3):
@@ -225,11 +278,13 @@ def test_evaluation_reports_each_episodes_mean_estimate_errors():
             truth = obs["policy"]
             expected_yaw += ((student.yaw(policy.state, obs["heading"]) - truth[:, 6:8]) ** 2).mean(1).numpy() / 3
             expected_scan += ((policy.state["latent"] - truth[:, 53:]) ** 2).mean(1).numpy() / 3
+            expected_unseen += ((policy.state["latent"] - truth[:, 53:])[:, unseen] ** 2).mean(1).numpy() / 3
             obs, rewards, _, _ = env.step(torch.zeros(4, 12))
             if step < 2:
                 policy.after_step(None, rewards, {})
     end = {"ids": np.array([1, 3])}
     policy.after_step(None, rewards, {"episode_end": end})  # robots 1 and 3 end after 3 steps
     assert np.allclose(end["yaw_mse"], expected_yaw[[1, 3]]) and np.allclose(end["scandot_mse"], expected_scan[[1, 3]])
+    assert np.allclose(end["scandot_mse_unseen"], expected_unseen[[1, 3]])
     assert expected_scan.min() > 0 and policy.error_steps.tolist() == [3, 0, 3, 0], "their sums restart with their next episode"
     assert policy.error_sums["yaw_mse"][[1, 3]].sum() == 0 and policy.error_sums["yaw_mse"][[0, 2]].min() > 0

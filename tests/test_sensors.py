@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 import torch
 
-from esparkour.sensors.camera import CameraConfig, camera_poses
+from esparkour.sensors.camera import CameraConfig, camera_poses, ground_in_view
 from esparkour.sensors.events import EventCameraConfig, FrameDiffEventModel, LinearizedEventModel
 from esparkour.sensors.lighting import LightingConfig
 from esparkour.sensors.raycast import box_arrays, cast_rays
@@ -53,6 +53,16 @@ def test_inclined_stone_is_exact():
     on_top = np.abs(normal[0] - [0.0, -math.sin(roll), math.cos(roll)]).max(axis=1) < 1e-5
     assert on_top.sum() > 100
     assert np.allclose(point[0, on_top, 2], np.tan(roll) * point[0, on_top, 1], atol=1e-4)  # the top plane z = y tan(roll)
+
+
+def test_ground_in_view_holds_what_the_pixel_rays_reach_and_nothing_under_the_robot():
+    cam, height = CameraConfig(), 0.32
+    boxes = box_arrays(np.array([[50.0, 0.0, 0.0]]), np.array([[0.1, 0.1, 0.1]]), np.array([0.0]))  # out of sight: only the floor
+    length, _, point = _cast(cam, boxes, [0.0, 0.0, FLOOR_Z + height], cam.pitch_deg)
+    ground = point[0][length[0] < cam.max_depth][:, :2]
+    assert len(ground) > 1000 and ground_in_view(cam, ground, height).all(), "every floor point a pixel sees is in view"
+    probes = np.array([[-0.2, 0.0], [0.0, 0.0], [0.4, 0.0], [1.0, 1.5], [0.8, 0.0], [1.2, 0.5]])
+    assert ground_in_view(cam, probes, height).tolist() == [False, False, False, False, True, True]
 
 
 def test_camera_points_down_at_the_footholds_ahead():

@@ -23,8 +23,15 @@ alike, so the encoder learned almost nothing of the terrain in a thousand iterat
 stuck near the scandots' own variance). Fitted offline to frames drawn at random, the same encoder
 learns them. So every camera frame is also kept, with the GRU state it arrived in, and after each
 end-to-end step the encoder, GRU and head take ``vision_updates`` steps of ``vision_batch`` frames
-drawn from the last ``vision_buffer`` iterations' frames, on the scandot and yaw losses (one GRU
-step from the stored state: the end-to-end step keeps the gradient through time).
+drawn from the last ``vision_buffer`` iterations' frames, on the scandot and yaw losses.
+
+Why ``vision_sequence``: a third of the scandots lie under and behind the robot, out of the camera's
+view, so the GRU must carry them from earlier frames. Replayed one frame at a time from its stored
+state, the GRU learns to read that memory but never to write it (the shipped student's estimate of
+the rows behind the camera scored no better than a constant guess). So frames are replayed in windows
+of ``vision_sequence`` consecutive frames of one robot: the GRU starts from the state the first frame
+arrived in and is unrolled through the rest (reset where the robot's episode ended), with the losses
+at every frame.
 
 Why ``end_to_end`` is off by default: with a scandot latent the estimates have their own targets,
 and letting the action loss reach the encoder and GRU through them only pulls them off those targets
@@ -42,7 +49,8 @@ from torch import nn
 
 from esparkour.algorithms.replay import ReplayBuffer
 from esparkour.envs.observations import PROPRIO_DIM
-from esparkour.policies.student import YAW_SLICE, Student
+from esparkour.policies.student import YAW_SLICE, Student, wrap
+from esparkour.sensors.camera import ground_in_view
 
 
 @dataclass
@@ -57,8 +65,9 @@ class DistillConfig:
     actor_buffer: int = 100  # iterations of teacher observations and labels those steps draw from
     actor_own_inputs: bool = True  # those steps also fit the labels from the student's own estimates
     vision_updates: int = 2  # encoder + GRU steps per iteration on buffered camera frames (0: off)
-    vision_batch: int = 64  # frames per such step
+    vision_batch: int = 64  # frames per such step, in vision_batch / vision_sequence windows
     vision_buffer: int = 30  # iterations of camera frames they draw from
+    vision_sequence: int = 1  # consecutive frames of one robot per replayed window (the GRU unrolled through them)
     # True: the action loss also trains the encoder and GRU through the estimated yaw and scandots (the
     # paper's, whose latent is free); False: the estimates learn from their own losses alone
     end_to_end: bool = False
@@ -78,16 +87,23 @@ def latent_holds_scandots(student: Student, env) -> bool:
     return student.cfg.latent_dim == len(env.scan_pattern)
 
 
-ESTIMATE_ERRORS = ("yaw_mse", "scandot_mse")  # the names of ``estimate_errors``' entries
+ESTIMATE_ERRORS = ("yaw_mse", "scandot_mse", "scandot_mse_unseen")  # the names of ``estimate_errors``' entries
 
 
 def estimate_errors(student: Student, state: dict, heading: torch.Tensor, yaw: torch.Tensor,
-                    scandots: torch.Tensor | None) -> dict[str, torch.Tensor]:
+                    scandots: torch.Tensor | None, unseen: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
     """Per robot, the mean squared error of the yaw estimate against ``yaw`` (and of the scandot estimate against
-    ``scandots``, unless None) over its entries: the distillation losses and evaluate's error columns."""
-    errors = {"yaw_mse": ((student.yaw(state, heading) - yaw) ** 2).mean(1)}
+    ``scandots``, unless None; and over the scandots out of the camera's view, where ``unseen`` marks them) over its
+    entries: the distillation losses and evaluate's error columns."""
+    error = student.yaw(state, heading) - yaw
+    if student.cfg.goal_bearing:  # both angles lie in (-pi, pi]: 3.1 and -3.1 are 0.08 apart, not 6.2
+        error = wrap(error)
+    errors = {"yaw_mse": (error ** 2).mean(1)}
     if scandots is not None:
-        errors["scandot_mse"] = ((state["latent"] - scandots) ** 2).mean(1)
+        squared = (state["latent"] - scandots) ** 2
+        errors["scandot_mse"] = squared.mean(1)
+        if unseen is not None:
+            errors["scandot_mse_unseen"] = squared[:, unseen].mean(1)
     return errors
 
 
@@ -103,7 +119,9 @@ class StudentPolicy:
 
     ``track_errors`` keeps, per robot and episode, the mean squared error of the yaw estimate and (for a
     scandot latent) of the scandot estimate against the privileged truth, and hands them out with the
-    episode's outcome (``yaw_mse``, ``scandot_mse`` in ``extras["episode_end"]``): where the estimates fail.
+    episode's outcome (``yaw_mse``, ``scandot_mse`` in ``extras["episode_end"]``): where the estimates fail. Its
+    ``scandot_mse_unseen`` covers only the scandots out of the camera's view at the nominal pose (under and behind
+    the robot: 91 of the 132), which the student knows only from memory.
 
     ``detach_estimates`` hands the actor its estimated yaw and latent without their graph, so a loss on
     the actions trains the actor alone (DAgger with ``end_to_end=false``).
@@ -121,6 +139,7 @@ class StudentPolicy:
         self.actor_input: torch.Tensor | None = None  # what the actor saw on the last call (oracle none)
         names = ESTIMATE_ERRORS if latent_holds_scandots(student, env) else ESTIMATE_ERRORS[:1]
         self.error_sums = {k: np.zeros(env.num_envs) for k in names} if track_errors else {}
+        self.unseen = torch.from_numpy(~ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height))
         self.error_steps = np.zeros(env.num_envs)
 
     def __call__(self, obs) -> torch.Tensor:
@@ -143,7 +162,7 @@ class StudentPolicy:
         with torch.no_grad():
             truth = obs["policy"]
             errors = estimate_errors(self.student, self.state, obs["heading"], truth[:, YAW_SLICE],
-                                     truth[:, PROPRIO_DIM:] if "scandot_mse" in self.error_sums else None)
+                                     truth[:, PROPRIO_DIM:] if "scandot_mse" in self.error_sums else None, self.unseen)
         for name, error in errors.items():
             self.error_sums[name] += error.numpy()
         self.error_steps += 1
@@ -188,8 +207,14 @@ class DAgger:
         self.vision_memory = ReplayBuffer(cfg.vision_buffer * frames_per_iteration, {
             "frame": ((int(self.obs[vision_group(student)].shape[1]),), torch.float16), "proprio": ((PROPRIO_DIM,), torch.float32),
             "heading": ((1,), torch.float32), "h": ((student.cfg.hidden,), torch.float32),
-            "scandots": ((len(env.scan_pattern),), torch.float32), "yaw": ((2,), torch.float32)},
+            "scandots": ((len(env.scan_pattern),), torch.float32), "yaw": ((2,), torch.float32), "reset": ((), torch.bool)},
             self.generator) if cfg.vision_updates > 0 else None
+        if cfg.vision_updates > 0 and not 1 <= cfg.vision_sequence <= cfg.vision_batch:
+            raise ValueError(f"distill.vision_sequence={cfg.vision_sequence}: choose 1..vision_batch ({cfg.vision_batch}) frames")
+        if cfg.vision_updates > 0 and cfg.vision_sequence > cfg.vision_buffer * frames_per_iteration // n:
+            raise ValueError(f"distill.vision_sequence={cfg.vision_sequence} frames exceeds the {cfg.vision_buffer * frames_per_iteration // n} "
+                             f"frames per robot that distill.vision_buffer={cfg.vision_buffer} iterations hold")
+        self.ended_since_frame = torch.zeros(n, dtype=torch.bool)  # robots whose episode ended since the last camera frame
 
     def beta(self, iteration: int) -> float:
         """Probability that the teacher acts."""
@@ -217,7 +242,9 @@ class DAgger:
                 self.actor_memory.add(obs=teacher_obs, own=self.policy.actor_input, label=target)
             if self.vision_memory is not None and self.policy.state_before_frame is not None:
                 self.vision_memory.add(frame=obs[vision_group(self.student)], proprio=teacher_obs[:, :PROPRIO_DIM], heading=obs["heading"],
-                                       h=self.policy.state_before_frame, scandots=teacher_obs[:, PROPRIO_DIM:], yaw=teacher_obs[:, YAW_SLICE])
+                                       h=self.policy.state_before_frame, scandots=teacher_obs[:, PROPRIO_DIM:], yaw=teacher_obs[:, YAW_SLICE],
+                                       reset=self.ended_since_frame)
+                self.ended_since_frame = torch.zeros(n, dtype=torch.bool)
             state = self.policy.state
             l_act = torch.mean((student_action - target) ** 2)
             scandots = teacher_obs[:, PROPRIO_DIM:]
@@ -236,6 +263,7 @@ class DAgger:
             self.last_executed = (executed, target, student_action.detach(), teacher_acts)
             self.obs, rewards, dones, extras = self.env.step(executed)
             self.policy.after_step(executed, rewards, extras)
+            self.ended_since_frame |= dones
         self._optimise(loss / self.cfg.num_steps_per_env)
         self.policy.state = Student.detach_state(self.policy.state)
         actor_loss = sum(self._actor_update() for _ in range(self.cfg.actor_updates)) / max(1, self.cfg.actor_updates)
@@ -262,13 +290,22 @@ class DAgger:
         return loss.item()
 
     def _vision_update(self) -> float:
-        """One encoder + GRU step on buffered frames: each from the GRU state it arrived in, against the scandots and yaw then."""
-        batch = self.vision_memory.sample(self.cfg.vision_batch)
-        seen = self.student.see(batch["frame"], batch["proprio"], batch["heading"], {"h": batch["h"][None]})
-        weights = self.student.cfg
-        errors = estimate_errors(self.student, seen, batch["heading"], batch["yaw"], batch["scandots"] if weights.scan_weight > 0 else None)
-        loss = weights.yaw_weight * errors["yaw_mse"].mean()
-        if "scandot_mse" in errors:
-            loss = loss + weights.scan_weight * errors["scandot_mse"].mean()
-        self._optimise(loss)
-        return loss.item()
+        """One encoder + GRU step on windows of buffered frames, one robot's consecutive frames each (as many as the
+        buffer holds, up to ``vision_sequence``): from the GRU state the first arrived in, unrolled through the rest and
+        zeroed where an episode ended, against the scandots and yaw at every frame."""
+        memory, n, weights = self.vision_memory, self.env.num_envs, self.student.cfg
+        length = min(self.cfg.vision_sequence, len(memory) // n)
+        window = memory.sample_windows(self.cfg.vision_batch // self.cfg.vision_sequence, length, n)
+        h, loss = window["h"][0][None], torch.zeros(())
+        for t in range(length):
+            if t:
+                h = Student.reset_state({"h": h}, window["reset"][t])["h"]
+            seen = self.student.see(window["frame"][t], window["proprio"][t], window["heading"][t], {"h": h})
+            errors = estimate_errors(self.student, seen, window["heading"][t], window["yaw"][t],
+                                     window["scandots"][t] if weights.scan_weight > 0 else None)
+            loss = loss + weights.yaw_weight * errors["yaw_mse"].mean()
+            if "scandot_mse" in errors:
+                loss = loss + weights.scan_weight * errors["scandot_mse"].mean()
+            h = seen["h"]
+        self._optimise(loss / length)
+        return loss.item() / length

@@ -1,4 +1,8 @@
-"""A fixed-size ring buffer of named tensors (rows are samples), drawn from uniformly: distillation's memory."""
+"""A fixed-size ring buffer of named tensors (rows are samples), drawn from uniformly: distillation's memory.
+
+Rows drawn one by one, or as windows of rows a fixed stride apart: when every write adds one row per robot
+(``stride`` rows), a window is one robot's consecutive entries, in time order.
+"""
 
 from __future__ import annotations
 
@@ -30,5 +34,19 @@ class ReplayBuffer:
 
     def sample(self, size: int) -> dict[str, torch.Tensor]:
         """``size`` rows drawn with replacement, as float32 (or the stored dtype for non-float columns)."""
-        index = torch.randint(0, len(self), (size,), generator=self.generator)
+        return {name: column[0] for name, column in self.sample_windows(size, 1, 1).items()}
+
+    def windows_held(self, length: int, stride: int) -> int:
+        """How many distinct windows of ``length`` rows ``stride`` apart the buffer holds now."""
+        return max(0, len(self) - (length - 1) * stride)
+
+    def sample_windows(self, size: int, length: int, stride: int) -> dict[str, torch.Tensor]:
+        """``size`` windows drawn with replacement, each ``length`` rows ``stride`` apart in the order written:
+        columns [length, size, ...], as float32 (or the stored dtype for non-float columns)."""
+        held = self.windows_held(length, stride)
+        if held < 1:
+            raise ValueError(f"the buffer holds {len(self)} rows: too few for a window of {length} rows {stride} apart")
+        oldest = self.written - len(self)
+        start = oldest + torch.randint(0, held, (size,), generator=self.generator)
+        index = (start[None] + stride * torch.arange(length)[:, None]) % self.capacity
         return {name: column[index].float() if column.is_floating_point() else column[index] for name, column in self.data.items()}

@@ -134,9 +134,10 @@ class Student(nn.Module):
 
     @staticmethod
     def reset_state(state: dict, done: torch.Tensor) -> dict:
-        """Zero the memory of robots whose episode ended (the same in training and evaluation)."""
+        """Zero the memory of robots whose episode ended (the same in training, replay and evaluation); any subset of
+        the state's entries ("h" is [1, B, hidden], the others [B, ...])."""
         keep = (~done).float()
-        return {"h": state["h"] * keep[None, :, None], **{k: state[k] * keep[:, None] for k in ("latent", "yaw", "heading")}}
+        return {k: v * (keep[None, :, None] if k == "h" else keep[:, None]) for k, v in state.items()}
 
     @staticmethod
     def detach_state(state: dict) -> dict:

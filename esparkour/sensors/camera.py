@@ -76,3 +76,14 @@ def camera_poses(cfg: CameraConfig, base_pos: np.ndarray, base_quat: np.ndarray,
     mount = np.broadcast_to(np.asarray(cfg.mount, dtype=np.float64), base_pos.shape) if mount is None else mount
     origin = base_pos + np.einsum("nij,nj->ni", body, mount)
     return origin, body @ pitch_matrix(pitch)
+
+
+def ground_in_view(cfg: CameraConfig, points: np.ndarray, base_height: float) -> np.ndarray:
+    """Which ground points (K, 2), in the level base frame, fall inside the image at the nominal mount and pitch with the
+    base ``base_height`` above flat ground: of the scandots, those the camera sees now rather than the GRU remembers."""
+    rel = np.column_stack([points, np.zeros(len(points))]) - (np.asarray(cfg.mount, dtype=np.float64) + [0.0, 0.0, base_height])
+    cam = rel @ pitch_matrix(np.array([math.radians(cfg.pitch_deg)]))[0]  # camera-to-world rotation R: camera = R^T rel
+    fx, fy, cx, cy = cfg.intrinsics()
+    ahead = np.maximum(cam[:, 0], 1e-9)
+    col, row = cx - fx * cam[:, 1] / ahead, cy - fy * cam[:, 2] / ahead
+    return (cam[:, 0] > 0) & (col >= 0) & (col <= cfg.width) & (row >= 0) & (row <= cfg.height)
