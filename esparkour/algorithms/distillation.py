@@ -25,13 +25,15 @@ learns them. So every camera frame is also kept, with the GRU state it arrived i
 end-to-end step the encoder, GRU and head take ``vision_updates`` steps of ``vision_batch`` frames
 drawn from the last ``vision_buffer`` iterations' frames, on the scandot and yaw losses.
 
-Why ``vision_sequence``: a third of the scandots lie under and behind the robot, out of the camera's
-view, so the GRU must carry them from earlier frames. Replayed one frame at a time from its stored
-state, the GRU learns to read that memory but never to write it (the shipped student's estimate of
-the rows behind the camera scored no better than a constant guess). So frames are replayed in windows
-of ``vision_sequence`` consecutive frames of one robot: the GRU starts from the state the first frame
-arrived in and is unrolled through the rest (reset where the robot's episode ended), with the losses
-at every frame.
+Why ``vision_sequence``: 91 of the 132 scandots lie under, behind and beside the robot, out of the
+camera's view (``ground_in_view``), so the GRU must carry them from earlier frames. Replayed one frame
+at a time from its stored state, the GRU learns to read that memory but not to write it. With
+``vision_sequence`` > 1, frames are replayed in windows of that many consecutive frames of one robot:
+the GRU starts from the state the first frame arrived in and is unrolled through the rest (reset where
+the robot's episode ended), with the losses at every frame. Measured (900 iterations each, same seed
+and 128 frames a step): windows of 4 and single frames gave the same on-policy scan loss, 0.50-0.55
+of the scandots' variance once the student acts; windows of 8 at 64 frames a step (8 windows) were
+unstable. So the default stays 1.
 
 Why ``end_to_end`` is off by default: with a scandot latent the estimates have their own targets,
 and letting the action loss reach the encoder and GRU through them only pulls them off those targets

@@ -306,7 +306,7 @@ neuron:
   detach_reset: true
 distill:
   warmup_iterations: 100
-  dagger_iterations: 900
+  dagger_iterations: 800
   mixing_iterations: 300
   num_steps_per_env: 24
   learning_rate: 0.001
@@ -315,8 +315,9 @@ distill:
   actor_buffer: 100
   actor_own_inputs: true
   vision_updates: 4
-  vision_batch: 64
+  vision_batch: 128
   vision_buffer: 30
+  vision_sequence: 1
   end_to_end: false
   save_interval: 20
 pipeline:
