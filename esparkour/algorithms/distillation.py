@@ -109,6 +109,14 @@ def estimate_errors(student: Student, state: dict, heading: torch.Tensor, yaw: t
     return errors
 
 
+def estimate_loss(student: Student, errors: dict[str, torch.Tensor]) -> torch.Tensor:
+    """yaw_weight * L_yaw (+ scan_weight * L_scan where the errors hold the scandots): the estimates' share of the loss."""
+    loss = student.cfg.yaw_weight * errors["yaw_mse"].mean()
+    if "scandot_mse" in errors:
+        loss = loss + student.cfg.scan_weight * errors["scandot_mse"].mean()
+    return loss
+
+
 ORACLES = ("none", "yaw", "yaw_scandots")
 
 
@@ -141,7 +149,8 @@ class StudentPolicy:
         self.actor_input: torch.Tensor | None = None  # what the actor saw on the last call (oracle none)
         names = ESTIMATE_ERRORS if latent_holds_scandots(student, env) else ESTIMATE_ERRORS[:1]
         self.error_sums = {k: np.zeros(env.num_envs) for k in names} if track_errors else {}
-        self.unseen = torch.from_numpy(~ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height))
+        self.unseen = (torch.from_numpy(~ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height))
+                       if "scandot_mse_unseen" in self.error_sums else None)
         self.error_steps = np.zeros(env.num_envs)
 
     def __call__(self, obs) -> torch.Tensor:
@@ -213,8 +222,9 @@ class DAgger:
             self.generator) if cfg.vision_updates > 0 else None
         if cfg.vision_updates > 0 and not 1 <= cfg.vision_sequence <= cfg.vision_batch:
             raise ValueError(f"distill.vision_sequence={cfg.vision_sequence}: choose 1..vision_batch ({cfg.vision_batch}) frames")
-        if cfg.vision_updates > 0 and cfg.vision_sequence > cfg.vision_buffer * frames_per_iteration // n:
-            raise ValueError(f"distill.vision_sequence={cfg.vision_sequence} frames exceeds the {cfg.vision_buffer * frames_per_iteration // n} "
+        frames_per_robot = cfg.vision_buffer * frames_per_iteration // n
+        if cfg.vision_updates > 0 and cfg.vision_sequence > frames_per_robot:
+            raise ValueError(f"distill.vision_sequence={cfg.vision_sequence} frames exceeds the {frames_per_robot} "
                              f"frames per robot that distill.vision_buffer={cfg.vision_buffer} iterations hold")
         self.ended_since_frame = torch.zeros(n, dtype=torch.bool)  # robots whose episode ended since the last camera frame
 
@@ -252,12 +262,10 @@ class DAgger:
             scandots = teacher_obs[:, PROPRIO_DIM:]
             errors = estimate_errors(self.student, state, obs["heading"], teacher_obs[:, YAW_SLICE],
                                      scandots if weights.scan_weight > 0 else None)
-            l_yaw = errors["yaw_mse"].mean()
-            l_scan = errors["scandot_mse"].mean() if "scandot_mse" in errors else torch.zeros(())
-            loss = loss + l_act + weights.yaw_weight * l_yaw + weights.scan_weight * l_scan
+            loss = loss + l_act + estimate_loss(self.student, errors)
             action_loss += l_act.item()
-            yaw_loss += l_yaw.item()
-            scan_loss += l_scan.item()
+            yaw_loss += errors["yaw_mse"].mean().item()
+            scan_loss += errors["scandot_mse"].mean().item() if "scandot_mse" in errors else 0.0
             scan_variance += ((scandots - scandots.mean(0)) ** 2).mean().item()  # the scan loss of the best constant guess
             teacher_acts = torch.from_numpy(self.rng.random(n) < beta)
             teacher_acted += int(teacher_acts.sum())
@@ -305,9 +313,7 @@ class DAgger:
             seen = self.student.see(window["frame"][t], window["proprio"][t], window["heading"][t], {"h": h})
             errors = estimate_errors(self.student, seen, window["heading"][t], window["yaw"][t],
                                      window["scandots"][t] if weights.scan_weight > 0 else None)
-            loss = loss + weights.yaw_weight * errors["yaw_mse"].mean()
-            if "scandot_mse" in errors:
-                loss = loss + weights.scan_weight * errors["scandot_mse"].mean()
+            loss = loss + estimate_loss(self.student, errors)
             h = seen["h"]
         self._optimise(loss / length)
         return loss.item() / length
