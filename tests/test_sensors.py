@@ -8,7 +8,7 @@ import torch
 
 from esparkour.sensors.camera import CameraConfig, camera_poses, ground_in_view
 from esparkour.sensors.events import EventCameraConfig, FrameDiffEventModel, LinearizedEventModel
-from esparkour.sensors.lighting import LightingConfig
+from esparkour.sensors.lighting import LightingConfig, RobotLighting
 from esparkour.sensors.raycast import box_arrays, cast_rays
 from esparkour.sensors.suite import SensorConfig, SensorSuite
 from esparkour.world.terrain import FLOOR_Z
@@ -152,6 +152,36 @@ def test_overexposed_depth_drops_out_while_events_hold():
     assert (glare.depth_frame == 0).mean() > 0.5
     assert normal.event_frame.sum() > 1000
     assert glare.event_frame.sum() == pytest.approx(normal.event_frame.sum(), rel=0.10)
+
+
+def test_noise_follows_each_robots_own_rate():
+    shape = (4, 58, 87)
+    lin = LinearizedEventModel(EventCameraConfig(threshold_sigma=0.0), *shape)
+    shot, leak = np.array([0.0, 0.0, 5.0, 20.0]), np.array([0.0, 1.0, 0.0, 0.0])
+    noisy = lin.noise(np.zeros((4, 2) + shape[1:], np.float32), np.zeros(shape, np.float32), 0.1, shot, leak, dark_boost=1.0)
+    per_pixel = noisy.sum(axis=(2, 3)) / (58 * 87)  # (robot, polarity)
+    assert per_pixel[0].sum() == 0, "a robot with no noise gets none, whatever its neighbours get"
+    assert per_pixel[1] == pytest.approx([0.1, 0.0], abs=0.01), "leak events are positive only"
+    assert per_pixel[2] == pytest.approx([0.25, 0.25], rel=0.08) and per_pixel[3] == pytest.approx([1.0, 1.0], rel=0.05)
+
+
+def test_randomized_lighting_gives_each_robot_its_own_light_within_the_ranges():
+    cfg = LightingConfig(name="randomized", illumination_range=[0.003, 30.0], shot_noise_hz_range=[0.001, 5.0])
+    light = RobotLighting(cfg, 2000)
+    light.draw(np.arange(2000), np.random.default_rng(0))
+    assert 0.003 <= light.illumination.min() and light.illumination.max() <= 30.0
+    assert np.median(light.illumination) == pytest.approx(np.sqrt(0.003 * 30.0), rel=0.15), "log-uniform: median at the geometric mean"
+    assert (light.leak_hz == cfg.leak_hz).all(), "a figure without a range keeps the condition's value"
+    before = light.illumination.copy()
+    light.draw(np.array([0]), np.random.default_rng(1))
+    assert light.illumination[0] != before[0] and (light.illumination[1:] == before[1:]).all(), "only reset robots draw"
+    with pytest.raises(ValueError, match="leak_hz_range"):
+        RobotLighting(LightingConfig(leak_hz_range=[0.1, 0.01]), 2)
+    # in the sensors: each robot's view is its normal-light view times the illumination it drew
+    lit, normal = _suite_frames(cfg), _suite_frames(LightingConfig())
+    assert len(set(lit.light.illumination)) == 4
+    ratio = lit.last_render.intensity / normal.last_render.intensity
+    assert np.allclose(ratio, lit.light.illumination[:, None], rtol=1e-4)
 
 
 def test_sensor_groups_join_the_env_only_when_enabled():

@@ -77,27 +77,38 @@ class _EventModel:
         """The refractory period caps how many events one pixel can emit in an interval."""
         return int(interval_s / self.cfg.refractory_s) + 1 if self.cfg.refractory_s > 0 else np.iinfo(np.int32).max
 
-    def noise(self, counts: np.ndarray, log_i: np.ndarray, window_s: float, shot_hz: float, leak_hz: float, dark_boost: float = 4.0) -> np.ndarray:
+    def noise(self, counts: np.ndarray, log_i: np.ndarray, window_s: float, shot_hz, leak_hz, dark_boost: float = 4.0) -> np.ndarray:
         """Add shot noise (both polarities) and leak events (positive) to count frames (N, 2, H, W).
 
-        ``shot_hz`` is the mean shot-noise rate per pixel; pixels darker than their image's mean log
-        brightness get ``dark_boost`` times the rate of the brighter ones (DESIGN section 5).
+        ``shot_hz`` and ``leak_hz`` are per-pixel rates, one for every robot or one per robot (N,). Pixels
+        darker than their image's mean log brightness get ``dark_boost`` times the shot rate of the brighter ones
+        (DESIGN section 5).
         """
-        if shot_hz <= 0 and leak_hz <= 0:
+        n = counts.shape[0]
+        shot = np.broadcast_to(np.asarray(shot_hz, dtype=np.float64), (n,))
+        leak = np.broadcast_to(np.asarray(leak_hz, dtype=np.float64), (n,))
+        if not (shot > 0).any() and not (leak > 0).any():
             return counts
-        dark = (log_i < log_i.mean(axis=(1, 2), keepdims=True)).ravel()
-        size = dark.size
-        for channel, leak in ((0, leak_hz), (1, 0.0)):
-            flat = np.zeros(size)
+        dark = log_i < log_i.mean(axis=(1, 2), keepdims=True)
+        for channel, channel_leak in ((0, leak), (1, np.zeros(n))):
+            flat = np.zeros(dark.size)
             for mask, weight in ((dark, 2 * dark_boost / (1 + dark_boost)), (~dark, 2 / (1 + dark_boost))):
-                pixels = np.flatnonzero(mask)
-                if len(pixels) == 0:
-                    continue
-                lam = (shot_hz / 2 * weight + leak) * window_s  # expected events per pixel of this class
-                # per-pixel Poisson counts: a Poisson total scattered uniformly over the class's pixels
-                flat += np.bincount(pixels[self.rng.integers(0, len(pixels), self.rng.poisson(lam * len(pixels)))], minlength=size)
+                flat += self._scatter_poisson(mask, (shot / 2 * weight + channel_leak) * window_s)
             counts[:, channel] += flat.reshape(counts[:, channel].shape).astype(counts.dtype)
         return counts
+
+    def _scatter_poisson(self, mask: np.ndarray, lam: np.ndarray) -> np.ndarray:
+        """Per-pixel Poisson counts of mean ``lam[robot]`` on the pixels ``mask`` (N, H, W) marks, flattened.
+
+        The same in law as one draw per pixel, at the cost of the events: each robot's Poisson total over its
+        marked pixels, scattered uniformly over them."""
+        pixels = np.flatnonzero(mask)  # grouped by robot, since the robot is the slowest axis
+        per_robot = mask.reshape(len(lam), -1).sum(1)
+        totals = self.rng.poisson(lam * per_robot)
+        robot = np.repeat(np.arange(len(lam)), totals)
+        start = np.concatenate([[0], np.cumsum(per_robot)[:-1]])
+        picks = start[robot] + (self.rng.random(len(robot)) * per_robot[robot]).astype(np.int64)
+        return np.bincount(pixels[picks], minlength=mask.size)
 
 
 class LinearizedEventModel(_EventModel):

@@ -64,7 +64,7 @@ def shade(points, normals, hit, sun, ambient, sky, albedo_min, albedo_max, coars
     for e in numba.prange(n):
         for i in range(r):
             if not hit[e, i]:
-                out[e, i] = illumination * sky
+                out[e, i] = illumination[e] * sky
                 continue
             nx, ny, nz = normals[e, i, 0], normals[e, i, 1], normals[e, i, 2]
             px, py, pz = points[e, i, 0], points[e, i, 1], points[e, i, 2]
@@ -78,10 +78,11 @@ def shade(points, normals, hit, sun, ambient, sky, albedo_min, albedo_max, coars
             tex = 0.65 * _value_noise(u / coarse, v / coarse, seed) + 0.35 * _value_noise(u / fine, v / fine, seed + 1)
             albedo = albedo_min + (albedo_max - albedo_min) * tex
             lambert = max(0.0, nx * sun[0] + ny * sun[1] + nz * sun[2])
-            out[e, i] = illumination * albedo * (ambient + (1.0 - ambient) * lambert)
+            out[e, i] = illumination[e] * albedo * (ambient + (1.0 - ambient) * lambert)
     return out
 
 
-def render_intensity(cfg: ShadingConfig, points: np.ndarray, normals: np.ndarray, hit: np.ndarray, illumination: float) -> np.ndarray:
+def render_intensity(cfg: ShadingConfig, points: np.ndarray, normals: np.ndarray, hit: np.ndarray, illumination: np.ndarray) -> np.ndarray:
+    """Brightness (N, R) under each robot's ``illumination`` (N,)."""
     return shade(points, normals, hit, cfg.sun_direction(), cfg.ambient, cfg.sky, cfg.albedo_min, cfg.albedo_max,
-                 cfg.coarse_cell, cfg.fine_cell, cfg.seed, float(illumination))
+                 cfg.coarse_cell, cfg.fine_cell, cfg.seed, np.ascontiguousarray(illumination, dtype=np.float64))

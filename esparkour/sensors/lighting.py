@@ -13,6 +13,9 @@ Sources for the figures (DESIGN section 5):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import List, Optional
+
+import numpy as np
 
 
 @dataclass
@@ -30,3 +33,44 @@ class LightingConfig:
     dark_dropout: float = 0.9  # probability that a pixel below the dark limit returns no depth
     depth_noise: float = 0.005  # sigma = depth_noise * z^2 / sqrt(signal) (m), stereo error model
     exposure_s: float = 0.0  # frame-sensor exposure for motion blur (0: none)
+    # per-robot randomisation (``lighting=randomized``): where a range [low, high] is set, each robot draws its own
+    # value log-uniformly from it at every reset, in place of the fixed value above, so one distillation sees
+    # daylight, glare and dusk side by side
+    illumination_range: Optional[List[float]] = None
+    shot_noise_hz_range: Optional[List[float]] = None
+    leak_hz_range: Optional[List[float]] = None
+
+
+RANDOMIZED = ("illumination", "shot_noise_hz", "leak_hz")  # the figures a robot may draw for itself
+
+
+class RobotLighting:
+    """Each robot's illumination and event-noise rates (N,): the condition's fixed values, or per-robot draws."""
+
+    def __init__(self, cfg: LightingConfig, num_envs: int):
+        self.ranges = {}
+        for name in RANDOMIZED:
+            bounds = getattr(cfg, f"{name}_range")
+            if bounds is None:
+                continue
+            if len(bounds) != 2 or not 0 < bounds[0] <= bounds[1]:
+                raise ValueError(f"lighting.{name}_range={list(bounds)}: give [low, high] with 0 < low <= high")
+            self.ranges[name] = np.log(np.asarray(bounds, dtype=np.float64))
+        self.values = {name: np.full(num_envs, float(getattr(cfg, name))) for name in RANDOMIZED}
+
+    def draw(self, ids: np.ndarray, rng: np.random.Generator) -> None:
+        """New lighting for robots ``ids`` (their episode starts); fixed conditions stay as they are."""
+        for name, (low, high) in self.ranges.items():
+            self.values[name][ids] = np.exp(rng.uniform(low, high, len(ids)))
+
+    @property
+    def illumination(self) -> np.ndarray:
+        return self.values["illumination"]
+
+    @property
+    def shot_noise_hz(self) -> np.ndarray:
+        return self.values["shot_noise_hz"]
+
+    @property
+    def leak_hz(self) -> np.ndarray:
+        return self.values["leak_hz"]

@@ -18,7 +18,7 @@ from esparkour.sensors.depth import degrade_depth
 from esparkour.sensors.events import EventCameraConfig, FrameDiffEventModel, LinearizedEventModel, log_intensity, time_bins
 from esparkour.sensors.flow import CAM_TO_OPTICAL, camera_twist, optical_flow
 from esparkour.sensors.intensity import ShadingConfig, render_intensity
-from esparkour.sensors.lighting import LightingConfig
+from esparkour.sensors.lighting import LightingConfig, RobotLighting
 from esparkour.sensors.raycast import box_arrays, cast_rays
 from esparkour.world.terrain import FLOOR_Z, TerrainLayout
 
@@ -60,6 +60,8 @@ class SensorSuite:
         cam = cfg.camera
         self.shape = (cam.height, cam.width)
         self.rng = np.random.default_rng(seed + 7919)
+        self.light = RobotLighting(lighting, num_envs)
+        self.light.draw(np.arange(num_envs), self.rng)
         self.directions = np.ascontiguousarray(cam.pixel_directions())
         self.bearings = self.directions @ CAM_TO_OPTICAL.T
         self.fx, self.fy, _, _ = cam.intrinsics()
@@ -79,6 +81,7 @@ class SensorSuite:
 
     def reset(self, ids: np.ndarray) -> None:
         cam = self.cfg.camera
+        self.light.draw(ids, self.rng)
         self.pitch[ids] = np.radians(cam.pitch_deg + self.rng.uniform(-cam.pitch_noise_deg, cam.pitch_noise_deg, len(ids)))
         self.mount[ids] = np.asarray(cam.mount) + self.rng.uniform(-cam.mount_noise, cam.mount_noise, (len(ids), 3))
         if isinstance(self.event_model, FrameDiffEventModel):
@@ -90,7 +93,7 @@ class SensorSuite:
         origin, rot = camera_poses(cam, state.base_pos, state.base_quat, self.pitch, self.mount)
         length, normal, points = cast_rays(origin, rot, self.directions, **self.boxes, floor_z=FLOOR_Z, max_dist=cam.max_depth)
         hit = length < cam.max_depth
-        intensity = render_intensity(self.cfg.shading, points, normal, hit, self.lighting.illumination)
+        intensity = render_intensity(self.cfg.shading, points, normal, hit, self.light.illumination)
         lin, ang = camera_twist(rot, state.lin_vel_world, state.ang_vel_body, quat_to_matrix(state.base_quat), self.mount)
         far_length = np.where(hit, length, 1e3)
         flow = optical_flow(self.bearings, far_length, lin, ang, self.fx, self.fy)
@@ -121,7 +124,7 @@ class SensorSuite:
                 counts = self.event_model.window(log_i, img(r.flow), ev.window_s)
             else:
                 counts, self._pending = self._pending, np.zeros_like(self._pending)
-            self.event_frame = self.event_model.noise(counts, log_i, ev.window_s, self.lighting.shot_noise_hz, self.lighting.leak_hz)
+            self.event_frame = self.event_model.noise(counts, log_i, ev.window_s, self.light.shot_noise_hz, self.light.leak_hz)
             self.event_obs = self._event_obs()
         if self.cfg.depth:
             self.depth_frame = degrade_depth(img(r.depth), img(r.intensity), img(r.flow), self.lighting, cam.max_depth, self.rng)
