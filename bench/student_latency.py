@@ -19,10 +19,11 @@ import time
 import torch
 
 from esparkour.algorithms.distillation import DAgger, DistillConfig
-from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.envs.observations import PROPRIO_DIM, ObservationConfig, scandot_pattern
 from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
 from esparkour.policies.encoders import build_encoder
 from esparkour.policies.student import Student, StudentConfig
+from esparkour.sensors.camera import CameraConfig, ground_in_view
 from esparkour.sensors.suite import SensorConfig
 from esparkour.snn.neurons import NeuronConfig
 from esparkour.world.physics import SimConfig
@@ -47,12 +48,15 @@ def latency(encoder: str, spiking: bool, repeats: int) -> float:
     student = Student(StudentConfig(encoder=encoder, spiking=spiking, input_coding=coding(spiking)), NeuronConfig(), timesteps=4).eval()
     frames = TIMESTEPS if spiking else 1
     frame, proprio, heading = (torch.rand(1, frames * 2 * 58 * 87) < 0.05).float(), torch.zeros(1, PROPRIO_DIM), torch.zeros(1, 1)
+    pattern = scandot_pattern(ObservationConfig())
+    student.set_scan_geometry(pattern, ground_in_view(CameraConfig(), pattern, RobotConfig().spawn_height))
     state = student.initial_state(1)
     times = []
     with torch.inference_mode():
         for _ in range(repeats + 2):
             t = time.perf_counter()
-            s = student.see(frame, proprio, heading, state)
+            s = student.move(state, torch.zeros(1, 3), heading)  # the scan memory follows the robot
+            s = student.see(frame, proprio, heading, s)
             student.act(proprio, heading, s)
             times.append(time.perf_counter() - t)
     return statistics.median(times[2:]) * 1e3

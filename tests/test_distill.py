@@ -132,7 +132,7 @@ def test_a_latent_that_cannot_hold_the_scandots_is_refused():
         DAgger(env, ConstantTeacher(), Student(StudentConfig(hidden=16, actor_hidden=[16]), NeuronConfig(), 1), DistillConfig())
     with pytest.raises(ValueError, match="132 scandots"):
         DAgger(env, ConstantTeacher(), student, DistillConfig())
-    free_latent = Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False, scan_weight=0.0),
+    free_latent = Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False, scan_weight=0.0, scan_memory=False),
                           NeuronConfig(), 1)
     with pytest.raises(ValueError, match="end_to_end=false needs student.scan_weight > 0"):
         DAgger(env, ConstantTeacher(), free_latent, DistillConfig(actor_updates=0))
@@ -277,8 +277,8 @@ def test_evaluation_reports_each_episodes_mean_estimate_errors():
             policy(obs)
             truth = obs["policy"]
             expected_yaw += ((student.yaw(policy.state, obs["heading"]) - truth[:, 6:8]) ** 2).mean(1).numpy() / 3
-            expected_scan += ((policy.state["latent"] - truth[:, 53:]) ** 2).mean(1).numpy() / 3
-            expected_unseen += ((policy.state["latent"] - truth[:, 53:])[:, unseen] ** 2).mean(1).numpy() / 3
+            expected_scan += ((student.scan(policy.state) - truth[:, 53:]) ** 2).mean(1).numpy() / 3
+            expected_unseen += ((student.scan(policy.state) - truth[:, 53:])[:, unseen] ** 2).mean(1).numpy() / 3
             obs, rewards, _, _ = env.step(torch.zeros(4, 12))
             if step < 2:
                 policy.after_step(None, rewards, {})

@@ -16,8 +16,8 @@ SCANDOTS = 132
 def test_observation_groups_shapes_and_ranges():
     env = make_test_env(num_envs=6, types=("gap", "step", "flat"))
     obs = env.get_observations()
-    assert set(obs.keys()) == {"policy", "critic", "heading"}
-    assert obs["policy"].shape == (6, PROPRIO_DIM + SCANDOTS) and obs["heading"].shape == (6, 1)
+    assert set(obs.keys()) == {"policy", "critic", "heading", "odometry"}
+    assert obs["policy"].shape == (6, PROPRIO_DIM + SCANDOTS) and obs["heading"].shape == (6, 1) and obs["odometry"].shape == (6, 3)
     assert obs["critic"].shape == (6, PROPRIO_DIM + SCANDOTS + 17)
     for _ in range(20):
         obs, rew, done, extras = env.step(torch.randn(6, 12) * 0.3)
@@ -140,3 +140,21 @@ def test_a_robot_that_stands_still_while_commanded_to_move_is_stopped():
             assert not extras["time_outs"].any(), "a stall is a failure, not a time-out"
             break
     assert ended_at == 50, "stopped at the first check, one second in"
+
+
+def test_odometry_reads_the_base_velocity_in_the_yaw_frame_within_its_noise():
+    from esparkour.envs.odometry import OdometryConfig
+
+    exact = make_test_env(num_envs=4, odometry=OdometryConfig(scale_noise=0.0, noise=0.0), spawn_yaw_noise=1.0)
+    noisy = make_test_env(num_envs=4, odometry=OdometryConfig(scale_noise=0.0, noise=0.05), spawn_yaw_noise=1.0)
+    for _ in range(10):
+        actions = torch.randn(4, 12) * 0.3
+        obs, noisy_obs = exact.step(actions)[0], noisy.step(actions)[0]
+    s = exact.state
+    forward = np.stack([np.cos(s.yaw), np.sin(s.yaw)], 1)
+    assert np.allclose(obs["odometry"][:, 0].numpy(), (s.lin_vel_world[:, :2] * forward).sum(1), atol=1e-5), "x: along the heading"
+    assert np.allclose(obs["odometry"][:, 2].numpy(), s.lin_vel_world[:, 2], atol=1e-5), "z: up"
+    speed = np.linalg.norm(s.lin_vel_world[:, :2], axis=1)
+    assert np.allclose(np.linalg.norm(obs["odometry"][:, :2].numpy(), axis=1), speed, atol=1e-5), "a rotation: speed kept"
+    error = (noisy_obs["odometry"] - obs["odometry"]).numpy()
+    assert 0 < np.abs(error).max() < 0.25, "the same motion (same world draws), read with white noise"

@@ -186,7 +186,7 @@ def test_randomized_lighting_gives_each_robot_its_own_light_within_the_ranges():
 
 def test_sensor_groups_join_the_env_only_when_enabled():
     plain = make_test_env(num_envs=2)
-    assert set(plain.get_observations().keys()) == {"policy", "critic", "heading"} and plain.sensors is None
+    assert set(plain.get_observations().keys()) == {"policy", "critic", "heading", "odometry"} and plain.sensors is None
     from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
     from esparkour.world.physics import SimConfig
     from esparkour.world.robot import RobotConfig

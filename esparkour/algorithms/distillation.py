@@ -102,7 +102,7 @@ def estimate_errors(student: Student, state: dict, heading: torch.Tensor, yaw: t
         error = wrap(error)
     errors = {"yaw_mse": (error ** 2).mean(1)}
     if scandots is not None:
-        squared = (state["latent"] - scandots) ** 2
+        squared = (student.scan(state) - scandots) ** 2
         errors["scandot_mse"] = squared.mean(1)
         if unseen is not None:
             errors["scandot_mse_unseen"] = squared[:, unseen].mean(1)
@@ -143,19 +143,22 @@ class StudentPolicy:
         if oracle == "yaw_scandots" and not latent_holds_scandots(student, env):
             raise ValueError("evaluate.student_oracle=yaw_scandots needs a student whose latent estimates the scandots")
         self.student, self.env, self.oracle, self.detach_estimates = student, env, oracle, detach_estimates
+        in_view = ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height)
+        if student.cfg.scan_memory:
+            student.set_scan_geometry(env.scan_pattern, in_view)
         self.state = student.initial_state(env.num_envs)
         self.fresh = True
         self.state_before_frame: torch.Tensor | None = None  # the GRU state the last frame arrived in, if this call saw one
         self.actor_input: torch.Tensor | None = None  # what the actor saw on the last call (oracle none)
         names = ESTIMATE_ERRORS if latent_holds_scandots(student, env) else ESTIMATE_ERRORS[:1]
         self.error_sums = {k: np.zeros(env.num_envs) for k in names} if track_errors else {}
-        self.unseen = (torch.from_numpy(~ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height))
-                       if "scandot_mse_unseen" in self.error_sums else None)
+        self.unseen = torch.from_numpy(~in_view) if "scandot_mse_unseen" in self.error_sums else None
         self.error_steps = np.zeros(env.num_envs)
 
     def __call__(self, obs) -> torch.Tensor:
         proprio, heading = obs["policy"][:, :PROPRIO_DIM], obs["heading"]
         self.state_before_frame = None
+        self.state = self.student.move(self.state, obs["odometry"] * self.env.dt, heading)
         if self.fresh:
             self.state_before_frame = self.state["h"][0].detach()
             self.state = self.student.see(obs[vision_group(self.student)], proprio, heading, self.state)
@@ -166,7 +169,7 @@ class StudentPolicy:
             if self.detach_estimates:
                 self.actor_input = self.actor_input.detach()
             return self.student.actor_on(self.actor_input)
-        latent = obs["policy"][:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.state["latent"]
+        latent = obs["policy"][:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.student.scan(self.state)
         return self.student.actor_on(torch.cat([proprio, latent], 1))  # proprio still holds the privileged yaw
 
     def _track_errors(self, obs) -> None:

@@ -15,6 +15,7 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from esparkour.envs import observations as obs_terms
+from esparkour.envs.odometry import Odometry, OdometryConfig
 from esparkour.envs.curriculum import CurriculumConfig, TerrainCurriculum
 from esparkour.envs.goals import CommandConfig, GoalTracker
 from esparkour.envs.randomization import DomainRandomizer, RandomizationConfig
@@ -51,6 +52,7 @@ class EnvConfig:
     randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
     observations: obs_terms.ObservationConfig = field(default_factory=obs_terms.ObservationConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)
+    odometry: OdometryConfig = field(default_factory=OdometryConfig)
     spawn_xy_noise: float = 0.2  # m
     spawn_yaw_noise: float = 0.3  # rad
 
@@ -85,6 +87,7 @@ class ParkourEnv(VecEnv):
         self.curriculum = TerrainCurriculum(env.curriculum, num_envs, self.layout.num_levels, self.layout.num_cols, self.rng)
         self.randomizer = DomainRandomizer(env.randomization, self.physics, self.foot_geoms, self.trunk_body, robot.kp, robot.kd)
         self.scan_pattern = obs_terms.scandot_pattern(env.observations)
+        self.odometry = Odometry(env.odometry, num_envs, seed)
         self.flat_column = np.array([t == "flat" for t in self.layout.types])
         sensors = sensors or SensorConfig()
         self.sensors = SensorSuite(sensors, lighting or LightingConfig(), self.layout, num_envs, seed) if sensors.enabled else None
@@ -188,6 +191,7 @@ class ParkourEnv(VecEnv):
             ep_len[done_ids] = 0
         extras["log"]["Episode/unstable_resets"] = float(unstable.sum())
         self.randomizer.push(ep_len, self.dt, self.rng)
+        self.odometry.measure(self.state)
         if self.sensors is not None:
             self.sensors.step(self.state)
         obs = self._observations()
@@ -284,6 +288,7 @@ class ParkourEnv(VecEnv):
         self.randomizer.randomize(ids, self.rng)
         self.physics.reset(ids, qpos, np.zeros((k, self.model.nv)), np.broadcast_to(self.default_pose, (k, 12)))
         self.goals.reset(ids, self.layout.goals[level, col], self.rng)
+        self.odometry.reset(ids)
         if self.sensors is not None:
             self.sensors.reset(ids)
         for buf in (self.actions, self.last_actions, self.delayed_actions, self.last_dof_vel, self.torques, self.last_torques):
@@ -306,7 +311,7 @@ class ParkourEnv(VecEnv):
         obs_terms.privileged(o, s, self.randomizer.friction, self.randomizer.added_mass, self.randomizer.motor_strength, critic[:, p + k:])
         np.clip(critic, -o.clip, o.clip, out=critic)
         groups = {"policy": torch.from_numpy(critic[:, :p + k].copy()), "critic": torch.from_numpy(critic),
-                  "heading": torch.from_numpy(obs_terms.heading(s)[:, None])}
+                  "heading": torch.from_numpy(obs_terms.heading(s)[:, None]), "odometry": torch.from_numpy(self.odometry.reading.copy())}
         if self.sensors is not None:
             groups.update({name: torch.from_numpy(v) for name, v in self.sensors.observations().items()})
         return TensorDict(groups, batch_size=[self.num_envs])

@@ -29,6 +29,7 @@ import torch
 from torch import nn
 
 from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.policies import scan_memory
 from esparkour.policies.encoders import INPUT_SHAPE, build_encoder
 from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
 
@@ -53,6 +54,11 @@ class StudentConfig:
     scan_weight: float = 1.0  # 0: the paper's loss, a free latent
     heading: bool = True  # the GRU reads the IMU heading and the yaw estimate follows it between frames (False: the paper's input)
     goal_bearing: bool = True  # the head estimates the goals' bearings about the track axis; yaw = bearing - heading (needs heading)
+    # the scandots out of view come from a memory of the in-view estimates moved by odometry (policies.scan_memory)
+    scan_memory: bool = True
+    memory_frames: int = 20  # camera frames it keeps (2 s at 10 Hz)
+    memory_radius: float = 0.05  # m, its Gaussian kernel
+    memory_prior: float = 0.1  # the network's own estimate's weight against one stored point on the spot
 
 
 def wrap(angle: torch.Tensor) -> torch.Tensor:
@@ -88,10 +94,27 @@ class Student(nn.Module):
         self.gru = nn.GRU(cfg.feature_dim + PROPRIO_DIM + int(cfg.heading), cfg.hidden)
         self.vision_head = nn.Linear(cfg.hidden, cfg.latent_dim + 2)
         self.actor = _actor(PROPRIO_DIM + cfg.latent_dim, list(cfg.actor_hidden), num_actions, spiking_neuron)
+        self.scan_points: torch.Tensor | None = None  # (K, 2) where the scandots lie, set by ``set_scan_geometry``
+        self.scan_in_view: torch.Tensor | None = None  # (K,) those the camera sees
+
+    def set_scan_geometry(self, points, in_view) -> None:
+        """Where the scandots lie in the yaw-aligned base frame (K, 2) and which the camera sees (K,): the env's, which
+        the scan memory needs (it is not learned, so it travels with the env, not the checkpoint)."""
+        if self.cfg.scan_memory and len(points) != self.cfg.latent_dim:
+            raise ValueError(f"student.scan_memory=true needs student.latent_dim={self.cfg.latent_dim} to equal the {len(points)} scandots (or student.scan_memory=false)")
+        self.scan_points = torch.as_tensor(points, dtype=torch.float32)
+        self.scan_in_view = torch.as_tensor(in_view, dtype=torch.bool)
+        self.scan_grid = scan_memory.ScanGrid.of(self.scan_points) if self.cfg.scan_memory else None
 
     def initial_state(self, batch: int) -> dict[str, torch.Tensor]:
-        return {"h": torch.zeros(1, batch, self.cfg.hidden), "latent": torch.zeros(batch, self.cfg.latent_dim),
-                "yaw": torch.zeros(batch, 2), "heading": torch.zeros(batch, 1)}
+        state = {"h": torch.zeros(1, batch, self.cfg.hidden), "latent": torch.zeros(batch, self.cfg.latent_dim),
+                 "yaw": torch.zeros(batch, 2), "heading": torch.zeros(batch, 1)}
+        if self.cfg.scan_memory:
+            if self.scan_points is None:
+                raise ValueError("a student with a scan memory needs set_scan_geometry() before its first state")
+            state.update(scan_memory.initial_memory(batch, int(self.scan_in_view.sum()), self.cfg.memory_frames),
+                         scan=torch.zeros(batch, self.cfg.latent_dim), motion_heading=torch.zeros(batch, 1))
+        return state
 
     def _repeat(self, x: torch.Tensor) -> torch.Tensor:
         return x.unsqueeze(0).expand(self.timesteps, *x.shape)
@@ -108,7 +131,29 @@ class Student(nn.Module):
         inputs = [features, blind, heading] if self.cfg.heading else [features, blind]
         out, h = self.gru(torch.cat(inputs, 1).unsqueeze(0), state["h"])
         head = self.vision_head(out[0])
-        return {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:], "heading": heading}
+        seen = {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:], "heading": heading}
+        if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
+            memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view],
+                                       seen["latent"][:, self.scan_in_view])
+            seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
+        return seen
+
+    def move(self, state: dict, displacement: torch.Tensor, heading: torch.Tensor) -> dict:
+        """The robot moved by ``displacement`` (B, 3) in its yaw-aligned frame since the last step and now has ``heading``
+        (B, 1): the scan memory moves with it and the scan estimate is read again (no-op without a memory)."""
+        if not self.cfg.scan_memory:
+            return state
+        turn = wrap(heading - state["motion_heading"])[:, 0]
+        memory = scan_memory.move({k: state[k] for k in scan_memory.KEYS}, displacement, turn)
+        return {**state, **memory, "scan": self._read(memory, state["latent"]), "motion_heading": heading}
+
+    def _read(self, memory: dict, prior: torch.Tensor) -> torch.Tensor:
+        return scan_memory.read(memory, self.scan_grid, prior, self.cfg.memory_radius, self.cfg.memory_prior)
+
+    @staticmethod
+    def scan(state: dict) -> torch.Tensor:
+        """The scandot estimate the actor sees: the memory's where the student has one, else the network's own."""
+        return state["scan"] if "scan" in state else state["latent"]
 
     def yaw(self, state: dict, heading: torch.Tensor) -> torch.Tensor:
         """The yaw estimate now (B, 2): the estimated goal bearings less the heading now (``goal_bearing``), or the
@@ -123,7 +168,7 @@ class Student(nn.Module):
         """[proprio with the estimated yaw | latent]: what the actor sees."""
         x = proprio.clone()
         x[:, YAW_SLICE] = self.yaw(state, heading)
-        return torch.cat([x, state["latent"]], 1)
+        return torch.cat([x, self.scan(state)], 1)
 
     def act(self, proprio: torch.Tensor, heading: torch.Tensor, state: dict) -> torch.Tensor:
         return self.actor_on(self.actor_input(proprio, heading, state))
@@ -137,7 +182,7 @@ class Student(nn.Module):
         """Zero the memory of robots whose episode ended (the same in training, replay and evaluation); any subset of
         the state's entries ("h" is [1, B, hidden], the others [B, ...])."""
         keep = (~done).float()
-        return {k: v * (keep[None, :, None] if k == "h" else keep[:, None]) for k, v in state.items()}
+        return {k: v * (keep[None, :, None] if k == "h" else keep.reshape(-1, *[1] * (v.dim() - 1))) for k, v in state.items()}
 
     @staticmethod
     def detach_state(state: dict) -> dict:
@@ -157,6 +202,7 @@ def load_student(path, num_actions: int = 12) -> tuple[Student, dict]:
     infos = payload["infos"]
     infos["student"].setdefault("heading", False)  # students distilled before the heading input existed
     infos["student"].setdefault("goal_bearing", False)  # ... and before the bearing head
+    infos["student"].setdefault("scan_memory", False)  # ... and before the scan memory
     student = Student(StudentConfig(**infos["student"]), NeuronConfig(**infos["neuron"]), int(infos["timestep"]), num_actions)
     load_weights(student, payload["student_state_dict"], path, "student")
     student.eval()

@@ -1,0 +1,53 @@
+"""The students' terrain memory: what was seen ahead is found under the robot after it walked there."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import torch
+
+from esparkour.policies import scan_memory
+from esparkour.policies.student import Student, StudentConfig
+from esparkour.snn.neurons import NeuronConfig
+
+
+def test_a_point_seen_ahead_is_read_under_the_robot_after_it_walks_there_and_rises():
+    memory = scan_memory.initial_memory(2, points_per_frame=1, frames=3)
+    memory = scan_memory.write(memory, torch.tensor([[0.6, 0.0]]), torch.tensor([[0.5], [-0.2]]))  # a pit / a block ahead
+    for _ in range(30):  # 0.6 m forward in 30 steps, climbing 0.1 m
+        memory = scan_memory.move(memory, torch.tensor([[0.02, 0.0, 0.1 / 30]] * 2), torch.zeros(2))
+    grid = scan_memory.ScanGrid.of(torch.tensor([[0.0, 0.0], [0.6, 0.0]]))
+    prior = torch.full((2, 2), 0.05)
+    estimate = scan_memory.read(memory, grid, prior, radius=0.05, prior_weight=1e-6)
+    assert torch.allclose(estimate[:, 0], torch.tensor([0.6, -0.1]), atol=1e-4), "the value grew by the 0.1 m rise"
+    assert torch.allclose(estimate[:, 1], prior[:, 1], atol=1e-3), "where nothing was seen, the network's own estimate"
+
+
+def test_memory_turns_with_the_robot_and_forgets_the_oldest_frame():
+    memory = scan_memory.initial_memory(1, points_per_frame=1, frames=2)
+    memory = scan_memory.write(memory, torch.tensor([[1.0, 0.0]]), torch.tensor([[0.3]]))
+    memory = scan_memory.move(memory, torch.zeros(1, 3), torch.tensor([math.pi / 2]))  # a left turn: ahead is now to the right
+    assert torch.allclose(memory["memory_points"][0, 0], torch.tensor([0.0, -1.0]), atol=1e-6)
+    for value in (0.1, 0.2):
+        memory = scan_memory.write(memory, torch.tensor([[0.0, 0.0]]), torch.tensor([[value]]))
+    assert np.allclose(memory["memory_values"][0].numpy(), [0.2, 0.1]), "newest first"
+    assert memory["memory_weight"][0].tolist() == [1.0, 1.0], "the first point was dropped, two frames kept"
+
+
+def test_student_memory_moves_with_odometry_and_is_zeroed_at_an_episode_end():
+    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, memory_frames=4)
+    student = Student(cfg, NeuronConfig(), 1)
+    points = torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]])
+    student.set_scan_geometry(points, torch.tensor([False, False, True]))  # only the farthest is in view
+    state = student.initial_state(2)
+    frame, proprio, heading = torch.rand(2, 58 * 87), torch.zeros(2, 53), torch.zeros(2, 1)
+    with torch.no_grad():
+        state = student.see(frame, proprio, heading, state)
+        seen_ahead = state["latent"][:, 2].clone()
+        for _ in range(30):
+            state = student.move(state, torch.tensor([[0.02, 0.0, 0.0]] * 2), heading)
+    expected = (seen_ahead + cfg.memory_prior * state["latent"][:, 0]) / (1 + cfg.memory_prior)  # one stored point on the spot
+    assert torch.allclose(student.scan(state)[:, 0], expected, atol=1e-4), "0.6 m later the point is under the robot"
+    state = Student.reset_state(state, torch.tensor([True, False]))
+    assert state["memory_weight"][0].sum() == 0 and state["memory_weight"][1].sum() == 1
