@@ -158,3 +158,21 @@ def test_odometry_reads_the_base_velocity_in_the_yaw_frame_within_its_noise():
     assert np.allclose(np.linalg.norm(obs["odometry"][:, :2].numpy(), axis=1), speed, atol=1e-5), "a rotation: speed kept"
     error = (noisy_obs["odometry"] - obs["odometry"]).numpy()
     assert 0 < np.abs(error).max() < 0.25, "the same motion (same world draws), read with white noise"
+
+
+def test_rehearsal_sends_a_share_of_robots_back_to_a_level_they_passed():
+    from esparkour.envs.curriculum import TerrainCurriculum
+
+    def promoted_levels(fraction: float) -> np.ndarray:
+        cur = TerrainCurriculum(CurriculumConfig(max_init_level=0, rehearsal_fraction=fraction), 4000, 10, 5, np.random.default_rng(0))
+        cur.level[:] = 6
+        ids = np.arange(4000)
+        cur.update(ids, distance=np.full(4000, 10.0), expected=np.full(4000, 10.0), fell=np.zeros(4000, bool))  # all succeed
+        return cur.level
+
+    assert (promoted_levels(0.0) == 7).all(), "without rehearsal every successful robot moves up"
+    levels = promoted_levels(0.25)
+    assert levels.max() == 7 and levels.min() == 0
+    assert (levels < 7).mean() == pytest.approx(0.25 * 7 / 8, abs=0.03), "a quarter redraw from 0..7, 7/8 of them lower"
+    with pytest.raises(ValueError, match="rehearsal_fraction"):
+        TerrainCurriculum(CurriculumConfig(rehearsal_fraction=1.5), 2, 10, 5, np.random.default_rng(0))

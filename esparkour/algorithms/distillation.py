@@ -33,7 +33,8 @@ the GRU starts from the state the first frame arrived in and is unrolled through
 the robot's episode ended), with the losses at every frame. Measured (900 iterations each, same seed
 and 128 frames a step): windows of 4 and single frames gave the same on-policy scan loss, 0.50-0.55
 of the scandots' variance once the student acts; windows of 8 at 64 frames a step (8 windows) were
-unstable. So the default stays 1.
+unstable. So the default stays 1. The scan memory (``policies.scan_memory``, on by default) now carries
+those scandots geometrically instead; the losses are on the estimate the actor sees, the memory's.
 
 Why ``end_to_end`` is off by default: with a scandot latent the estimates have their own targets,
 and letting the action loss reach the encoder and GRU through them only pulls them off those targets

@@ -16,6 +16,10 @@ class CurriculumConfig:
     promote_fraction: float = 0.8
     demote_fraction: float = 0.4
     fixed_level: int = -1  # >= 0 pins every robot to that level (evaluation); disables the curriculum
+    # share of episode ends that send the robot to a random level at or below its new one: rehearsal, so a
+    # policy that climbed past a level keeps solving it (the teacher at 4940 cleared 66 % of level-6 hurdles
+    # and 6 % of level-3 ones, whose robots had all moved on)
+    rehearsal_fraction: float = 0.0
 
 
 class TerrainCurriculum:
@@ -23,6 +27,8 @@ class TerrainCurriculum:
 
     def __init__(self, cfg: CurriculumConfig, num_envs: int, num_levels: int, num_cols: int, rng: np.random.Generator):
         self.cfg, self.num_levels, self.num_cols, self.rng = cfg, num_levels, num_cols, rng
+        if not 0.0 <= cfg.rehearsal_fraction <= 1.0:
+            raise ValueError(f"env.curriculum.rehearsal_fraction={cfg.rehearsal_fraction}: choose a share in [0, 1]")
         if cfg.fixed_level >= num_levels:
             raise ValueError(f"level={cfg.fixed_level} but the terrain has levels 0..{num_levels - 1}")
         if cfg.fixed_level >= 0:
@@ -44,4 +50,8 @@ class TerrainCurriculum:
         level = self.level[ids] + promote.astype(np.int64) - demote.astype(np.int64)
         beyond = level >= self.num_levels
         level[beyond] = self.rng.integers(0, self.num_levels, int(beyond.sum()))
-        self.level[ids] = np.clip(level, 0, self.num_levels - 1)
+        level = np.clip(level, 0, self.num_levels - 1)
+        if self.cfg.rehearsal_fraction > 0:
+            rehearse = self.rng.random(len(ids)) < self.cfg.rehearsal_fraction
+            level[rehearse] = self.rng.integers(0, level[rehearse] + 1)
+        self.level[ids] = level

@@ -5,7 +5,9 @@ As in Extreme Parkour's depth student, the vision stack runs once per camera fra
     frame [T, B, C, 58, 87] -> encoder (ANN or SNN) -> mean over T -> [features | proprio without yaw | heading]
         -> GRU (hidden state carried across frames, reset at episode ends) -> latent (132) and yaw (2)
 
-and the actor runs every policy step on [proprio with the predicted yaw | latent]. The heading is the
+and the actor runs every policy step on [proprio with the predicted yaw | scandot estimate]. With
+``scan_memory`` (default) that estimate is read every step from a memory of the in-view estimates moved
+by odometry (``policies.scan_memory``): the scandots under the feet are never in view. The heading is the
 robot's yaw about the track's axis, as its IMU and odometry give it (``heading``, an addition to the
 paper): the goals are invisible, so on a flat track nothing else tells which way they lie, and the
 predicted yaw then fails the student however good its vision. Between frames the predicted yaw follows
