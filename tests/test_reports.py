@@ -1,0 +1,22 @@
+"""Reports a user reads: the per-row scandot diagnostics."""
+
+import numpy as np
+import pytest
+import torch
+
+from esparkour.reports.scan_rows import row_errors, row_reliance
+
+
+def test_scan_rows_find_the_row_a_policy_reads_and_score_estimates_per_row():
+    rng = np.random.default_rng(0)
+    obs = rng.normal(size=(500, 53 + 12 * 11)).astype(np.float32)
+    reads_row_2 = lambda o: o["policy"][:, 53 + 22:53 + 33].sum(1, keepdim=True) * torch.ones(1, 12)  # noqa: E731
+    reliance = row_reliance(reads_row_2, obs, 12)
+    assert reliance[2] > 1.0 and sum(reliance) == reliance[2], "only the row it reads moves its actions"
+    truth = obs[:, 53:]
+    estimate = truth.copy()
+    estimate[:, 11:22] = 0.0  # row 1: a constant guess
+    errors = row_errors(truth, estimate, 12)
+    assert errors["mse"][0] == 0 and errors["correlation"][0] == pytest.approx(1.0)
+    assert errors["mse"][1] == pytest.approx(errors["truth_variance"][1], rel=0.05), "a constant guess scores the variance"
+    assert np.isnan(errors["correlation"][1]), "and has no correlation"
