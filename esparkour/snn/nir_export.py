@@ -4,7 +4,7 @@ What maps: Linear -> Affine, Conv2d (+ a following eval-mode BatchNorm, folded i
 Flatten -> Flatten, IF -> IF, LIF -> LIF (with dt = 1: tau = 1 / (1 - beta), r = gamma * tau,
 v_leak = v_reset), MaxPool2d over spikes -> SumPool2d + Threshold(0.5) (exact on binary input),
 AvgPool2d and global average pooling -> AvgPool2d, and a ResNet block's residual add -> two edges
-into its output neuron (NIR sums a node's inputs). What NIR cannot express: the student's GRU and
+into its output neuron (NIR sums a node's inputs). What NIR cannot express: the student's GRU, its scan memory and
 its vision head (recurrent, analog), soft reset and max pooling over non-binary values; ``export``
 refuses those with a message naming the layer. ``run_graph`` executes an exported graph over T
 steps, so a round trip can be checked against PyTorch.
@@ -24,7 +24,7 @@ from esparkour.errors import UserError
 from esparkour.policies.encoders import BasicBlock
 from esparkour.snn.neurons import MultiStep, SpikingNeuron
 
-NOT_EXPRESSIBLE = "GRU and vision head (recurrent, analog): run on the host"
+NOT_EXPRESSIBLE = "GRU, vision head and scan memory (recurrent, analog, geometric): run on the host"
 
 
 def _pair(v) -> np.ndarray:
