@@ -98,6 +98,7 @@ class Student(nn.Module):
         self.actor = _actor(PROPRIO_DIM + cfg.latent_dim, list(cfg.actor_hidden), num_actions, spiking_neuron)
         self.scan_points: torch.Tensor | None = None  # (K, 2) where the scandots lie, set by ``set_scan_geometry``
         self.scan_in_view: torch.Tensor | None = None  # (K,) those the camera sees
+        self.scan_grid: scan_memory.ScanGrid | None = None  # their grid, which the memory reads into
 
     def set_scan_geometry(self, points, in_view) -> None:
         """Where the scandots lie in the yaw-aligned base frame (K, 2) and which the camera sees (K,): the env's, which
