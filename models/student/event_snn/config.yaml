@@ -183,6 +183,9 @@ env:
     trunk_contact: true
     stall_s: 4.0
     stall_distance: 0.3
+  odometry:
+    scale_noise: 0.05
+    noise: 0.05
   spawn_xy_noise: 0.2
   spawn_yaw_noise: 0.3
 sensors:
@@ -229,7 +232,7 @@ sensors:
     window_s: 0.1
     seed: 0
 lighting:
-  name: normal
+  name: randomized
   illumination: 1.0
   speed_scale: 1.0
   shot_noise_hz: 0.001
@@ -240,6 +243,15 @@ lighting:
   dark_dropout: 0.9
   depth_noise: 0.005
   exposure_s: 0.0
+  illumination_range:
+  - 0.003
+  - 30.0
+  shot_noise_hz_range:
+  - 0.001
+  - 5.0
+  leak_hz_range:
+  - 0.01
+  - 0.1
 record:
   mcap: true
   rerun: true
@@ -294,6 +306,10 @@ student:
   scan_weight: 1.0
   heading: true
   goal_bearing: true
+  scan_memory: true
+  memory_frames: 20
+  memory_radius: 0.05
+  memory_prior: 0.1
 neuron:
   kind: if
   v_threshold: 1.0
@@ -306,7 +322,7 @@ neuron:
   detach_reset: true
 distill:
   warmup_iterations: 100
-  dagger_iterations: 800
+  dagger_iterations: 700
   mixing_iterations: 300
   num_steps_per_env: 24
   learning_rate: 0.001
