@@ -4,7 +4,7 @@ seed: 0
 num_envs: 512
 timestep: 4
 threads: 1
-checkpoint: runs/train-teacher/full12/latest.pt
+checkpoint: runs/train-teacher/full16/latest.pt
 resume: false
 terrain:
   types:
@@ -150,6 +150,7 @@ env:
     promote_fraction: 0.8
     demote_fraction: 0.4
     fixed_level: -1
+    rehearsal_fraction: 0.15
   randomization:
     friction:
     - 0.4
@@ -183,6 +184,9 @@ env:
     trunk_contact: true
     stall_s: 4.0
     stall_distance: 0.3
+  odometry:
+    scale_noise: 0.05
+    noise: 0.05
   spawn_xy_noise: 0.2
   spawn_yaw_noise: 0.3
 sensors:
@@ -240,6 +244,9 @@ lighting:
   dark_dropout: 0.9
   depth_noise: 0.005
   exposure_s: 0.0
+  illumination_range: null
+  shot_noise_hz_range: null
+  leak_hz_range: null
 record:
   mcap: true
   rerun: true
@@ -250,7 +257,7 @@ record:
   steps: 500
 teacher: null
 teacher_training:
-  iterations: 6000
+  iterations: 8000
   num_steps_per_env: 24
   save_interval: 20
   actor_hidden:
@@ -294,6 +301,10 @@ student:
   scan_weight: 1.0
   heading: true
   goal_bearing: true
+  scan_memory: true
+  memory_frames: 20
+  memory_radius: 0.05
+  memory_prior: 0.1
 neuron:
   kind: if
   v_threshold: 1.0
@@ -317,6 +328,7 @@ distill:
   vision_updates: 2
   vision_batch: 64
   vision_buffer: 30
+  vision_sequence: 1
   end_to_end: false
   save_interval: 20
 pipeline:
