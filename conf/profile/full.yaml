@@ -6,6 +6,11 @@
 # 256 envs x 5 epochs 0.0116). The teacher shipped so far trained its first 3830 iterations with 5.
 profile: full
 num_envs: 512
+env:
+  curriculum:
+    # rehearsal: 15 % of episode ends go to a random level at or below the robot's. From iteration 6160
+    # it lifted the teacher's level-3 hurdles from 6.2 to 81.2 % in 520 iterations (models/teacher/README.md)
+    rehearsal_fraction: 0.15
 teacher_training:
   iterations: 3000
   num_steps_per_env: 24
