@@ -118,6 +118,11 @@ def estimate_loss(student: Student, errors: dict[str, torch.Tensor]) -> torch.Te
     return loss
 
 
+def scandots_in_view(env) -> np.ndarray:
+    """(K,) which of the env's scandots its camera sees at the nominal pose (``sensors.camera.ground_in_view``)."""
+    return ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height)
+
+
 ORACLES = ("none", "yaw", "yaw_scandots")
 
 
@@ -144,7 +149,7 @@ class StudentPolicy:
         if oracle == "yaw_scandots" and not latent_holds_scandots(student, env):
             raise ValueError("evaluate.student_oracle=yaw_scandots needs a student whose latent estimates the scandots")
         self.student, self.env, self.oracle, self.detach_estimates = student, env, oracle, detach_estimates
-        in_view = ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height)
+        in_view = scandots_in_view(env)
         if student.cfg.scan_memory:
             student.set_scan_geometry(env.scan_pattern, in_view)
         self.state = student.initial_state(env.num_envs)

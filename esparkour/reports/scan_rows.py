@@ -76,13 +76,12 @@ def row_errors(truth: np.ndarray, estimate: np.ndarray, rows: int) -> dict[str, 
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from esparkour.algorithms.distillation import StudentPolicy
+    from esparkour.algorithms.distillation import StudentPolicy, scandots_in_view
     from esparkour.algorithms.teacher import load_teacher_policy
     from esparkour.envs.factory import make_env
     from esparkour.policies.student import load_student
-    from esparkour.sensors.camera import ground_in_view
     from esparkour.stages.common import DEFAULT_TEACHER
-    from esparkour.stages.distill import student_sensors
+    from esparkour.stages.distill import as_distilled, student_sensors
     from esparkour.stages.evaluate import evaluation_config
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -99,17 +98,14 @@ def main(argv: list[str] | None = None) -> dict:
     env = make_env(evaluation_config(student_sensors(cfg)), num_envs=32)
     obs = env.get_observations()
     teacher, _ = load_teacher_policy(args.teacher, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
-    unseen = (~ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height)).reshape(rows, -1).mean(1)
+    unseen = (~scandots_in_view(env)).reshape(rows, -1).mean(1)
     xs = np.linspace(*cfg.env.observations.scandot_x[:2], rows)
     result = {"terrain": args.terrain, "level": args.level, "steps": args.steps, "row_x_m": xs.round(3).tolist(),
               "row_unseen_share": unseen.round(3).tolist(),
               "teacher": args.teacher, "teacher_reliance": row_reliance(teacher, _rollout(env, teacher, args.steps)[0], rows)}
     if args.student:
         student, payload = load_student(args.student)
-        for key, value in payload["infos"]["student"].items():
-            cfg.student[key] = value
-        cfg.timestep = int(payload["infos"]["timestep"])
-        env = make_env(evaluation_config(student_sensors(cfg)), num_envs=32)
+        env = make_env(evaluation_config(as_distilled(cfg, payload)), num_envs=32)
         policy = StudentPolicy(student, env)
         env.step_hooks.append(policy.after_step)
         truth, estimate = _rollout(env, policy, args.steps, lambda: student.scan(policy.state))

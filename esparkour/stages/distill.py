@@ -40,6 +40,15 @@ def student_sensors(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
+def as_distilled(cfg: DictConfig, payload: dict) -> DictConfig:
+    """The stage config with a loaded student's own keys and T (its T decides its input coding), and its sensor on."""
+    cfg = cfg.copy()
+    for key, value in payload["infos"]["student"].items():
+        cfg.student[key] = value
+    cfg.timestep = int(payload["infos"]["timestep"])
+    return student_sensors(cfg)
+
+
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
     """Distil; returns the path of the final weights-only student (``model.pt``)."""
     dcfg = OmegaConf.to_object(cfg.distill)

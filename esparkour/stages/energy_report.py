@@ -25,7 +25,7 @@ from esparkour.policies.student import Student, load_student
 from esparkour.snn.energy import E_MAC_PJ, OpCounter, energy_table
 from esparkour.snn.nir_export import export_student
 from esparkour.stages.common import run_dir, use_threads
-from esparkour.stages.distill import student_sensors
+from esparkour.stages.distill import as_distilled, student_sensors
 from esparkour.stages.evaluate import evaluation_config
 
 STEPS = 100  # policy steps of rollout behind the firing rates (20 camera frames)
@@ -102,15 +102,14 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         if not path.is_file():
             raise UserError(f"checkpoint not found: {path}")
         student, payload = load_student(path)
-        for key, value in payload["infos"]["student"].items():
-            cfg.student[key] = value
-        cfg.timestep = int(payload["infos"]["timestep"])  # the student's T decides its input coding
+        cfg = as_distilled(cfg, payload)
         trained = True
     else:
         student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep))
         student.eval()
+        cfg = student_sensors(cfg)
         trained = False
-    cfg = evaluation_config(student_sensors(cfg))
+    cfg = evaluation_config(cfg)
     env = make_env(cfg, num_envs=len(cfg.terrain.types))
     r = report(student, measure(student, env, STEPS), trained)
     out = out or run_dir()

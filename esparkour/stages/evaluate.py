@@ -18,7 +18,7 @@ from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import load_student
 from esparkour.recording.recorder import RolloutRecorder, is_recording
-from esparkour.stages.distill import student_sensors
+from esparkour.stages.distill import as_distilled
 from esparkour.reports.tables import write_results
 from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, run_dir, use_threads
 
@@ -99,10 +99,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     student = payload = None
     if ev.policy == "student":
         student, payload = load_student(checkpoint)
-        for key, value in payload["infos"]["student"].items():
-            cfg.student[key] = value
-        cfg.timestep = int(payload["infos"]["timestep"])  # the student's T decides its input coding
-        cfg = student_sensors(cfg)
+        cfg = as_distilled(cfg, payload)
     cfg = evaluation_config(cfg)
     num_types = len(cfg.terrain.types)
     env = make_env(cfg, num_envs=ev.episodes * num_types)
