@@ -54,6 +54,11 @@ class TeacherConfig:
     critic_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
     activation: str = "elu"
     init_noise_std: float = 0.5  # 1.0 (Extreme Parkour) drowns every reward in the action-rate penalty at our batch size
+    # a ceiling on the action noise's std (rsl-rl's std_range); a resumed policy's larger std is lowered to it.
+    # Why: with entropy_coef 0.01 the std grew from 0.5 to 1.27 by iteration 6860, and the noisy training
+    # policy cleared 30-40 % of the gap tracks at level 2.5 that its deterministic self cleared at level 3 every
+    # time, so the curriculum kept it off the wide gaps
+    max_noise_std: Optional[float] = None
     obs_normalization: bool = True
     ppo: PPOConfig = field(default_factory=PPOConfig)
 

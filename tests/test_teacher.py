@@ -39,6 +39,25 @@ def test_resume_continues_iteration_and_optimizer_state(tmp_path):
     assert [r.split(",")[0] for r in rows[1:]] == ["0", "1", "2"], "the training log continues across the resume"
 
 
+def test_a_noise_ceiling_lowers_a_resumed_policys_std_and_holds_it_there(tmp_path):
+    from dataclasses import replace
+
+    first = TeacherRunner(make_test_env(num_envs=4, types=("flat",)), TeacherConfig(**TINY, init_noise_std=1.2), tmp_path / "a", {})
+    first.learn(1)
+    capped = TeacherRunner(make_test_env(num_envs=4, types=("flat",)), TeacherConfig(**TINY, max_noise_std=0.4), tmp_path / "b", {})
+    capped.resume_from(tmp_path / "a" / "latest.pt", load_teacher_checkpoint(tmp_path / "a" / "latest.pt"))
+    std = capped.alg.actor.distribution.std_param
+    assert torch.allclose(std, torch.full_like(std, 0.4)), "the learned 1.2 starts at the ceiling"
+    with torch.no_grad():
+        std.fill_(0.9)  # as if the optimiser had pushed it past the ceiling: the noise still stays under it
+    capped.learn(1)
+    rows = (tmp_path / "b" / "metrics.csv").read_text().splitlines()
+    header = rows[0].split(",")
+    assert float(rows[-1].split(",")[header.index("action_std")]) <= 0.4 + 1e-6
+    with pytest.raises(UserError, match="max_noise_std"):
+        TeacherRunner(make_test_env(num_envs=4, types=("flat",)), replace(TeacherConfig(**TINY), max_noise_std=0.0), tmp_path / "c", {})
+
+
 def test_truncated_checkpoint_is_refused_with_its_name(tmp_path):
     runner = _runner(tmp_path)
     runner.learn(1)

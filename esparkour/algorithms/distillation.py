@@ -44,6 +44,7 @@ with). The paper's free latent (``student.scan_weight=0``) needs ``end_to_end=tr
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -51,6 +52,7 @@ import torch
 from torch import nn
 
 from esparkour.algorithms.replay import ReplayBuffer
+from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, pretrain_encoder
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.student import YAW_SLICE, Student, wrap
 from esparkour.sensors.camera import ground_in_view
@@ -75,6 +77,12 @@ class DistillConfig:
     # paper's, whose latent is free); False: the estimates learn from their own losses alone
     end_to_end: bool = False
     save_interval: int = 20
+    # phase 0 (algorithms.vision_pretraining): the teacher drives for this many camera frames, and the encoder is
+    # fitted to the scandots in view in them before warm-up (0: off)
+    pretrain_frames: int = 0
+    pretrain_epochs: int = 6
+    pretrain_learning_rate: float = 3.0e-3
+    pretrain_firing_rate: float = 0.1  # a spiking encoder is first scaled to fire at this rate (snn.calibration; 0: not)
 
     @property
     def iterations(self) -> int:
@@ -236,6 +244,22 @@ class DAgger:
             raise ValueError(f"distill.vision_sequence={cfg.vision_sequence} frames exceeds the {frames_per_robot} "
                              f"frames per robot that distill.vision_buffer={cfg.vision_buffer} iterations hold")
         self.ended_since_frame = torch.zeros(n, dtype=torch.bool)  # robots whose episode ended since the last camera frame
+        if cfg.pretrain_frames < 0 or (cfg.pretrain_frames > 0 and (
+                cfg.pretrain_epochs < 1 or cfg.pretrain_frames - held_out_frames(cfg.pretrain_frames, PRETRAIN_HOLDOUT) < cfg.vision_batch)):
+            raise ValueError(f"distill.pretrain_frames={cfg.pretrain_frames}, pretrain_epochs={cfg.pretrain_epochs}: choose 0 (off) or enough "
+                             f"frames for one batch of distill.vision_batch={cfg.vision_batch} after the {PRETRAIN_HOLDOUT:.0%} held out, and epochs >= 1")
+
+    def pretrain(self, log=print) -> dict[str, float]:
+        """Phase 0: collect ``pretrain_frames`` teacher-driven frames and fit the encoder to the scandots in view."""
+        c = self.cfg
+        log(f"[distill] pretrain: the teacher drives for {c.pretrain_frames} camera frames")
+        started = time.perf_counter()
+        data, steps = collect_frames(self.env, self.teacher, vision_group(self.student), scandots_in_view(self.env), c.pretrain_frames)
+        log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
+        result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
+                                  c.pretrain_firing_rate, self.generator, log)
+        self.obs = self.env.get_observations()
+        return {**result, "env_steps": steps, "seconds": round(time.perf_counter() - started, 1)}
 
     def beta(self, iteration: int) -> float:
         """Probability that the teacher acts."""

@@ -16,6 +16,7 @@ from tensordict import TensorDict
 
 from esparkour.algorithms.checkpoint import check_match, load_checkpoint, load_weights, save_atomic
 from esparkour.config import TeacherConfig
+from esparkour.errors import UserError
 from esparkour.reports.metrics import CsvLog
 
 KIND = "teacher"
@@ -34,7 +35,8 @@ def runner_config(cfg: TeacherConfig) -> dict[str, Any]:
         "algorithm": {"class_name": "PPO", **asdict(cfg.ppo)},
         "actor": {"class_name": "MLPModel", "hidden_dims": list(cfg.actor_hidden), "activation": cfg.activation,
                   "obs_normalization": cfg.obs_normalization,
-                  "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": cfg.init_noise_std, "std_type": "scalar"}},
+                  "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": cfg.init_noise_std, "std_type": "scalar",
+                                       **({"std_range": (1e-6, cfg.max_noise_std)} if cfg.max_noise_std is not None else {})}},
         "critic": {"class_name": "MLPModel", "hidden_dims": list(cfg.critic_hidden), "activation": cfg.activation,
                    "obs_normalization": cfg.obs_normalization},
     }
@@ -52,6 +54,8 @@ class TeacherRunner(OnPolicyRunner):
     """OnPolicyRunner that saves atomically with esparkour metadata and writes metrics.csv each iteration."""
 
     def __init__(self, env, cfg: TeacherConfig, run_dir: Path, config_snapshot: dict):
+        if cfg.max_noise_std is not None and cfg.max_noise_std <= 0:
+            raise UserError(f"teacher_training.max_noise_std={cfg.max_noise_std}: a ceiling on the action noise must be positive (or null: none)")
         self.teacher_cfg = cfg
         self.run_dir = Path(run_dir)
         self.run_dir.mkdir(parents=True, exist_ok=True)
@@ -84,6 +88,10 @@ class TeacherRunner(OnPolicyRunner):
         and each robot's curriculum level (which would otherwise restart at U{0..5})."""
         check_match(path, payload["infos"], self.signature)
         self.alg.load(payload, None, True)
+        cap = self.teacher_cfg.max_noise_std
+        if cap is not None:  # start at the ceiling, so that the std can fall below it (above it, its gradient is 0)
+            with torch.no_grad():
+                self.alg.actor.distribution.std_param.clamp_(max=cap)
         self.current_learning_iteration = int(payload["iter"]) + 1  # rsl-rl stores the last finished iteration
         self.env_steps = int(payload["infos"].get("env_steps", 0))
         self.wall_s = float(payload["infos"].get("wall_s", 0.0))

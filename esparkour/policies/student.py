@@ -122,13 +122,15 @@ class Student(nn.Module):
     def _repeat(self, x: torch.Tensor) -> torch.Tensor:
         return x.unsqueeze(0).expand(self.timesteps, *x.shape)
 
+    def code_frames(self, frame: torch.Tensor) -> torch.Tensor:
+        """Flat frames (B, C*58*87, or T*C*58*87 with time bins) as the encoder's input [T, B, C, 58, 87]."""
+        if self.cfg.input_coding == "time_bins":  # one binary map per step
+            return frame.reshape(frame.shape[0], self.timesteps, self.in_channels, *INPUT_SHAPE[1:]).transpose(0, 1)
+        return self._repeat(frame.reshape(frame.shape[0], self.in_channels, *INPUT_SHAPE[1:]))
+
     def see(self, frame: torch.Tensor, proprio: torch.Tensor, heading: torch.Tensor, state: dict) -> dict:
         """Update the recurrent state with a new camera frame (B, C*58*87 flat) and the heading (B, 1) at that frame."""
-        if self.cfg.input_coding == "time_bins":  # [B, T*C*H*W] -> [T, B, C, H, W]: one binary map per step
-            seq = frame.reshape(frame.shape[0], self.timesteps, self.in_channels, *INPUT_SHAPE[1:]).transpose(0, 1)
-        else:
-            seq = self._repeat(frame.reshape(frame.shape[0], self.in_channels, *INPUT_SHAPE[1:]))
-        features = self.encoder(seq).mean(0)
+        features = self.encoder(self.code_frames(frame)).mean(0)
         blind = proprio.clone()
         blind[:, YAW_SLICE] = 0.0  # the student never sees the privileged yaw
         inputs = [features, blind, heading] if self.cfg.heading else [features, blind]

@@ -66,13 +66,15 @@ def row_reliance(teacher, observations: np.ndarray, rows: int) -> list[float]:
 
 
 def row_errors(truth: np.ndarray, estimate: np.ndarray, rows: int) -> dict[str, list[float]]:
-    """Per row: estimate MSE, the truth's variance and the correlation of estimate and truth (over steps, robots, columns)."""
+    """Per row: estimate MSE, its bias (mean estimate less mean truth), the truth's variance and the correlation of
+    estimate and truth (over steps, robots, columns)."""
     t, e = truth.reshape(len(truth), rows, -1), estimate.reshape(len(estimate), rows, -1)
     mse = ((e - t) ** 2).mean((0, 2))
+    bias = (e - t).mean((0, 2))
     variance = t.var(0).mean(1)
     with np.errstate(invalid="ignore", divide="ignore"):  # a constant estimate has no correlation: NaN
         corr = [float(np.corrcoef(t[:, r].ravel(), e[:, r].ravel())[0, 1]) for r in range(rows)]
-    return {"mse": mse.tolist(), "truth_variance": variance.tolist(), "correlation": corr}
+    return {"mse": mse.tolist(), "bias": bias.tolist(), "truth_variance": variance.tolist(), "correlation": corr}
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -113,13 +115,13 @@ def main(argv: list[str] | None = None) -> dict:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     lines = [f"# Scandot rows: {args.terrain}, level {args.level}, {args.steps} steps x 32 robots", "",
-             "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | truth variance | correlation |" if args.student else ""),
-             "|---|---|---|" + ("---|---|---|" if args.student else "")]
+             "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | bias (m) | truth variance | correlation |" if args.student else ""),
+             "|---|---|---|" + ("---|---|---|---|" if args.student else "")]
     for r in range(rows):
         line = f"| {xs[r]:.2f} | {unseen[r]:.0%} | {result['teacher_reliance'][r]:.4f} |"
         if args.student:
             s = result["student_rows"]
-            line += f" {s['mse'][r]:.4f} | {s['truth_variance'][r]:.4f} | {s['correlation'][r]:.2f} |"
+            line += f" {s['mse'][r]:.4f} | {s['bias'][r]:+.3f} | {s['truth_variance'][r]:.4f} | {s['correlation'][r]:.2f} |"
         lines.append(line)
     (out / "scan_rows.md").write_text("\n".join(lines) + "\n")
     (out / "scan_rows.json").write_text(json.dumps(result, indent=1))

@@ -2,12 +2,16 @@
 
 Writes ``model_N.pt`` / ``latest.pt`` (student weights, optimiser, iteration, the student, neuron
 and sensor configs), ``metrics.csv`` / ``.json`` and ``training_curves.png`` to the run directory;
-``resume=true`` or ``checkpoint=PATH`` continues a run with the same optimiser state. At the end it
+``resume=true`` or ``checkpoint=PATH`` continues a run with the same optimiser state. With
+``distill.pretrain_frames`` > 0 the encoder is first fitted to teacher-driven frames (phase 0,
+``algorithms.vision_pretraining``): its held-out fit goes to ``pretrain.json``, and ``pretrained.pt`` is the
+checkpoint a resume starts warm-up from. At the end it
 also writes ``model.pt``, the same without the optimiser (a third of the size): the file to ship.
 """
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -92,6 +96,11 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         save_atomic(state, out / "latest.pt")
         return state
 
+    if payload is None and dcfg.pretrain_frames > 0:  # phase 0; a resume, from pretrained.pt on, never repeats it
+        pretrained = dagger.pretrain()
+        (out / "pretrain.json").write_text(json.dumps(pretrained, indent=1))
+        env_steps, wall = pretrained["env_steps"], pretrained["seconds"]
+        save("pretrained.pt", env_steps, wall)
     print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
           f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
           flush=True)

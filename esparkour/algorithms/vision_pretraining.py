@@ -1,0 +1,106 @@
+"""Before distillation, fit the student's encoder to what its camera sees: the in-view scandots (phase 0).
+
+Why: in DAgger the encoder learns only from a sliding window of recent frames, and its estimates stayed weak.
+For the student shipped in session 7, driving level-3 gap tracks, the scandots in view correlated 0.3-0.6 with
+the truth, with a bias of +0.07 to +0.12 m, and their MSE was 2-4 times a constant guess's
+(``python -m esparkour.reports.scan_rows``). Every scandot under the feet comes from those estimates through the
+scan memory. So first the teacher drives and ``frames`` camera frames are kept, with the true scandots in view.
+Then the encoder, followed by a linear probe from its ``feature_dim`` features to those scandots, is fitted to
+them for ``epochs`` passes. The probe is dropped after that, and the GRU and head learn to read the features in
+warm-up. The last ``holdout`` share of frames, the latest in time, is held out, and the fit is reported on it
+as R^2 = 1 - MSE / variance over all scandots in view: what a single frame tells.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+import torch
+from torch import nn
+
+from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.policies.student import Student
+from esparkour.snn.calibration import calibrate_firing
+
+PRETRAIN_HOLDOUT = 0.1  # the share of collected frames, the latest, that the fit is reported on
+
+
+def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, frames: int) -> tuple[dict[str, torch.Tensor], int]:
+    """Roll the teacher out until ``frames`` camera frames of group ``group`` have arrived (all robots together):
+    frames (float16, as distillation's replay keeps them) and the true scandots in view at each (float32), in time
+    order; and the env steps that took."""
+    obs, keep, targets = env.get_observations(), [], []
+    fresh, held, steps = True, 0, 0
+    clip = env.robot_cfg.action_clip
+    with torch.no_grad():
+        while True:
+            if fresh:
+                keep.append(obs[group].to(torch.float16))
+                targets.append(obs["policy"][:, PROPRIO_DIM:][:, torch.from_numpy(in_view)].clone())
+                held += len(keep[-1])
+                if held >= frames:
+                    break
+            obs = env.step(teacher(obs).clamp(-clip, clip))[0]
+            fresh, steps = env.sensors.new_frame, steps + env.num_envs
+    return {"frame": torch.cat(keep)[:frames], "target": torch.cat(targets)[:frames]}, steps
+
+
+def held_out_frames(frames: int, holdout: float) -> int:
+    return max(1, int(round(holdout * frames)))
+
+
+def _features(student: Student, frames: torch.Tensor) -> torch.Tensor:
+    """The encoder's features (B, feature_dim) of flat frames, coded as ``Student.see`` codes them."""
+    return student.encoder(student.code_frames(frames.float())).mean(0)
+
+
+def pretrain_encoder(student: Student, data: dict[str, torch.Tensor], epochs: int, batch: int, learning_rate: float,
+                     holdout: float, firing_rate: float, generator: torch.Generator, log=print) -> dict[str, float]:
+    """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
+    encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not)."""
+    n = len(data["frame"])
+    n_test = held_out_frames(n, holdout)
+    train, test = slice(0, n - n_test), slice(n - n_test, n)
+    rates: list[float] = []
+    if student.cfg.spiking and firing_rate > 0:
+        rates = calibrate_firing(student.encoder.net, student.code_frames(data["frame"][:batch].float()), firing_rate)
+        log(f"[distill] pretrain: encoder scaled to fire at {firing_rate:g}: rates " + " ".join(f"{r:.3f}" for r in rates))
+    target_mean = data["target"][train].mean(0)
+    probe = nn.Linear(student.cfg.feature_dim, data["target"].shape[1])
+    nn.init.zeros_(probe.weight)
+    with torch.no_grad():
+        probe.bias.copy_(target_mean)  # start from the constant guess
+    params = list(student.encoder.parameters()) + list(probe.parameters())
+    optimizer = torch.optim.Adam(params, lr=learning_rate)
+    steps = (n - n_test) // batch
+    started = time.perf_counter()
+    result: dict[str, float] = {}
+    for epoch in range(epochs):
+        student.encoder.train()
+        order = torch.randperm(n - n_test, generator=generator)
+        train_loss = 0.0
+        for s in range(steps):
+            index = order[s * batch:(s + 1) * batch]
+            loss = torch.mean((probe(_features(student, data["frame"][index])) - data["target"][index]) ** 2)
+            optimizer.zero_grad(set_to_none=True)
+            loss.backward()
+            nn.utils.clip_grad_norm_(params, 1.0)
+            optimizer.step()
+            train_loss += loss.item() / steps
+        result = {"epoch": epoch, "train_mse": train_loss, **_held_out_fit(student, probe, data, test, batch)}
+        log(f"[distill] pretrain epoch {epoch + 1}/{epochs}  train mse {train_loss:.4f}  held-out mse {result['held_out_mse']:.4f}"
+            f" (variance {result['held_out_variance']:.4f}, R^2 {result['held_out_r2']:.3f})  {time.perf_counter() - started:.0f} s")
+    return {**result, "calibrated_rates": rates, "frames": n, "held_out_frames": n_test, "seconds": round(time.perf_counter() - started, 1)}
+
+
+def _held_out_fit(student: Student, probe: nn.Linear, data: dict[str, torch.Tensor], test: slice, batch: int) -> dict[str, float]:
+    student.encoder.eval()
+    target = data["target"][test]
+    with torch.no_grad():
+        estimate = torch.cat([probe(_features(student, data["frame"][test][i:i + batch])) for i in range(0, len(target), batch)])
+    mse = float(torch.mean((estimate - target) ** 2))
+    variance = float(target.var(0, unbiased=False).mean())
+    return {"held_out_mse": mse, "held_out_variance": variance, "held_out_r2": 1.0 - mse / variance if variance > 0 else math.nan}
+

@@ -1,0 +1,99 @@
+"""Phase 0 of distillation: firing-rate calibration, teacher-driven frame collection, the encoder's fit, the stage."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+import torch
+from torch import nn
+
+from esparkour.algorithms.distillation import scandots_in_view
+from esparkour.algorithms.vision_pretraining import collect_frames, pretrain_encoder
+from esparkour.policies.student import Student, StudentConfig, load_student
+from esparkour.snn.calibration import calibrate_firing
+from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
+from tests.test_distill import ConstantTeacher, _dagger
+
+
+def test_calibration_scales_each_layer_until_its_neurons_fire_at_the_target_rate():
+    torch.manual_seed(0)
+    net = nn.Sequential(MultiStep(nn.Conv2d(2, 8, 3)), MultiStep(nn.AvgPool2d(2)), SpikingNeuron(NeuronConfig()),
+                        MultiStep(nn.Flatten()), MultiStep(nn.Linear(8 * 4 * 4, 16)), SpikingNeuron(NeuronConfig()),
+                        MultiStep(nn.Linear(16, 3)))
+    x = torch.rand(4, 64, 2, 10, 10)  # dense analog input, so that no group of neurons shares one drive and any rate is reachable
+
+    def rate(layers: int) -> float:
+        with torch.no_grad():
+            return float(net[:layers](x).mean())
+
+    assert rate(6) < 0.05, "PyTorch's initialisation leaves the second layer's neurons nearly silent"
+    reached = calibrate_firing(net, x, 0.2)
+    assert len(reached) == 2 and all(abs(r - 0.2) < 0.01 for r in reached)
+    assert abs(rate(3) - 0.2) < 0.01 and abs(rate(6) - 0.2) < 0.01, "the rates hold on rerun"
+    with pytest.raises(ValueError, match="firing rate"):
+        calibrate_firing(net, x, 1.5)
+
+
+def test_collected_frames_are_the_frames_the_camera_made_with_their_true_scandots_in_view():
+    env, _ = _dagger()
+    first = env.get_observations()
+    in_view = scandots_in_view(env)
+    data, steps = collect_frames(env, ConstantTeacher(), "events", in_view, 12)
+    assert data["frame"].shape == (12, first["events"].shape[1]) and data["frame"].dtype == torch.float16
+    assert torch.equal(data["frame"][:4], first["events"].half()), "the first frame of each robot is the one it starts with"
+    assert torch.equal(data["target"][:4], first["policy"][:, 53:][:, torch.from_numpy(in_view)])
+    period = env.sensors.cfg.camera.period_steps
+    assert steps % 4 == 0 and period < steps // 4 <= 2 * period and env.sensors.new_frame, \
+        "3 frames a robot: the first, the camera's first render, one camera period later the last"
+    assert not torch.equal(data["frame"][4:8], data["frame"][:4]), "later frames are new renders"
+
+
+def _shapes(n: int, generator: torch.Generator) -> dict[str, torch.Tensor]:
+    """Event frames whose two targets are what they show: the event density of the left and of the right half."""
+    density = torch.rand(n, 2, generator=generator) * 0.4
+    frames = torch.zeros(n, 2, 58, 87)
+    noise = torch.rand(n, 2, 58, 87, generator=generator)
+    frames[..., :43] = (noise[..., :43] < density[:, 0, None, None, None]).float()
+    frames[..., 43:] = (noise[..., 43:] < density[:, 1, None, None, None]).float()
+    return {"frame": frames.flatten(1).half(), "target": density * 5.0}
+
+
+@pytest.mark.parametrize("spiking", [False, True])
+def test_pretraining_fits_the_encoder_to_what_held_out_frames_show(spiking):
+    torch.manual_seed(0)
+    generator = torch.Generator().manual_seed(0)
+    student = Student(StudentConfig(name="event_ann", spiking=spiking, input_coding="counts", hidden=16, actor_hidden=[16]),
+                      NeuronConfig(), timesteps=2)
+    result = pretrain_encoder(student, _shapes(480, generator), epochs=4, batch=32, learning_rate=3e-3, holdout=0.2,
+                              firing_rate=0.1, generator=generator, log=lambda line: None)
+    assert result["frames"] == 480 and result["held_out_frames"] == 96
+    assert result["held_out_r2"] > 0.5, result
+    assert len(result["calibrated_rates"]) == (3 if spiking else 0)
+
+
+def test_pretraining_needs_a_batch_of_frames_to_train_on():
+    with pytest.raises(ValueError, match="pretrain_frames"):
+        _dagger(pretrain_frames=10, vision_batch=64)
+
+
+def test_distill_pretrains_once_and_a_resume_from_its_checkpoint_starts_warm_up(tmp_path):
+    from tests.test_recording import _tiny_teacher
+
+    teacher = _tiny_teacher(tmp_path)
+    common = [sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2", "distill.warmup_iterations=1",
+              "distill.dagger_iterations=0", "distill.num_steps_per_env=5", "distill.vision_batch=8", "student.hidden=32",
+              "student.actor_hidden=[32]", "record.mcap=false", "record.rerun=false"]
+    run = tmp_path / "distill"
+    out = subprocess.run([*common, "distill.pretrain_frames=24", "distill.pretrain_epochs=2", f"hydra.run.dir={run}"],
+                         capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    assert "pretrain epoch 2/2" in out.stdout
+    report = json.loads((run / "pretrain.json").read_text())
+    assert report["frames"] == 24 and report["held_out_frames"] == 2 and report["env_steps"] > 0
+    _, pretrained = load_student(run / "pretrained.pt")
+    assert pretrained["iter"] == -1 and pretrained["infos"]["env_steps"] == report["env_steps"]
+    resumed = subprocess.run([*common, "distill.pretrain_frames=24", f"checkpoint={run / 'pretrained.pt'}",
+                              f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    assert "pretrain epoch" not in resumed.stdout and "iterations 0..0" in resumed.stdout
