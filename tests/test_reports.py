@@ -20,3 +20,14 @@ def test_scan_rows_find_the_row_a_policy_reads_and_score_estimates_per_row():
     assert errors["mse"][0] == 0 and errors["correlation"][0] == pytest.approx(1.0)
     assert errors["mse"][1] == pytest.approx(errors["truth_variance"][1], rel=0.05), "a constant guess scores the variance"
     assert np.isnan(errors["correlation"][1]), "and has no correlation"
+
+
+
+def test_training_success_curves_are_rolling_means_that_skip_iterations_without_episodes():
+    import math
+
+    from esparkour.reports.curves import _rolling_mean
+
+    nan = float("nan")
+    smoothed = _rolling_mean([1.0, nan, 0.0, 1.0, nan, nan], 2)
+    assert smoothed[:5] == [1.0, 1.0, 0.0, 0.5, 1.0] and math.isnan(smoothed[5]), "no episode ended in the whole window: no value"

@@ -13,6 +13,10 @@ env:
     rehearsal_fraction: 0.15
 teacher_training:
   iterations: 3000
+  # a ceiling on the action noise: with entropy_coef 0.01 the std grew from 0.5 to 1.27 by iteration 6860, and
+  # the noisy policy failed the gaps its deterministic self cleared, which held the curriculum back. Capped at
+  # 0.6 (with entropy_coef=0) from 6981, the mean terrain level rose from 3.55 to 4.26 in 1000 iterations
+  max_noise_std: 0.6
   num_steps_per_env: 24
   save_interval: 20
   ppo:

@@ -15,6 +15,19 @@ def _column(rows: list[dict], key: str) -> list[float]:
     return [float(r[key]) if r.get(key) not in (None, "") else float("nan") for r in rows]
 
 
+def _rolling_mean(values: list[float], window: int) -> list[float]:
+    """The mean of the last ``window`` values at each point, skipping NaN (iterations where no episode ended)."""
+    out, kept = [], []
+    for v in values:
+        kept = (kept + [v])[-window:]
+        finite = [x for x in kept if x == x]
+        out.append(sum(finite) / len(finite) if finite else float("nan"))
+    return out
+
+
+SUCCESS_WINDOW = 50  # iterations: one iteration's success is a handful of episodes per type, 0 or 1 as often as not
+
+
 def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
     rows = list(csv.DictReader(Path(metrics_csv).open()))
     if not rows:
@@ -42,8 +55,8 @@ def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
         if ax.get_legend_handles_labels()[0]:  # the teacher's reward panel has one unlabelled curve
             ax.legend(fontsize=8)
     for k in [k for k in keys if k.startswith("success_")]:
-        axes[2].plot(steps, _column(rows, k), label=k.replace("success_", ""))
-    axes[2].set_title("success of finished episodes")
+        axes[2].plot(steps, _rolling_mean(_column(rows, k), SUCCESS_WINDOW), label=k.replace("success_", ""))
+    axes[2].set_title(f"success of finished episodes (mean of {SUCCESS_WINDOW} iterations)")
     axes[2].legend(fontsize=8)
     for ax in axes:
         ax.set_xlabel("env steps (M)")

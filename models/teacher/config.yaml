@@ -4,7 +4,7 @@ seed: 0
 num_envs: 512
 timestep: 4
 threads: 1
-checkpoint: runs/train-teacher/full16/latest.pt
+checkpoint: runs/train-teacher/full19/model_6980.pt
 resume: false
 terrain:
   types:
@@ -270,13 +270,14 @@ teacher_training:
   - 128
   activation: elu
   init_noise_std: 0.5
+  max_noise_std: 0.6
   obs_normalization: true
   ppo:
     learning_rate: 0.0002
     schedule: adaptive
     desired_kl: 0.01
     clip_param: 0.2
-    entropy_coef: 0.01
+    entropy_coef: 0.0
     num_learning_epochs: 2
     num_mini_batches: 4
     gamma: 0.99
@@ -331,6 +332,10 @@ distill:
   vision_sequence: 1
   end_to_end: false
   save_interval: 20
+  pretrain_frames: 0
+  pretrain_epochs: 6
+  pretrain_learning_rate: 0.003
+  pretrain_firing_rate: 0.1
 pipeline:
   students:
   - event_snn
