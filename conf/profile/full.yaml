@@ -21,7 +21,13 @@ teacher_training:
   save_interval: 20
   ppo:
     num_learning_epochs: 2
-distill:
+distill:  # the shipped student's recipe (models/student/event_snn/README.md)
   warmup_iterations: 100
-  dagger_iterations: 900
+  dagger_iterations: 700
   mixing_iterations: 300
+  vision_updates: 4
+  vision_batch: 128
+  # phase 0: 32000 teacher-driven frames (2.6 GB of event frames in memory), 5 passes, about 12 min on one core;
+  # it lifted level-3 success from 0 to 22 % on gaps, 41 % on parkour and 19 % on steps (session 8)
+  pretrain_frames: 32000
+  pretrain_epochs: 5
