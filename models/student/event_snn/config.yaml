@@ -150,6 +150,7 @@ env:
     promote_fraction: 0.8
     demote_fraction: 0.4
     fixed_level: -1
+    rehearsal_fraction: 0.15
   randomization:
     friction:
     - 0.4
@@ -275,6 +276,7 @@ teacher_training:
   - 128
   activation: elu
   init_noise_std: 0.5
+  max_noise_std: null
   obs_normalization: true
   ppo:
     learning_rate: 0.0002
@@ -336,6 +338,10 @@ distill:
   vision_sequence: 1
   end_to_end: false
   save_interval: 20
+  pretrain_frames: 32000
+  pretrain_epochs: 5
+  pretrain_learning_rate: 0.003
+  pretrain_firing_rate: 0.1
 pipeline:
   students:
   - event_snn
