@@ -31,20 +31,24 @@ def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, fra
     """Roll the teacher out until ``frames`` camera frames of group ``group`` have arrived (all robots together):
     frames (float16, as distillation's replay keeps them) and the true scandots in view at each (float32), in time
     order; and the env steps that took."""
-    obs, keep, targets = env.get_observations(), [], []
+    obs = env.get_observations()
+    view = torch.from_numpy(in_view)
+    data = {"frame": torch.empty(frames, obs[group].shape[1], dtype=torch.float16),  # filled in place: 2.6 GB at 32000 event frames
+            "target": torch.empty(frames, int(view.sum()))}
     fresh, held, steps = True, 0, 0
     clip = env.robot_cfg.action_clip
     with torch.no_grad():
         while True:
             if fresh:
-                keep.append(obs[group].to(torch.float16))
-                targets.append(obs["policy"][:, PROPRIO_DIM:][:, torch.from_numpy(in_view)].clone())
-                held += len(keep[-1])
+                take = min(env.num_envs, frames - held)
+                data["frame"][held:held + take] = obs[group][:take]
+                data["target"][held:held + take] = obs["policy"][:take, PROPRIO_DIM:][:, view]
+                held += take
                 if held >= frames:
                     break
             obs = env.step(teacher(obs).clamp(-clip, clip))[0]
             fresh, steps = env.sensors.new_frame, steps + env.num_envs
-    return {"frame": torch.cat(keep)[:frames], "target": torch.cat(targets)[:frames]}, steps
+    return data, steps
 
 
 def held_out_frames(frames: int, holdout: float) -> int:
