@@ -36,6 +36,11 @@ of the scandots' variance once the student acts; windows of 8 at 64 frames a ste
 unstable. So the default stays 1. The scan memory (``policies.scan_memory``, on by default) now carries
 those scandots geometrically instead; the losses are on the estimate the actor sees, the memory's.
 
+Why phase 0 (``pretrain_frames``, ``DAgger.pretrain``, ``algorithms.vision_pretraining``): even with the replay,
+the in-view estimates stayed weak and the spiking encoder barely fired. Fitting the encoder offline to 32000
+teacher-driven frames before warm-up cut the early on-policy scan loss by a third (same teacher and seed), and
+gave the first student that clears obstacles (session 8).
+
 Why ``end_to_end`` is off by default: with a scandot latent the estimates have their own targets,
 and letting the action loss reach the encoder and GRU through them only pulls them off those targets
 (depth_ann's on-policy scan loss over its first 60 iterations: 0.020-0.027 without, 0.024-0.032
