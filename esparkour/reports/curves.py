@@ -17,10 +17,9 @@ def _column(rows: list[dict], key: str) -> list[float]:
 
 def _rolling_mean(values: list[float], window: int) -> list[float]:
     """The mean of the last ``window`` values at each point, skipping NaN (iterations where no episode ended)."""
-    out, kept = [], []
-    for v in values:
-        kept = (kept + [v])[-window:]
-        finite = [x for x in kept if x == x]
+    out = []
+    for i in range(len(values)):
+        finite = [x for x in values[max(0, i - window + 1):i + 1] if x == x]
         out.append(sum(finite) / len(finite) if finite else float("nan"))
     return out
 

@@ -47,8 +47,7 @@ def calibrate_firing(net: nn.Sequential, x: torch.Tensor, rate: float, iteration
             layer.weight.mul_(scale)
             if layer.bias is not None:
                 layer.bias.mul_(scale)
-            for j in range(synapse_at, i + 1):
-                x = net[j](x)
+            x = module(scale * drive)  # the rescaled layers' output: their drive is linear in the scale
             reached.append(float(x.mean()))
             start = i + 1
     return reached
