@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 import torch
 
 from esparkour.algorithms.distillation import DAgger, DistillConfig
@@ -28,12 +29,41 @@ class ConstantTeacher(torch.nn.Module):
         return torch.full((obs.batch_size[0], 12), self.value)
 
 
-def _dagger(warmup=1, mixing=1, teacher_action=0.7, **distill):
+def _dagger(warmup=1, mixing=1, teacher_action=0.7, teacher=None, scan_ceiling=1.0, **distill):
     env = ParkourEnv(4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1),
                      sensors=SensorConfig(events=True))
-    student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32]), NeuronConfig(), timesteps=2)
+    student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32], scan_ceiling=scan_ceiling), NeuronConfig(), timesteps=2)
     cfg = DistillConfig(warmup_iterations=warmup, mixing_iterations=mixing, num_steps_per_env=3, **distill)
-    return env, DAgger(env, ConstantTeacher(teacher_action), student, cfg)
+    return env, DAgger(env, teacher or ConstantTeacher(teacher_action), student, cfg)
+
+
+class WatchingTeacher(ConstantTeacher):
+    """A constant teacher that keeps the scandots it was shown."""
+
+    def __init__(self):
+        super().__init__()
+        self.seen: list[torch.Tensor] = []
+
+    def forward(self, obs):
+        self.seen.append(obs["policy"][:, 53:].clone())
+        return super().forward(obs)
+
+
+def test_a_scan_ceiling_caps_every_scandot_the_student_learns_from_while_the_teacher_sees_the_truth():
+    ceiling = -0.5  # below the flat ground's reading (about 0), so that every scandot is capped
+    teacher = WatchingTeacher()
+    env, dagger = _dagger(teacher=teacher, scan_ceiling=ceiling, actor_updates=1, vision_updates=1, vision_batch=4)
+    metrics = dagger.step()
+    assert min(float(s.min()) for s in teacher.seen) > ceiling, "the teacher acts on the true scandots"
+    assert torch.all(dagger.actor_memory.data["obs"][:12, 53:] == ceiling)
+    assert torch.all(dagger.vision_memory.data["scandots"][:len(dagger.vision_memory)] == ceiling)
+    assert metrics["scan_variance"] == 0.0, "the capped truth is one constant"
+    truth = env.get_observations()["policy"]
+    capped = dagger.student.privileged_target(truth)
+    assert torch.equal(capped[:, :53], truth[:, :53]) and torch.all(capped[:, 53:] == ceiling)
+    assert StudentConfig().scan_ceiling == 1.0 and Student(StudentConfig(hidden=8, actor_hidden=[8]), NeuronConfig(), 2).privileged_target(truth) is truth
+    with pytest.raises(ValueError, match="scan_ceiling"):
+        Student(StudentConfig(scan_ceiling=-1.0), NeuronConfig(), 2)
 
 
 def test_warmup_has_the_teacher_act_and_dagger_the_student():

@@ -97,3 +97,27 @@ def test_distill_pretrains_once_and_a_resume_from_its_checkpoint_starts_warm_up(
                               f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     assert "pretrain epoch" not in resumed.stdout and "iterations 0..0" in resumed.stdout
+
+
+def test_encoder_fit_scores_variants_on_shared_frames_and_names_a_malformed_variant(tmp_path, capsys):
+    from esparkour.errors import UserError
+    from esparkour.reports.encoder_fit import main, parse_variant
+    from tests.test_recording import _tiny_teacher
+
+    with pytest.raises(UserError, match="NAME=OVERRIDE"):
+        parse_variant("student=event_ann")
+    assert parse_variant("ann=student=event_ann,timestep=2") == ("ann", ["student=event_ann", "timestep=2"])
+    common = ["num_envs=2", "distill.vision_batch=8", "student.hidden=32", "student.actor_hidden=[32]"]
+    result = main(["--frames", "40", "--epochs", "1", "--teacher", str(_tiny_teacher(tmp_path)), "--out", str(tmp_path / "fit"),
+                   "--variant", "snn=", "--variant", "narrow=student.feature_dim=8", "--variant", "ann=student=event_ann",
+                   "--variant", "capped=student.scan_ceiling=0.0",
+                   *[arg for c in common for arg in ("--common", c)]])
+    snn, narrow, ann, capped = result["variants"]
+    assert capsys.readouterr().out.count("frames collected") == 2, "the narrow SNN reuses the SNN's rollout; the ANN's counts need their own"
+    assert narrow["held_out_variance"] == snn["held_out_variance"] and narrow["feature_dim"] == 8
+    assert narrow["encoder_parameters"] < snn["encoder_parameters"]
+    assert capped["held_out_variance"] < snn["held_out_variance"], "scored on the scandots capped at the ground's reading"
+    assert snn["spiking"] and snn["neuron"] == "if" and not ann["spiking"] and ann["neuron"] == "ELU"
+    assert all(r["frames"] == 40 and r["held_out_frames"] == 4 for r in result["variants"])
+    assert json.loads((tmp_path / "fit" / "encoder_fit.json").read_text()) == result
+    assert (tmp_path / "fit" / "encoder_fit.md").read_text().count("| cnn |") == 4

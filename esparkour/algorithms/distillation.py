@@ -188,12 +188,12 @@ class StudentPolicy:
             if self.detach_estimates:
                 self.actor_input = self.actor_input.detach()
             return self.student.actor_on(self.actor_input)
-        latent = obs["policy"][:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.student.scan(self.state)
+        latent = self.student.privileged_target(obs["policy"])[:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.student.scan(self.state)
         return self.student.actor_on(torch.cat([proprio, latent], 1))  # proprio still holds the privileged yaw
 
     def _track_errors(self, obs) -> None:
         with torch.no_grad():
-            truth = obs["policy"]
+            truth = self.student.privileged_target(obs["policy"])
             errors = estimate_errors(self.student, self.state, obs["heading"], truth[:, YAW_SLICE],
                                      truth[:, PROPRIO_DIM:] if "scandot_mse" in self.error_sums else None, self.unseen)
         for name, error in errors.items():
@@ -284,7 +284,7 @@ class DAgger:
         self.student.train()
         for _ in range(self.cfg.num_steps_per_env):
             obs = self.obs
-            teacher_obs = obs["policy"]
+            teacher_obs = self.student.privileged_target(obs["policy"])  # what the student learns to see; the teacher acts on the truth
             with torch.no_grad():
                 target = self.teacher(obs).clamp(-self.action_clip, self.action_clip)
             student_action = self.policy(obs)

@@ -8,7 +8,9 @@ scan memory. So first the teacher drives and ``frames`` camera frames are kept, 
 Then the encoder, followed by a linear probe from its ``feature_dim`` features to those scandots, is fitted to
 them for ``epochs`` passes. The probe is dropped after that, and the GRU and head learn to read the features in
 warm-up. The last ``holdout`` share of frames, the latest in time, is held out, and the fit is reported on it
-as R^2 = 1 - MSE / variance over all scandots in view: what a single frame tells.
+as R^2 = 1 - MSE / variance over all scandots in view: what a single frame tells. The targets are capped at
+``student.scan_ceiling``, as in DAgger: the camera never sees a gap's floor, and deeper readings held 84 % of the
+targets' variance (``reports.encoder_fit`` compares encoders on this fit).
 """
 
 from __future__ import annotations
@@ -64,6 +66,7 @@ def pretrain_encoder(student: Student, data: dict[str, torch.Tensor], epochs: in
                      holdout: float, firing_rate: float, generator: torch.Generator, log=print) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
     encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not)."""
+    data = {**data, "target": data["target"].clamp(max=student.cfg.scan_ceiling)}  # what it is asked to estimate
     n = len(data["frame"])
     n_test = held_out_frames(n, holdout)
     train, test = slice(0, n - n_test), slice(n - n_test, n)

@@ -21,7 +21,10 @@ class ObservationConfig:
     lin_vel_scale: float = 2.0
     scandot_x: List[float] = field(default_factory=lambda: [-0.45, 1.2, 12])  # start, stop, count (m, yaw-aligned)
     scandot_y: List[float] = field(default_factory=lambda: [-0.75, 0.75, 11])
-    scandot_offset: float = 0.3  # value = clip(z_base - offset - h, -1, 1)
+    scandot_offset: float = 0.3  # value = clip(z_base - offset - h, -1, ceiling)
+    # the deepest a scandot reads (m below the nominal ground): a camera never sees a gap's floor from where it
+    # looks, so below the ceiling every pit reads alike (distillation's world sets 0.3; models/student/event_snn)
+    scandot_ceiling: float = 1.0
     clip: float = 100.0
 
 
@@ -34,7 +37,7 @@ def scandot_pattern(cfg: ObservationConfig) -> np.ndarray:
 
 def scandots(cfg: ObservationConfig, pattern: np.ndarray, heightmap: HeightMap, state: RobotState) -> np.ndarray:
     h = heightmap.height_around(state.base_pos[:, :2], state.yaw, pattern)
-    return np.clip(state.base_pos[:, 2:3] - cfg.scandot_offset - h, -1.0, 1.0)
+    return np.clip(state.base_pos[:, 2:3] - cfg.scandot_offset - h, -1.0, cfg.scandot_ceiling)
 
 
 def proprioception(cfg: ObservationConfig, state: RobotState, target_yaw: np.ndarray, next_yaw: np.ndarray,

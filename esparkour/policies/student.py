@@ -61,6 +61,10 @@ class StudentConfig:
     memory_frames: int = 20  # camera frames it keeps (2 s at 10 Hz)
     memory_radius: float = 0.05  # m, its Gaussian kernel
     memory_prior: float = 0.1  # the network's own estimate's weight against one stored point on the spot
+    # the deepest scandot reading the student is asked for (m below the nominal ground; 1.0: the teacher's own clip):
+    # its camera never sees a gap's floor, and deeper truths, 84 % of the in-view scandots' variance, were what its
+    # estimate could not fit (``algorithms.vision_pretraining``)
+    scan_ceiling: float = 1.0
 
 
 def wrap(angle: torch.Tensor) -> torch.Tensor:
@@ -88,6 +92,8 @@ class Student(nn.Module):
             raise ValueError("student.input_coding=time_bins needs a spiking student on events")
         if cfg.goal_bearing and not cfg.heading:
             raise ValueError("student.goal_bearing=true needs student.heading=true: the yaw is the bearing less the heading")
+        if cfg.scan_ceiling <= -1.0:
+            raise ValueError(f"student.scan_ceiling={cfg.scan_ceiling}: scandots read from -1 up, so choose a ceiling above -1")
         self.cfg, self.num_actions = cfg, num_actions
         self.timesteps = timesteps if cfg.spiking else 1
         spiking_neuron = neuron if cfg.spiking else None
@@ -118,6 +124,13 @@ class Student(nn.Module):
             state.update(scan_memory.initial_memory(batch, int(self.scan_in_view.sum()), self.cfg.memory_frames),
                          scan=torch.zeros(batch, self.cfg.latent_dim), motion_heading=torch.zeros(batch, 1))
         return state
+
+    def privileged_target(self, teacher_obs: torch.Tensor) -> torch.Tensor:
+        """The teacher's observation (B, 53 + K) as the student is asked to estimate it: scandots capped at
+        ``scan_ceiling``. Every scandot truth the student learns from, is scored on, or is handed as an oracle."""
+        if self.cfg.scan_ceiling >= 1.0:
+            return teacher_obs
+        return torch.cat([teacher_obs[:, :PROPRIO_DIM], teacher_obs[:, PROPRIO_DIM:].clamp(max=self.cfg.scan_ceiling)], 1)
 
     def _repeat(self, x: torch.Tensor) -> torch.Tensor:
         return x.unsqueeze(0).expand(self.timesteps, *x.shape)
@@ -199,15 +212,23 @@ REQUIRED = ("student_state_dict", "iter")  # what inference needs: the shipped w
 RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume needs: latest.pt, model_N.pt
 
 
+# the value of each student key for students distilled before the key existed
+LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0}
+
+
+def with_legacy_defaults(infos: dict) -> dict:
+    """A checkpoint's infos with the student keys it predates filled in as it was built (in place)."""
+    for key, value in LEGACY_DEFAULTS.items():
+        infos["student"].setdefault(key, value)
+    return infos
+
+
 def load_student(path, num_actions: int = 12) -> tuple[Student, dict]:
     """Rebuild a student from its checkpoint alone (its config travels in the file)."""
     from esparkour.algorithms.checkpoint import load_checkpoint, load_weights
 
     payload = load_checkpoint(path, KIND, REQUIRED)
-    infos = payload["infos"]
-    infos["student"].setdefault("heading", False)  # students distilled before the heading input existed
-    infos["student"].setdefault("goal_bearing", False)  # ... and before the bearing head
-    infos["student"].setdefault("scan_memory", False)  # ... and before the scan memory
+    infos = with_legacy_defaults(payload["infos"])
     student = Student(StudentConfig(**infos["student"]), NeuronConfig(**infos["neuron"]), int(infos["timestep"]), num_actions)
     load_weights(student, payload["student_state_dict"], path, "student")
     student.eval()

@@ -18,13 +18,13 @@ rows' share of scandots out of the camera's view. Writes ``scan_rows.md`` and ``
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 
 import numpy as np
 import torch
 
 from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.reports.tables import write_report
 
 
 def _config(terrain: str, level: int, overrides: list[str]):
@@ -111,9 +111,8 @@ def main(argv: list[str] | None = None) -> dict:
         policy = StudentPolicy(student, env)
         env.step_hooks.append(policy.after_step)
         truth, estimate = _rollout(env, policy, args.steps, lambda: student.scan(policy.state))
+        truth = student.privileged_target(torch.from_numpy(truth)).numpy()  # scored on what it is asked to estimate
         result.update(student=args.student, student_rows=row_errors(truth[:, PROPRIO_DIM:], estimate, rows))
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     lines = [f"# Scandot rows: {args.terrain}, level {args.level}, {args.steps} steps x 32 robots", "",
              "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | bias (m) | truth variance | correlation |" if args.student else ""),
              "|---|---|---|" + ("---|---|---|---|" if args.student else "")]
@@ -123,11 +122,7 @@ def main(argv: list[str] | None = None) -> dict:
             s = result["student_rows"]
             line += f" {s['mse'][r]:.4f} | {s['bias'][r]:+.3f} | {s['truth_variance'][r]:.4f} | {s['correlation'][r]:.2f} |"
         lines.append(line)
-    (out / "scan_rows.md").write_text("\n".join(lines) + "\n")
-    (out / "scan_rows.json").write_text(json.dumps(result, indent=1))
-    print("\n".join(lines))
-    print(json.dumps(result))
-    return result
+    return write_report(Path(args.out), "scan_rows", lines, result)
 
 
 if __name__ == "__main__":

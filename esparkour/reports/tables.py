@@ -27,3 +27,13 @@ def write_results(out_dir: Path, results: dict, row_key: str = "terrains") -> No
 
 def _fmt(v) -> str:
     return f"{v:.3f}" if isinstance(v, float) else str(v)
+
+
+def write_report(out_dir: Path, name: str, lines: list[str], result: dict) -> dict:
+    """A diagnostic's Markdown table and JSON as ``name.md`` / ``name.json``, both printed, the JSON last."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / f"{name}.md").write_text("\n".join(lines) + "\n")
+    (out_dir / f"{name}.json").write_text(json.dumps(result, indent=1))
+    print("\n".join(lines))
+    print(json.dumps(result))
+    return result

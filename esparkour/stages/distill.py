@@ -24,7 +24,7 @@ from esparkour.algorithms.distillation import DAgger
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
-from esparkour.policies.student import KIND, RESUME_REQUIRED, Student
+from esparkour.policies.student import KIND, RESUME_REQUIRED, Student, with_legacy_defaults
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
@@ -79,7 +79,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     log = CsvLog(out / "metrics.csv", COLUMNS + [f"{m}_{t}" for m in ("success", "fall") for t in env.type_names])
     env_steps, wall = 0, 0.0
     if payload is not None:
-        check_match(resume, payload["infos"], signature)
+        check_match(resume, with_legacy_defaults(payload["infos"]), signature)
         student.load_state_dict(payload["student_state_dict"])
         dagger.optimizer.load_state_dict(payload["optimizer_state_dict"])
         dagger.iteration = int(payload["iter"]) + 1

@@ -1,0 +1,101 @@
+"""Which encoder reads the scandots best from one camera frame: ``python -m esparkour.reports.encoder_fit``.
+
+The student's estimate of the scandots in view limits it most (``scan_rows``), and a full distillation takes an
+hour or more per variant. This runs phase 0 alone (``algorithms.vision_pretraining``) for several students side
+by side: the teacher drives once per sensor setup, and each variant's encoder and a linear probe are fitted to
+the same frames and scored on the same held-out frames, the latest in time. Variants are Hydra overrides of the
+distill config, each given as ``NAME=OVERRIDE[,OVERRIDE...]`` (``snn=`` is the config as it stands).
+
+    python -m esparkour.reports.encoder_fit --frames 12000 --epochs 3 --variant snn= \
+        --variant ann=student=event_ann --variant wide=student.feature_dim=128 [--common lighting=randomized]
+
+Writes ``encoder_fit.md`` and ``encoder_fit.json`` to ``--out``; the last line printed is the JSON.
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from pathlib import Path
+
+import torch
+from omegaconf import OmegaConf
+
+from esparkour.errors import UserError
+from esparkour.reports.tables import write_report
+
+
+def parse_variant(text: str) -> tuple[str, list[str]]:
+    """``NAME=A,B`` -> (NAME, [A, B]); ``NAME=`` -> (NAME, [])."""
+    name, sep, rest = text.partition("=")
+    overrides = [o for o in rest.split(",") if o]
+    if not sep or not name or any("=" not in o for o in overrides):
+        raise UserError(f"--variant {text!r}: write NAME=OVERRIDE[,OVERRIDE...], e.g. ann=student=event_ann")
+    return name, overrides
+
+
+def _config(overrides: list[str]):
+    from hydra import compose, initialize_config_dir
+
+    from esparkour.config import config_dir, register_schema
+
+    register_schema()
+    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+        return compose("distill", overrides=overrides)
+
+
+def main(argv: list[str] | None = None) -> dict:
+    from esparkour.algorithms.distillation import scandots_in_view, vision_group
+    from esparkour.algorithms.teacher import load_teacher_policy
+    from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, pretrain_encoder
+    from esparkour.envs.factory import make_env
+    from esparkour.policies.student import Student
+    from esparkour.stages.common import DEFAULT_TEACHER
+    from esparkour.stages.distill import student_sensors
+
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--variant", action="append", required=True, help="NAME=OVERRIDE[,OVERRIDE...]; repeat")
+    p.add_argument("--common", action="append", default=[], help="an override for every variant; repeat")
+    p.add_argument("--frames", type=int, default=12000, help="camera frames the teacher drives for (all robots)")
+    p.add_argument("--epochs", type=int, default=3)
+    p.add_argument("--teacher", default=str(DEFAULT_TEACHER))
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--out", default=".")
+    args = p.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    variants = [parse_variant(v) for v in args.variant]
+    frames_by_sensors: dict[str, dict[str, torch.Tensor]] = {}  # one rollout per sensor setup, shared by its variants
+    rows = []
+    for name, overrides in variants:
+        cfg = student_sensors(_config([f"threads={args.threads}", f"sim.nthread={args.threads}", *args.common, *overrides]))
+        torch.manual_seed(int(cfg.seed))
+        key = OmegaConf.to_yaml(OmegaConf.create({"sensors": cfg.sensors, "lighting": cfg.lighting, "env": cfg.env}))
+        env = make_env(cfg)
+        student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep), env.num_actions)
+        if key not in frames_by_sensors:
+            obs = env.get_observations()
+            teacher, _ = load_teacher_policy(args.teacher, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
+            started = time.perf_counter()
+            frames_by_sensors[key] = collect_frames(env, teacher, vision_group(student), scandots_in_view(env), args.frames)[0]
+            print(f"[encoder-fit] {name}: {args.frames} frames collected in {time.perf_counter() - started:.0f} s", flush=True)
+        dcfg = cfg.distill
+        fit = pretrain_encoder(student, frames_by_sensors[key], args.epochs, int(dcfg.vision_batch), float(dcfg.pretrain_learning_rate),
+                               PRETRAIN_HOLDOUT, float(dcfg.pretrain_firing_rate), torch.Generator().manual_seed(int(cfg.seed)),
+                               log=lambda line, n=name: print(line.replace("[distill] pretrain", f"[encoder-fit] {n}"), flush=True))
+        sc, neuron = cfg.student, OmegaConf.to_object(cfg.neuron)
+        rows.append({"variant": name, "overrides": overrides, "student": sc.name, "encoder": sc.encoder, "input": sc.input,
+                     "spiking": bool(sc.spiking), "neuron": neuron.kind if sc.spiking else "ELU", "timestep": int(cfg.timestep),
+                     "feature_dim": int(sc.feature_dim),
+                     "encoder_parameters": sum(q.numel() for q in student.encoder.parameters()), **fit})
+    result = {"teacher": args.teacher, "frames": args.frames, "epochs": args.epochs, "common": args.common, "variants": rows}
+    lines = [f"# Encoder fit: {args.frames} teacher-driven frames, {args.epochs} epochs, held-out last {PRETRAIN_HOLDOUT:.0%}", "",
+             "| variant | student | encoder | neuron | T | features | parameters | held-out MSE | R^2 | fit s |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['variant']} | {r['student']} | {r['encoder']} | {r['neuron']} | {r['timestep']} | {r['feature_dim']} | "
+                     f"{r['encoder_parameters']:,} | {r['held_out_mse']:.4f} | {r['held_out_r2']:.3f} | {r['seconds']:.0f} |")
+    return write_report(Path(args.out), "encoder_fit", lines, result)
+
+
+if __name__ == "__main__":
+    main()
