@@ -43,6 +43,19 @@ def test_scandots_see_the_step_ahead():
     assert scan[-1].mean() < scan[0].mean() - 0.3  # ahead: the 0.45 m step
 
 
+def test_scandots_read_a_pit_down_to_the_ceiling_and_a_step_as_it_is():
+    from types import SimpleNamespace
+
+    from esparkour.envs.observations import ObservationConfig, scandots
+
+    heights = np.array([[0.0, -0.2, -0.8, 0.25]])  # ground, a shallow pit, a deep pit, a step up
+    ground = SimpleNamespace(height_around=lambda xy, yaw, pattern: heights)
+    state = SimpleNamespace(base_pos=np.array([[0.0, 0.0, 0.3]]), yaw=np.zeros(1))
+    pattern = np.zeros((4, 2))
+    assert scandots(ObservationConfig(), pattern, ground, state) [0] == pytest.approx([0.0, 0.2, 0.8, -0.25])
+    assert scandots(ObservationConfig(scandot_ceiling=0.3), pattern, ground, state) [0] == pytest.approx([0.0, 0.2, 0.3, -0.25])
+
+
 def test_same_seed_same_first_100_steps():
     def rollout():
         env = make_test_env(num_envs=4, types=("gap", "hurdle"), seed=7)
