@@ -119,3 +119,12 @@ def config_dir() -> Path:
 
 def register_schema() -> None:
     ConfigStore.instance().store(name="experiment_schema", node=ExperimentConfig)
+
+
+def compose_stage(stage: str, overrides: list[str]):
+    """A stage's config with ``overrides``, outside ``esparkour``'s CLI (the diagnostics under ``reports``)."""
+    from hydra import compose, initialize_config_dir
+
+    register_schema()
+    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
+        return compose(stage, overrides=overrides)

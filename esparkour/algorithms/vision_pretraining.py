@@ -66,7 +66,7 @@ def pretrain_encoder(student: Student, data: dict[str, torch.Tensor], epochs: in
                      holdout: float, firing_rate: float, generator: torch.Generator, log=print) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
     encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not)."""
-    data = {**data, "target": data["target"].clamp(max=student.cfg.scan_ceiling)}  # what it is asked to estimate
+    data = {**data, "target": student.cap_scandots(data["target"])}  # what it is asked to estimate
     n = len(data["frame"])
     n_test = held_out_frames(n, holdout)
     train, test = slice(0, n - n_test), slice(n - n_test, n)

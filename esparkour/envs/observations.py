@@ -22,8 +22,8 @@ class ObservationConfig:
     scandot_x: List[float] = field(default_factory=lambda: [-0.45, 1.2, 12])  # start, stop, count (m, yaw-aligned)
     scandot_y: List[float] = field(default_factory=lambda: [-0.75, 0.75, 11])
     scandot_offset: float = 0.3  # value = clip(z_base - offset - h, -1, ceiling)
-    # the deepest a scandot reads (m below the nominal ground): a camera never sees a gap's floor from where it
-    # looks, so below the ceiling every pit reads alike (distillation's world sets 0.3; models/student/event_snn)
+    # the deepest a scandot reads (m below the nominal ground), for the teacher too: an experiment on how far a
+    # policy relies on pit depths, which the camera never sees (a student's own cap is ``student.scan_ceiling``)
     scandot_ceiling: float = 1.0
     clip: float = 100.0
 

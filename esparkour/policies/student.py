@@ -125,12 +125,16 @@ class Student(nn.Module):
                          scan=torch.zeros(batch, self.cfg.latent_dim), motion_heading=torch.zeros(batch, 1))
         return state
 
+    def cap_scandots(self, scandots: torch.Tensor) -> torch.Tensor:
+        """True scandots as the student is asked to estimate them: capped at ``scan_ceiling`` (as they are at 1.0)."""
+        return scandots if self.cfg.scan_ceiling >= 1.0 else scandots.clamp(max=self.cfg.scan_ceiling)
+
     def privileged_target(self, teacher_obs: torch.Tensor) -> torch.Tensor:
-        """The teacher's observation (B, 53 + K) as the student is asked to estimate it: scandots capped at
-        ``scan_ceiling``. Every scandot truth the student learns from, is scored on, or is handed as an oracle."""
+        """The teacher's observation (B, 53 + K) with its scandots capped (``cap_scandots``): every scandot truth the
+        student learns from, is scored on, or is handed as an oracle."""
         if self.cfg.scan_ceiling >= 1.0:
             return teacher_obs
-        return torch.cat([teacher_obs[:, :PROPRIO_DIM], teacher_obs[:, PROPRIO_DIM:].clamp(max=self.cfg.scan_ceiling)], 1)
+        return torch.cat([teacher_obs[:, :PROPRIO_DIM], self.cap_scandots(teacher_obs[:, PROPRIO_DIM:])], 1)
 
     def _repeat(self, x: torch.Tensor) -> torch.Tensor:
         return x.unsqueeze(0).expand(self.timesteps, *x.shape)

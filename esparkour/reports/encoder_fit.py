@@ -34,20 +34,11 @@ def parse_variant(text: str) -> tuple[str, list[str]]:
     return name, overrides
 
 
-def _config(overrides: list[str]):
-    from hydra import compose, initialize_config_dir
-
-    from esparkour.config import config_dir, register_schema
-
-    register_schema()
-    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
-        return compose("distill", overrides=overrides)
-
-
 def main(argv: list[str] | None = None) -> dict:
-    from esparkour.algorithms.distillation import scandots_in_view, vision_group
+    from esparkour.algorithms.distillation import scandots_in_view
     from esparkour.algorithms.teacher import load_teacher_policy
     from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, pretrain_encoder
+    from esparkour.config import compose_stage
     from esparkour.envs.factory import make_env
     from esparkour.policies.student import Student
     from esparkour.stages.common import DEFAULT_TEACHER
@@ -64,28 +55,31 @@ def main(argv: list[str] | None = None) -> dict:
     args = p.parse_args(argv)
     torch.set_num_threads(args.threads)
     variants = [parse_variant(v) for v in args.variant]
-    frames_by_sensors: dict[str, dict[str, torch.Tensor]] = {}  # one rollout per sensor setup, shared by its variants
+    # one rollout per sensor setup, shared by its variants: (frames, the env's action count)
+    frames_by_sensors: dict[str, tuple[dict[str, torch.Tensor], int]] = {}
     rows = []
     for name, overrides in variants:
-        cfg = student_sensors(_config([f"threads={args.threads}", f"sim.nthread={args.threads}", *args.common, *overrides]))
+        cfg = student_sensors(compose_stage("distill", [f"threads={args.threads}", f"sim.nthread={args.threads}", *args.common, *overrides]))
         torch.manual_seed(int(cfg.seed))
         key = OmegaConf.to_yaml(OmegaConf.create({"sensors": cfg.sensors, "lighting": cfg.lighting, "env": cfg.env}))
-        env = make_env(cfg)
-        student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep), env.num_actions)
         if key not in frames_by_sensors:
+            env = make_env(cfg)
             obs = env.get_observations()
             teacher, _ = load_teacher_policy(args.teacher, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
             started = time.perf_counter()
-            frames_by_sensors[key] = collect_frames(env, teacher, vision_group(student), scandots_in_view(env), args.frames)[0]
+            frames = collect_frames(env, teacher, cfg.student.input, scandots_in_view(env), args.frames)[0]
+            frames_by_sensors[key] = frames, env.num_actions
             print(f"[encoder-fit] {name}: {args.frames} frames collected in {time.perf_counter() - started:.0f} s", flush=True)
+        frames, num_actions = frames_by_sensors[key]
+        student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep), num_actions)
         dcfg = cfg.distill
-        fit = pretrain_encoder(student, frames_by_sensors[key], args.epochs, int(dcfg.vision_batch), float(dcfg.pretrain_learning_rate),
+        fit = pretrain_encoder(student, frames, args.epochs, int(dcfg.vision_batch), float(dcfg.pretrain_learning_rate),
                                PRETRAIN_HOLDOUT, float(dcfg.pretrain_firing_rate), torch.Generator().manual_seed(int(cfg.seed)),
                                log=lambda line, n=name: print(line.replace("[distill] pretrain", f"[encoder-fit] {n}"), flush=True))
-        sc, neuron = cfg.student, OmegaConf.to_object(cfg.neuron)
+        sc = student.cfg
         rows.append({"variant": name, "overrides": overrides, "student": sc.name, "encoder": sc.encoder, "input": sc.input,
-                     "spiking": bool(sc.spiking), "neuron": neuron.kind if sc.spiking else "ELU", "timestep": int(cfg.timestep),
-                     "feature_dim": int(sc.feature_dim),
+                     "spiking": sc.spiking, "neuron": cfg.neuron.kind if sc.spiking else "ELU", "timestep": int(cfg.timestep),
+                     "feature_dim": sc.feature_dim,
                      "encoder_parameters": sum(q.numel() for q in student.encoder.parameters()), **fit})
     result = {"teacher": args.teacher, "frames": args.frames, "epochs": args.epochs, "common": args.common, "variants": rows}
     lines = [f"# Encoder fit: {args.frames} teacher-driven frames, {args.epochs} epochs, held-out last {PRETRAIN_HOLDOUT:.0%}", "",

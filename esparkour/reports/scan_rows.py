@@ -28,13 +28,9 @@ from esparkour.reports.tables import write_report
 
 
 def _config(terrain: str, level: int, overrides: list[str]):
-    from hydra import compose, initialize_config_dir
+    from esparkour.config import compose_stage
 
-    from esparkour.config import config_dir, register_schema
-
-    register_schema()
-    with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
-        return compose("evaluate", overrides=[f"terrain.types=[{terrain}]", f"evaluate.level={level}", *overrides])
+    return compose_stage("evaluate", [f"terrain.types=[{terrain}]", f"evaluate.level={level}", *overrides])
 
 
 def _rollout(env, policy, steps: int, estimate=None) -> tuple[np.ndarray, np.ndarray | None]:
