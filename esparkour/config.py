@@ -70,6 +70,9 @@ class EvaluateConfig:
     episodes: int = 32  # per terrain type
     speed: float = 1.0  # commanded m/s
     terrain_seed: int = 1000  # a terrain not used in training
+    # tracks per terrain type, each driven by episodes / layouts robots: one layout is one draw of gap widths and
+    # spacings, and on one track per type the teacher's level-3 gap success was 100 % on terrain 1000, 72 % on 2000
+    layouts: int = 4
     student_oracle: str = "none"  # diagnostic: yaw | yaw_scandots give a student the privileged yaw (and scandots)
 
 

@@ -26,6 +26,7 @@ def test_help_lists_every_stage():
     (["train-teacher", "teacher_training.iterations=1.5"], "teacher_training.iterations"),
     (["train-teacher", "num_envs=1,2"], "add -m"),
     (["evaluate", "threads=0"], "threads=0"),
+    (["evaluate", "evaluate.episodes=6"], "evaluate.layouts=4"),
 ])
 def test_bad_input_prints_one_line_and_exits_2(args, needle):
     out = esparkour(*args)

@@ -173,11 +173,35 @@ def test_odometry_reads_the_base_velocity_in_the_yaw_frame_within_its_noise():
     assert 0 < np.abs(error).max() < 0.25, "the same motion (same world draws), read with white noise"
 
 
+TYPES = ("gap", "step", "hurdle", "parkour", "flat")
+
+
+def test_a_resampling_frozen_curriculum_moves_robots_over_tracks_of_their_own_type():
+    from esparkour.envs.curriculum import TerrainCurriculum
+
+    column_types = ["gap", "gap", "gap", "step", "flat", "flat"]
+    cur = TerrainCurriculum(CurriculumConfig(enabled=False, max_init_level=3, resample=True), 600, 10, column_types, np.random.default_rng(0))
+    types_before = np.asarray(column_types)[cur.col]
+    seen = set()
+    for _ in range(20):
+        ids = np.arange(300)  # half the robots end an episode, whatever they did
+        cur.update(ids, distance=np.zeros(300), expected=np.full(300, 10.0), fell=np.ones(300, bool))
+        seen |= set(zip(cur.level[ids].tolist(), cur.col[ids].tolist()))
+    assert (np.asarray(column_types)[cur.col] == types_before).all(), "a robot keeps its terrain type"
+    assert cur.level.max() == 3 and cur.level.min() == 0, "levels come from 0..max_init_level, not from promotion"
+    assert {c for _, c in seen} == {0, 1, 2, 3, 4, 5} and len(seen) == 4 * 6, "every level of every column is driven"
+    assert np.array_equal(cur.col[300:], np.arange(300, 600) % 6), "robots whose episodes did not end stay where they were"
+    still = TerrainCurriculum(CurriculumConfig(enabled=False, max_init_level=3), 600, 10, column_types, np.random.default_rng(0))
+    before = (still.level.copy(), still.col.copy())
+    still.update(np.arange(600), distance=np.zeros(600), expected=np.full(600, 10.0), fell=np.ones(600, bool))
+    assert np.array_equal(still.level, before[0]) and np.array_equal(still.col, before[1]), "without resample a frozen robot stays"
+
+
 def test_rehearsal_sends_a_share_of_robots_back_to_a_level_they_passed():
     from esparkour.envs.curriculum import TerrainCurriculum
 
     def promoted_levels(fraction: float) -> np.ndarray:
-        cur = TerrainCurriculum(CurriculumConfig(max_init_level=0, rehearsal_fraction=fraction), 4000, 10, 5, np.random.default_rng(0))
+        cur = TerrainCurriculum(CurriculumConfig(max_init_level=0, rehearsal_fraction=fraction), 4000, 10, TYPES, np.random.default_rng(0))
         cur.level[:] = 6
         ids = np.arange(4000)
         cur.update(ids, distance=np.full(4000, 10.0), expected=np.full(4000, 10.0), fell=np.zeros(4000, bool))  # all succeed
@@ -188,4 +212,4 @@ def test_rehearsal_sends_a_share_of_robots_back_to_a_level_they_passed():
     assert levels.max() == 7 and levels.min() == 0
     assert (levels < 7).mean() == pytest.approx(0.25 * 7 / 8, abs=0.03), "a quarter redraw from 0..7, 7/8 of them lower"
     with pytest.raises(ValueError, match="rehearsal_fraction"):
-        TerrainCurriculum(CurriculumConfig(rehearsal_fraction=1.5), 2, 10, 5, np.random.default_rng(0))
+        TerrainCurriculum(CurriculumConfig(rehearsal_fraction=1.5), 2, 10, TYPES, np.random.default_rng(0))

@@ -39,6 +39,19 @@ def test_resume_continues_iteration_and_optimizer_state(tmp_path):
     assert [r.split(",")[0] for r in rows[1:]] == ["0", "1", "2"], "the training log continues across the resume"
 
 
+def test_a_frozen_curriculum_keeps_its_own_levels_on_resume(tmp_path):
+    from esparkour.envs.curriculum import CurriculumConfig
+
+    first = _runner(tmp_path / "a")
+    first.env.curriculum.level[:] = 1
+    first.learn(1)  # saves level 1 for every robot
+    frozen_env = make_test_env(num_envs=4, types=("flat", "gap"), curriculum=CurriculumConfig(enabled=False, max_init_level=0))
+    second = _runner(tmp_path / "b", frozen_env)
+    second.resume_from(tmp_path / "a" / "latest.pt", load_teacher_checkpoint(tmp_path / "a" / "latest.pt"))
+    assert second.current_learning_iteration == 1
+    assert second.env.curriculum.level.tolist() == [0, 0, 0, 0], "a frozen curriculum's levels come from its config"
+
+
 def test_a_noise_ceiling_lowers_a_resumed_policys_std_and_holds_it_there(tmp_path):
     from dataclasses import replace
 
@@ -111,6 +124,25 @@ def test_a_robot_that_cannot_move_scores_zero():
     for row in table.values():
         assert row["success_rate"] == 0.0 and row["distance_m"] < 0.05 and row["falls"] == 0
         assert row["time_outs"] == row["episodes"] == 2
+
+
+def test_evaluation_spreads_each_terrain_types_episodes_evenly_over_its_tracks():
+    from esparkour.config import compose_stage
+    from esparkour.envs.factory import make_env
+    from esparkour.stages.evaluate import evaluation_config
+
+    cfg = evaluation_config(compose_stage("evaluate", ["evaluate.episodes=8", "evaluate.layouts=4", "terrain.num_levels=4", "evaluate.level=2"]))
+    env = make_env(cfg, num_envs=8 * len(cfg.terrain.types))
+    types = np.asarray(env.layout.types)[env.curriculum.col]
+    for kind in cfg.terrain.types:
+        tracks = env.curriculum.col[types == kind]
+        assert len(tracks) == 8 and np.bincount(tracks).tolist().count(2) == 4, f"{kind}: 8 robots, 2 on each of 4 tracks"
+    assert (env.curriculum.level == 2).all()
+    gaps = [c for c, t in enumerate(env.layout.types) if t == "gap"]
+    along = np.linspace(0.0, 14.0, 281)
+    profiles = {tuple(np.round(env.layout.heightmap.height_at(env.layout.origins[2, c, 0] + along,
+                                                              np.full_like(along, env.layout.origins[2, c, 1])), 2)) for c in gaps}
+    assert len(profiles) == 4, "four different gap layouts"
 
 
 def test_motor_energy_matches_a_hand_computed_trace():

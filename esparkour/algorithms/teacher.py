@@ -85,7 +85,9 @@ class TeacherRunner(OnPolicyRunner):
 
     def resume_from(self, path: str | Path, payload: dict) -> None:
         """Continue from a checkpoint ``load_teacher_checkpoint`` returned: weights, optimizer, iteration, log,
-        and each robot's curriculum level (which would otherwise restart at U{0..5})."""
+        and each robot's curriculum level (which would otherwise restart at U{0..5}). A frozen curriculum
+        (``env.curriculum.enabled=false``) keeps the levels its config drew instead: the way to fine-tune a teacher on
+        a fixed spread of levels, such as level-6 gaps that its curriculum seldom reached."""
         check_match(path, payload["infos"], self.signature)
         self.alg.load(payload, None, True)
         cap = self.teacher_cfg.max_noise_std
@@ -96,7 +98,7 @@ class TeacherRunner(OnPolicyRunner):
         self.env_steps = int(payload["infos"].get("env_steps", 0))
         self.wall_s = float(payload["infos"].get("wall_s", 0.0))
         levels = payload["infos"].get("curriculum_level")
-        if levels is not None and len(levels) == self.env.num_envs:  # robots keep their levels (same num_envs)
+        if levels is not None and len(levels) == self.env.num_envs and self.env.curriculum.active:  # robots keep their levels
             self.env.curriculum.level[:] = levels
         self.log.copy_from(Path(path).parent / "metrics.csv", int(payload["iter"]))
 

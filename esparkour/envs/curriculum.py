@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
@@ -20,13 +21,24 @@ class CurriculumConfig:
     # policy that climbed past a level keeps solving it (the teacher at 4940 cleared 66 % of level-6 hurdles
     # and 6 % of level-3 ones, whose robots had all moved on)
     rehearsal_fraction: float = 0.0
+    # with the curriculum off (and no fixed level): every episode end draws the robot a new level in 0..max_init_level
+    # and a new column of its terrain type, so that a few robots see many tracks. Distillation's 32 robots otherwise
+    # drove the same 32 tracks all run long, and its encoders fitted what they saw 0.68 of the way (R^2) but the
+    # later frames of those same robots only 0.39 (``reports.encoder_fit``)
+    resample: bool = False
 
 
 class TerrainCurriculum:
-    """Levels and columns of every environment; the distance bar is cmd * episode time, capped by the course."""
+    """Levels and columns of every environment; the distance bar is cmd * episode time, capped by the course.
+    ``column_types`` names each terrain column's type."""
 
-    def __init__(self, cfg: CurriculumConfig, num_envs: int, num_levels: int, num_cols: int, rng: np.random.Generator):
-        self.cfg, self.num_levels, self.num_cols, self.rng = cfg, num_levels, num_cols, rng
+    def __init__(self, cfg: CurriculumConfig, num_envs: int, num_levels: int, column_types: Sequence[str], rng: np.random.Generator):
+        self.cfg, self.num_levels, self.num_cols, self.rng = cfg, num_levels, len(column_types), rng
+        types = np.asarray(column_types)
+        # for each column, the columns of its type (``resample``), padded with the first: (num_cols, most columns of a type)
+        same = [np.flatnonzero(types == t) for t in types]
+        self._same_type = np.array([np.resize(c, max(map(len, same))) for c in same])
+        self._same_type_count = np.array([len(c) for c in same])
         if not 0.0 <= cfg.rehearsal_fraction <= 1.0:
             raise ValueError(f"env.curriculum.rehearsal_fraction={cfg.rehearsal_fraction}: choose a share in [0, 1]")
         if cfg.fixed_level >= num_levels:
@@ -35,7 +47,7 @@ class TerrainCurriculum:
             self.level = np.full(num_envs, cfg.fixed_level, dtype=np.int64)
         else:
             self.level = rng.integers(0, min(cfg.max_init_level, num_levels - 1) + 1, num_envs)
-        self.col = np.arange(num_envs) % num_cols  # spread robots evenly over the terrain types
+        self.col = np.arange(num_envs) % self.num_cols  # spread robots evenly over the terrain types
 
     @property
     def active(self) -> bool:
@@ -43,6 +55,10 @@ class TerrainCurriculum:
 
     def update(self, ids: np.ndarray, distance: np.ndarray, expected: np.ndarray, fell: np.ndarray) -> None:
         """Move robots ``ids`` whose episodes just ended; past the top level they go to a random level."""
+        if self.cfg.resample and self.cfg.fixed_level < 0 and not self.cfg.enabled and len(ids):
+            self.level[ids] = self.rng.integers(0, min(self.cfg.max_init_level, self.num_levels - 1) + 1, len(ids))
+            pick = (self.rng.random(len(ids)) * self._same_type_count[self.col[ids]]).astype(np.int64)
+            self.col[ids] = self._same_type[self.col[ids], pick]
         if not self.active or len(ids) == 0:
             return
         promote = (distance > self.cfg.promote_fraction * expected) & (expected > 0) & ~fell

@@ -84,7 +84,7 @@ class ParkourEnv(VecEnv):
         self.default_pose = robot.default_pose()
         self.action_scale = robot.action_scale
         self.goals = GoalTracker(env.commands, num_envs, self.layout.goals.shape[2])
-        self.curriculum = TerrainCurriculum(env.curriculum, num_envs, self.layout.num_levels, self.layout.num_cols, self.rng)
+        self.curriculum = TerrainCurriculum(env.curriculum, num_envs, self.layout.num_levels, self.layout.types, self.rng)
         self.randomizer = DomainRandomizer(env.randomization, self.physics, self.foot_geoms, self.trunk_body, robot.kp, robot.kd)
         self.scan_pattern = obs_terms.scandot_pattern(env.observations)
         self.odometry = Odometry(env.odometry, num_envs, seed)

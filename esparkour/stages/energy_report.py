@@ -110,7 +110,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         cfg = student_sensors(cfg)
         trained = False
     cfg = evaluation_config(cfg)
-    env = make_env(cfg, num_envs=len(cfg.terrain.types))
+    env = make_env(cfg, num_envs=len(cfg.terrain.types) * int(cfg.terrain.columns_per_type))  # one robot per evaluation track
     r = report(student, measure(student, env, STEPS), trained)
     out = out or run_dir()
     out.mkdir(parents=True, exist_ok=True)

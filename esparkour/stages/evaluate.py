@@ -24,13 +24,27 @@ from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, run_dir, u
 
 
 
+def tracks_per_type(ev: DictConfig) -> int:
+    """How many tracks of each terrain type evaluation spreads its episodes over: ``layouts``, or one per episode
+    where there are fewer episodes; each track gets the same number of robots."""
+    if ev.layouts < 1 or ev.episodes < 1:
+        raise UserError(f"evaluate.episodes={ev.episodes}, evaluate.layouts={ev.layouts}: choose both >= 1")
+    tracks = min(int(ev.layouts), int(ev.episodes))
+    if ev.episodes % tracks:
+        raise UserError(f"evaluate.episodes={ev.episodes} does not split evenly over evaluate.layouts={ev.layouts} tracks per "
+                        f"terrain type: choose episodes that are a multiple of layouts")
+    return tracks
+
+
 def evaluation_config(cfg: DictConfig) -> DictConfig:
-    """The stage config with the world pinned for evaluation: fixed level, speed and nominal physics."""
+    """The stage config with the world pinned for evaluation: fixed level, speed and nominal physics, and
+    ``tracks_per_type`` tracks of each type (the robots of a type are spread evenly over them)."""
     ev = cfg.evaluate
+    tracks = tracks_per_type(ev)
     cfg = cfg.copy()
     with open_dict(cfg):
         cfg.terrain.seed = ev.terrain_seed
-        cfg.terrain.columns_per_type = 1
+        cfg.terrain.columns_per_type = tracks
         cfg.env.curriculum.fixed_level = ev.level
         cfg.env.commands.fixed_speed = ev.speed
         cfg.env.randomization.push_interval_s = 0.0
@@ -114,7 +128,8 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
             raise UserError(str(err)) from err
         env.step_hooks.append(policy.after_step)
         name = student.cfg.name if ev.student_oracle == "none" else f"{student.cfg.name}+oracle_{ev.student_oracle}"
-    print(f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types at "
+    print(f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types "
+          f"on {cfg.terrain.columns_per_type} tracks each at "
           f"{ev.speed * cfg.lighting.speed_scale} m/s, lighting {cfg.lighting.name}", flush=True)
     out = out or run_dir()
     out.mkdir(parents=True, exist_ok=True)
@@ -129,7 +144,8 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         if recorder is not None:
             recorder.close()
     results = {"policy": name, "checkpoint": str(checkpoint), "level": int(ev.level), "lighting": str(cfg.lighting.name),
-               "seed": int(cfg.seed), "terrain_seed": int(ev.terrain_seed), "speed": float(ev.speed * cfg.lighting.speed_scale),
+               "seed": int(cfg.seed), "terrain_seed": int(ev.terrain_seed),
+               "layouts": int(cfg.terrain.columns_per_type), "speed": float(ev.speed * cfg.lighting.speed_scale),
                "terrains": summarise(outcome)}
     write_results(out, results)
     print((out / "results.md").read_text(), flush=True)
