@@ -2,7 +2,8 @@
 
 In one run: (0) the cnn SNN encoder's training cost per frame (forward and backward of a 64-frame
 batch of T time-bin maps) as ``Encoder`` runs it, with each conv + avgpool pair fused into one strided
-convolution, and layer by layer as defined (``encoder.net``); (a) for each encoder (cnn, mlp, resnet18) and kind (SNN, ANN), the median latency of
+convolution and the neurons in ``snn.kernels``; layer by layer as defined (``encoder.net``); and with the neurons'
+torch loop (``neurons.FUSED_KERNELS = False``); (a) for each encoder (cnn, mlp, resnet18) and kind (SNN, ANN), the median latency of
 one camera-frame update (encoder + GRU) plus one actor step for a single robot; (b) for 32 envs with
 the event camera on (T time-bin maps, as event_snn sees them), env steps/s of DAgger iterations (teacher labels, student forward and
 backward, env stepping) against bare VecEnv stepping of the same env. Last line JSON.
@@ -25,6 +26,7 @@ from esparkour.policies.encoders import build_encoder
 from esparkour.policies.student import Student, StudentConfig
 from esparkour.sensors.camera import CameraConfig, ground_in_view
 from esparkour.sensors.suite import SensorConfig
+from esparkour.snn import neurons
 from esparkour.snn.neurons import NeuronConfig
 from esparkour.world.physics import SimConfig
 from esparkour.world.robot import RobotConfig
@@ -62,16 +64,20 @@ def latency(encoder: str, spiking: bool, repeats: int) -> float:
     return statistics.median(times[2:]) * 1e3
 
 
-def encoder_training_ms(fused: bool, repeats: int, batch: int = 64) -> float:
+def encoder_training_ms(fused: bool, repeats: int, kernels: bool = True, batch: int = 64) -> float:
     """Median ms per frame of one forward + backward of the spiking cnn encoder on binary time-bin maps."""
     encoder = build_encoder("cnn", 32, NeuronConfig())
     run = encoder if fused else encoder.net
     x = (torch.rand(TIMESTEPS, batch, 2, 58, 87) < 0.05).float()
     times = []
-    for _ in range(repeats + 1):
-        t = time.perf_counter()
-        run(x).square().mean().backward()
-        times.append(time.perf_counter() - t)
+    neurons.FUSED_KERNELS = kernels
+    try:
+        for _ in range(repeats + 1):
+            t = time.perf_counter()
+            run(x).square().mean().backward()
+            times.append(time.perf_counter() - t)
+    finally:
+        neurons.FUSED_KERNELS = True
     return statistics.median(times[1:]) * 1e3 / batch
 
 
@@ -101,9 +107,11 @@ def main() -> None:
     p.add_argument("--iterations", type=int, default=3)
     args = p.parse_args()
     torch.set_num_threads(2)
-    fused, defined = (encoder_training_ms(f, max(3, args.repeats // 4)) for f in (True, False))
+    repeats = max(3, args.repeats // 4)
+    fused, defined, loop = encoder_training_ms(True, repeats), encoder_training_ms(False, repeats), encoder_training_ms(True, repeats, kernels=False)
     training = {"cnn_snn_train_ms_per_frame": round(fused, 2), "cnn_snn_train_ms_per_frame_unfused": round(defined, 2),
-                "fusion_speedup": round(defined / fused, 2)}
+                "fusion_speedup": round(defined / fused, 2), "cnn_snn_train_ms_per_frame_torch_neurons": round(loop, 2),
+                "neuron_kernel_speedup": round(loop / fused, 2)}
     print(json.dumps(training), flush=True)
     lat = {f"{enc}_{'snn' if s else 'ann'}_ms": round(latency(enc, s, args.repeats), 2) for enc in ("cnn", "mlp", "resnet18") for s in (True, False)}
     print(json.dumps(lat), flush=True)

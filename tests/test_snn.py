@@ -29,6 +29,30 @@ def test_neurons_match_spikingjelly(kind, soft):
     assert torch.allclose(x.grad, x_ref.grad, atol=1e-6), "surrogate gradients must match too"
 
 
+@pytest.mark.parametrize("kind", ["if", "lif"])
+@pytest.mark.parametrize("soft", [False, True])
+@pytest.mark.parametrize("surrogate", ["sigmoid", "atan"])
+def test_the_fused_cpu_neuron_computes_what_the_torch_loop_does(kind, soft, surrogate):
+    from esparkour.snn import neurons
+
+    neuron = SpikingNeuron(NeuronConfig(kind=kind, soft_reset=soft, surrogate=surrogate))
+    x = (torch.randn(4, 64, 33, generator=torch.Generator().manual_seed(0)) * 1.5).requires_grad_(True)
+    x_loop = x.detach().clone().requires_grad_(True)
+    weights = torch.randn(4, 64, 33, generator=torch.Generator().manual_seed(1))
+    out = neuron(x)  # numba kernels
+    membrane = neuron.last_membrane
+    (out * weights).sum().backward()
+    neurons.FUSED_KERNELS = False
+    try:
+        out_loop = neuron(x_loop)
+        (out_loop * weights).sum().backward()
+    finally:
+        neurons.FUSED_KERNELS = True
+    assert torch.equal(out, out_loop) and 0.05 < out.mean() < 0.95, "the same spikes, and some of each"
+    assert torch.allclose(membrane, neuron.last_membrane, atol=1e-6)
+    assert x.grad.abs().max() > 0.1 and torch.allclose(x.grad, x_loop.grad, atol=1e-6)
+
+
 @pytest.mark.parametrize("current", [0.1, 0.25, 0.4, 1.0])
 def test_if_neuron_fires_at_the_analytic_rate(current):
     """IF with soft reset integrates a constant current I: rate = I / v_threshold exactly in the long run."""

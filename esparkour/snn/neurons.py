@@ -11,13 +11,13 @@ LIFNode(tau, decay_input=True) is beta = 1 - 1/tau, gamma = 1/tau.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import torch
 from torch import nn
 
-from esparkour.snn.surrogate import SURROGATES, spike
+from esparkour.snn import kernels
+from esparkour.snn.surrogate import SURROGATES, slope, spike
 
 
 @dataclass
@@ -81,11 +81,20 @@ class _MultiStepNeuron(torch.autograd.Function):
     keeps only H[t] and S[t], and the backward runs BPTT by hand:
         dL/dH[t] = dL/dS[t] * sg'(H[t] - v_th) + dL/dV[t] * dV[t]/dH[t]
         dV[t]/dH[t] = 1 - S[t] (hard reset) or 1 (soft reset);  dL/dV[t-1] = beta dL/dH[t];  dL/dX[t] = gamma dL/dH[t]
-    which is what autograd computes for the loop (checked against spikingjelly in the tests).
+    which is what autograd computes for the loop (checked against spikingjelly in the tests). On a contiguous
+    float32 CPU tensor both passes run fused in ``snn.kernels``, which keep S[t] and the surrogate's slope instead.
     """
 
     @staticmethod
     def forward(ctx, x, beta, gamma, v_threshold, v_reset, soft_reset, surrogate, alpha):
+        ctx.params = (beta, gamma, v_threshold, soft_reset, surrogate, alpha)
+        ctx.fused, ctx.shape = _fusable(x), x.shape
+        if ctx.fused:  # the same arithmetic in one numba pass a step (``snn.kernels``)
+            flat = x.detach().reshape(x.shape[0], -1)
+            s_all, h_all, v = torch.empty_like(flat), torch.empty_like(flat), torch.empty_like(flat[0])
+            kernels.neuron_forward(flat.numpy(), beta, gamma, v_threshold, v_reset, soft_reset, s_all.numpy(), h_all.numpy(), v.numpy())
+            ctx.save_for_backward(h_all, s_all)
+            return s_all.reshape(x.shape), v.reshape(x.shape[1:])
         v = torch.full_like(x[0], v_reset)
         h_all, s_all = torch.empty_like(x), torch.empty_like(x)
         for t in range(x.shape[0]):
@@ -94,26 +103,35 @@ class _MultiStepNeuron(torch.autograd.Function):
             v = h - s * v_threshold if soft_reset else h - s * (h - v_reset)
             h_all[t], s_all[t] = h, s
         ctx.save_for_backward(h_all, s_all)
-        ctx.params = (beta, gamma, v_threshold, soft_reset, surrogate, alpha)
         return s_all, v
 
     @staticmethod
     def backward(ctx, grad_s, grad_v_last):
         h_all, s_all = ctx.saved_tensors
         beta, gamma, v_threshold, soft_reset, surrogate, alpha = ctx.params
+        if ctx.fused:
+            grad_s = grad_s.reshape(h_all.shape).contiguous()
+            grad_v = torch.zeros_like(h_all[0]) if grad_v_last is None else grad_v_last.reshape(-1).clone()
+            grad_x = torch.empty_like(h_all)
+            kernels.neuron_backward(grad_s.numpy(), grad_v.numpy(), s_all.numpy(), h_all.numpy(), beta, gamma, v_threshold, soft_reset,
+                                    surrogate == "sigmoid", alpha, grad_x.numpy())
+            return grad_x.reshape(ctx.shape), None, None, None, None, None, None, None
+        sg = slope(h_all - v_threshold, surrogate, alpha)
         grad_x = torch.empty_like(h_all)
         grad_v = grad_v_last if grad_v_last is not None else torch.zeros_like(h_all[0])
         for t in range(h_all.shape[0] - 1, -1, -1):
-            z = h_all[t] - v_threshold
-            if surrogate == "sigmoid":
-                sig = torch.sigmoid(alpha * z)
-                sg = alpha * sig * (1 - sig)
-            else:
-                sg = alpha / 2 / (1 + (math.pi / 2 * alpha * z) ** 2)
-            grad_h = grad_s[t] * sg + (grad_v if soft_reset else grad_v * (1 - s_all[t]))
+            grad_h = grad_s[t] * sg[t] + (grad_v if soft_reset else grad_v * (1 - s_all[t]))
             grad_x[t] = gamma * grad_h
             grad_v = beta * grad_h
         return grad_x, None, None, None, None, None, None, None
+
+
+FUSED_KERNELS = True  # False: every neuron runs the torch loop (bench/student_latency.py compares the two)
+
+
+def _fusable(x: torch.Tensor) -> bool:
+    """Whether ``snn.kernels`` runs the neuron on ``x``: a contiguous float32 CPU tensor, unless switched off."""
+    return FUSED_KERNELS and x.device.type == "cpu" and x.dtype == torch.float32 and x.is_contiguous()
 
 
 class MultiStep(nn.Module):

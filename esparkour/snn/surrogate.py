@@ -7,6 +7,14 @@ import math
 import torch
 
 
+def slope(x: torch.Tensor, kind: str, alpha: float) -> torch.Tensor:
+    """The surrogate's derivative at ``x``: the gradient a spike passes back in place of the step's."""
+    if kind == "sigmoid":  # d/dx sigmoid(a x)
+        s = torch.sigmoid(alpha * x)
+        return alpha * s * (1 - s)
+    return alpha / 2 / (1 + (math.pi / 2 * alpha * x) ** 2)  # atan: d/dx (1/pi) atan(pi/2 a x)
+
+
 class _Spike(torch.autograd.Function):
     @staticmethod
     def forward(ctx, x: torch.Tensor, alpha: float, kind: str) -> torch.Tensor:
@@ -17,13 +25,7 @@ class _Spike(torch.autograd.Function):
     @staticmethod
     def backward(ctx, grad: torch.Tensor):
         (x,) = ctx.saved_tensors
-        a = ctx.alpha
-        if ctx.kind == "sigmoid":  # d/dx sigmoid(a x)
-            s = torch.sigmoid(a * x)
-            g = a * s * (1 - s)
-        else:  # atan: d/dx (1/pi) atan(pi/2 a x)
-            g = a / 2 / (1 + (math.pi / 2 * a * x) ** 2)
-        return grad * g, None, None
+        return grad * slope(x, ctx.kind, ctx.alpha), None, None
 
 
 SURROGATES = {"sigmoid": 4.0, "atan": 2.0}  # name -> spikingjelly's default alpha
