@@ -4,10 +4,11 @@ seed: 0
 num_envs: 512
 timestep: 4
 threads: 1
-checkpoint: runs/train-teacher/full19/model_6980.pt
+checkpoint: models/teacher/model.pt
 resume: false
 terrain:
   types:
+  - gap
   - gap
   - step
   - hurdle
@@ -145,8 +146,8 @@ env:
     feet_edge: -1.0
     only_positive: true
   curriculum:
-    enabled: true
-    max_init_level: 5
+    enabled: false
+    max_init_level: 7
     promote_fraction: 0.8
     demote_fraction: 0.4
     fixed_level: -1
@@ -177,6 +178,7 @@ env:
     - 0.75
     - 11.0
     scandot_offset: 0.3
+    scandot_ceiling: 1.0
     clip: 100.0
   termination:
     max_roll_pitch: 1.5
@@ -257,7 +259,7 @@ record:
   steps: 500
 teacher: null
 teacher_training:
-  iterations: 8000
+  iterations: 10000
   num_steps_per_env: 24
   save_interval: 20
   actor_hidden:
@@ -306,6 +308,7 @@ student:
   memory_frames: 20
   memory_radius: 0.05
   memory_prior: 0.1
+  scan_ceiling: 1.0
 neuron:
   kind: if
   v_threshold: 1.0
@@ -318,7 +321,7 @@ neuron:
   detach_reset: true
 distill:
   warmup_iterations: 100
-  dagger_iterations: 900
+  dagger_iterations: 700
   mixing_iterations: 300
   num_steps_per_env: 24
   learning_rate: 0.001
@@ -326,14 +329,14 @@ distill:
   actor_updates: 8
   actor_buffer: 100
   actor_own_inputs: true
-  vision_updates: 2
-  vision_batch: 64
+  vision_updates: 4
+  vision_batch: 128
   vision_buffer: 30
   vision_sequence: 1
   end_to_end: false
   save_interval: 20
-  pretrain_frames: 0
-  pretrain_epochs: 6
+  pretrain_frames: 32000
+  pretrain_epochs: 5
   pretrain_learning_rate: 0.003
   pretrain_firing_rate: 0.1
 pipeline:
