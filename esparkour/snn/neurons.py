@@ -82,7 +82,7 @@ class _MultiStepNeuron(torch.autograd.Function):
         dL/dH[t] = dL/dS[t] * sg'(H[t] - v_th) + dL/dV[t] * dV[t]/dH[t]
         dV[t]/dH[t] = 1 - S[t] (hard reset) or 1 (soft reset);  dL/dV[t-1] = beta dL/dH[t];  dL/dX[t] = gamma dL/dH[t]
     which is what autograd computes for the loop (checked against spikingjelly in the tests). On a contiguous
-    float32 CPU tensor both passes run fused in ``snn.kernels``, which keep S[t] and the surrogate's slope instead.
+    float32 CPU tensor both passes run fused in ``snn.kernels``, the backward computing the surrogate's slope in its pass.
     """
 
     @staticmethod
