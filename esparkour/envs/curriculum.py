@@ -23,8 +23,8 @@ class CurriculumConfig:
     rehearsal_fraction: float = 0.0
     # with the curriculum off (and no fixed level): every episode end draws the robot a new level in 0..max_init_level
     # and a new column of its terrain type, so that a few robots see many tracks. Distillation's 32 robots otherwise
-    # drove the same 32 tracks all run long, and its encoders fitted what they saw 0.68 of the way (R^2) but the
-    # later frames of those same robots only 0.39 (``reports.encoder_fit``)
+    # drove the same 32 tracks all run long, and an event encoder fitted their frames to R^2 0.72 but the
+    # later frames of those same robots only to 0.41 (``reports.encoder_fit``)
     resample: bool = False
 
 
