@@ -3,7 +3,7 @@
 In one run: (0) the cnn SNN encoder's training cost per frame (forward and backward of a 64-frame
 batch of T time-bin maps) as ``Encoder`` runs it, with each conv + avgpool pair fused into one strided
 convolution and the neurons in ``snn.kernels``; layer by layer as defined (``encoder.net``); and with the neurons'
-torch loop (``neurons.FUSED_KERNELS = False``); (a) for each encoder (cnn, mlp, resnet18) and kind (SNN, ANN), the median latency of
+torch loop (``neurons.fused_kernels(False)``); (a) for each encoder (cnn, mlp, resnet18) and kind (SNN, ANN), the median latency of
 one camera-frame update (encoder + GRU) plus one actor step for a single robot; (b) for 32 envs with
 the event camera on (T time-bin maps, as event_snn sees them), env steps/s of DAgger iterations (teacher labels, student forward and
 backward, env stepping) against bare VecEnv stepping of the same env. Last line JSON.
@@ -26,8 +26,7 @@ from esparkour.policies.encoders import build_encoder
 from esparkour.policies.student import Student, StudentConfig
 from esparkour.sensors.camera import CameraConfig, ground_in_view
 from esparkour.sensors.suite import SensorConfig
-from esparkour.snn import neurons
-from esparkour.snn.neurons import NeuronConfig
+from esparkour.snn.neurons import NeuronConfig, fused_kernels
 from esparkour.world.physics import SimConfig
 from esparkour.world.robot import RobotConfig
 from esparkour.world.terrain import TerrainConfig
@@ -70,14 +69,11 @@ def encoder_training_ms(fused: bool, repeats: int, kernels: bool = True, batch: 
     run = encoder if fused else encoder.net
     x = (torch.rand(TIMESTEPS, batch, 2, 58, 87) < 0.05).float()
     times = []
-    neurons.FUSED_KERNELS = kernels
-    try:
+    with fused_kernels(kernels):
         for _ in range(repeats + 1):
             t = time.perf_counter()
             run(x).square().mean().backward()
             times.append(time.perf_counter() - t)
-    finally:
-        neurons.FUSED_KERNELS = True
     return statistics.median(times[1:]) * 1e3 / batch
 
 

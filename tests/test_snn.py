@@ -33,7 +33,7 @@ def test_neurons_match_spikingjelly(kind, soft):
 @pytest.mark.parametrize("soft", [False, True])
 @pytest.mark.parametrize("surrogate", ["sigmoid", "atan"])
 def test_the_fused_cpu_neuron_computes_what_the_torch_loop_does(kind, soft, surrogate):
-    from esparkour.snn import neurons
+    from esparkour.snn.neurons import fused_kernels
 
     neuron = SpikingNeuron(NeuronConfig(kind=kind, soft_reset=soft, surrogate=surrogate))
     x = (torch.randn(4, 64, 33, generator=torch.Generator().manual_seed(0)) * 1.5).requires_grad_(True)
@@ -42,12 +42,9 @@ def test_the_fused_cpu_neuron_computes_what_the_torch_loop_does(kind, soft, surr
     out = neuron(x)  # numba kernels
     membrane = neuron.last_membrane
     (out * weights).sum().backward()
-    neurons.FUSED_KERNELS = False
-    try:
+    with fused_kernels(False):
         out_loop = neuron(x_loop)
         (out_loop * weights).sum().backward()
-    finally:
-        neurons.FUSED_KERNELS = True
     assert torch.equal(out, out_loop) and 0.05 < out.mean() < 0.95, "the same spikes, and some of each"
     assert torch.allclose(membrane, neuron.last_membrane, atol=1e-6)
     assert x.grad.abs().max() > 0.1 and torch.allclose(x.grad, x_loop.grad, atol=1e-6)

@@ -46,17 +46,25 @@ class TerrainCurriculum:
         if cfg.fixed_level >= 0:
             self.level = np.full(num_envs, cfg.fixed_level, dtype=np.int64)
         else:
-            self.level = rng.integers(0, min(cfg.max_init_level, num_levels - 1) + 1, num_envs)
+            self.level = self._initial_levels(num_envs)
         self.col = np.arange(num_envs) % self.num_cols  # spread robots evenly over the terrain types
 
     @property
     def active(self) -> bool:
         return self.cfg.enabled and self.cfg.fixed_level < 0
 
+    @property
+    def resampling(self) -> bool:
+        """A frozen curriculum (not an evaluation's fixed level) that redraws level and track at episode ends."""
+        return self.cfg.resample and not self.cfg.enabled and self.cfg.fixed_level < 0
+
+    def _initial_levels(self, count: int) -> np.ndarray:
+        return self.rng.integers(0, min(self.cfg.max_init_level, self.num_levels - 1) + 1, count)
+
     def update(self, ids: np.ndarray, distance: np.ndarray, expected: np.ndarray, fell: np.ndarray) -> None:
         """Move robots ``ids`` whose episodes just ended; past the top level they go to a random level."""
-        if self.cfg.resample and self.cfg.fixed_level < 0 and not self.cfg.enabled and len(ids):
-            self.level[ids] = self.rng.integers(0, min(self.cfg.max_init_level, self.num_levels - 1) + 1, len(ids))
+        if self.resampling and len(ids):
+            self.level[ids] = self._initial_levels(len(ids))
             pick = (self.rng.random(len(ids)) * self._same_type_count[self.col[ids]]).astype(np.int64)
             self.col[ids] = self._same_type[self.col[ids], pick]
         if not self.active or len(ids) == 0:

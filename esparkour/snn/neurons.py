@@ -11,6 +11,7 @@ LIFNode(tau, decay_input=True) is beta = 1 - 1/tau, gamma = 1/tau.
 
 from __future__ import annotations
 
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import torch
@@ -126,7 +127,19 @@ class _MultiStepNeuron(torch.autograd.Function):
         return grad_x, None, None, None, None, None, None, None
 
 
-FUSED_KERNELS = True  # False: every neuron runs the torch loop (bench/student_latency.py compares the two)
+FUSED_KERNELS = True  # False: every neuron runs the torch loop (``fused_kernels``)
+
+
+@contextmanager
+def fused_kernels(enabled: bool):
+    """Run the neurons in ``snn.kernels`` (True) or in the torch loop (False) inside the block: what
+    bench/student_latency.py and the tests compare."""
+    global FUSED_KERNELS
+    before, FUSED_KERNELS = FUSED_KERNELS, enabled
+    try:
+        yield
+    finally:
+        FUSED_KERNELS = before
 
 
 def _fusable(x: torch.Tensor) -> bool:
