@@ -77,7 +77,7 @@ def test_pretraining_needs_a_batch_of_frames_to_train_on():
         _dagger(pretrain_frames=10, vision_batch=64)
 
 
-def test_distill_pretrains_once_and_a_resume_from_its_checkpoint_starts_warm_up(tmp_path):
+def test_distill_pretrains_the_actor_and_the_encoder_once_and_a_resume_from_its_checkpoint_starts_warm_up(tmp_path):
     from tests.test_recording import _tiny_teacher
 
     teacher = _tiny_teacher(tmp_path)
@@ -85,18 +85,22 @@ def test_distill_pretrains_once_and_a_resume_from_its_checkpoint_starts_warm_up(
               "distill.dagger_iterations=0", "distill.num_steps_per_env=5", "distill.vision_batch=8", "student.hidden=32",
               "student.actor_hidden=[32]", "record.mcap=false", "record.rerun=false"]
     run = tmp_path / "distill"
-    out = subprocess.run([*common, "distill.pretrain_frames=24", "distill.pretrain_epochs=2", f"hydra.run.dir={run}"],
+    phases = ["distill.pretrain_frames=24", "distill.actor_pretrain_iterations=2", "distill.actor_pretrain_envs=3",
+              "distill.actor_pretrain_batch=8"]
+    out = subprocess.run([*common, *phases, "distill.pretrain_epochs=2", f"hydra.run.dir={run}"],
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert "pretrain epoch 2/2" in out.stdout
+    assert "pretrain epoch 2/2" in out.stdout and "actor pretrain: 3 robots without a camera" in out.stdout
     report = json.loads((run / "pretrain.json").read_text())
     assert report["frames"] == 24 and report["held_out_frames"] == 2 and report["env_steps"] > 0
+    actor = json.loads((run / "actor_pretrain.json").read_text())
+    assert actor["env_steps"] == 2 * 5 * 3 and len((run / "actor_pretrain.csv").read_text().splitlines()) == 1 + 2
     _, pretrained = load_student(run / "pretrained.pt")
-    assert pretrained["iter"] == -1 and pretrained["infos"]["env_steps"] == report["env_steps"]
-    resumed = subprocess.run([*common, "distill.pretrain_frames=24", f"checkpoint={run / 'pretrained.pt'}",
+    assert pretrained["iter"] == -1 and pretrained["infos"]["env_steps"] == report["env_steps"] + actor["env_steps"]
+    resumed = subprocess.run([*common, *phases, f"checkpoint={run / 'pretrained.pt'}",
                               f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
-    assert "pretrain epoch" not in resumed.stdout and "iterations 0..0" in resumed.stdout
+    assert "pretrain:" not in resumed.stdout and "iterations 0..0" in resumed.stdout
 
 
 def test_encoder_fit_scores_variants_on_shared_frames_and_names_a_malformed_variant(tmp_path, capsys):

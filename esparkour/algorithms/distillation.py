@@ -56,6 +56,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from esparkour.algorithms.actor_pretraining import mix_actions
 from esparkour.algorithms.replay import ReplayBuffer
 from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, pretrain_encoder
 from esparkour.envs.observations import PROPRIO_DIM
@@ -88,6 +89,14 @@ class DistillConfig:
     pretrain_epochs: int = 6
     pretrain_learning_rate: float = 3.0e-3
     pretrain_firing_rate: float = 0.1  # a spiking encoder is first scaled to fire at this rate (snn.calibration; 0: not)
+    # phase A (algorithms.actor_pretraining): the actor alone, DAgger on the true observation of robots without a
+    # camera, before phase 0 (0 iterations: off)
+    actor_pretrain_iterations: int = 0
+    actor_pretrain_envs: int = 256
+    actor_pretrain_mixing: int = 40  # iterations over which the teacher's share falls from 1 to 0
+    actor_pretrain_updates: int = 8
+    actor_pretrain_batch: int = 2048
+    actor_pretrain_buffer: int = 40  # iterations of observations and labels those updates draw from
 
     @property
     def iterations(self) -> int:
@@ -249,6 +258,13 @@ class DAgger:
             raise ValueError(f"distill.vision_sequence={cfg.vision_sequence} frames exceeds the {frames_per_robot} "
                              f"frames per robot that distill.vision_buffer={cfg.vision_buffer} iterations hold")
         self.ended_since_frame = torch.zeros(n, dtype=torch.bool)  # robots whose episode ended since the last camera frame
+        if cfg.iterations < 1:
+            raise ValueError(f"distill.warmup_iterations={cfg.warmup_iterations} + distill.dagger_iterations={cfg.dagger_iterations}: "
+                             "choose at least one iteration in all")
+        actor_keys = {k: getattr(cfg, f"actor_pretrain_{k}") for k in ("envs", "mixing", "updates", "batch", "buffer")}
+        if cfg.actor_pretrain_iterations < 0 or (cfg.actor_pretrain_iterations > 0 and min(actor_keys.values()) < 1):
+            raise ValueError(f"distill.actor_pretrain_iterations={cfg.actor_pretrain_iterations}: choose 0 (off), or more with "
+                             + ", ".join(f"distill.actor_pretrain_{k}={v}" for k, v in actor_keys.items()) + " each >= 1")
         if cfg.pretrain_frames < 0 or (cfg.pretrain_frames > 0 and (
                 cfg.pretrain_epochs < 1 or cfg.pretrain_frames - held_out_frames(cfg.pretrain_frames, PRETRAIN_HOLDOUT) < cfg.vision_batch)):
             raise ValueError(f"distill.pretrain_frames={cfg.pretrain_frames}, pretrain_epochs={cfg.pretrain_epochs}: choose 0 (off) or enough "
@@ -305,9 +321,8 @@ class DAgger:
             yaw_loss += errors["yaw_mse"].mean().item()
             scan_loss += errors["scandot_mse"].mean().item() if "scandot_mse" in errors else 0.0
             scan_variance += ((scandots - scandots.mean(0)) ** 2).mean().item()  # the scan loss of the best constant guess
-            teacher_acts = torch.from_numpy(self.rng.random(n) < beta)
+            executed, teacher_acts = mix_actions(self.rng, beta, target, student_action)
             teacher_acted += int(teacher_acts.sum())
-            executed = torch.where(teacher_acts[:, None], target, student_action.detach())
             self.last_executed = (executed, target, student_action.detach(), teacher_acts)
             self.obs, rewards, dones, extras = self.env.step(executed)
             self.policy.after_step(executed, rewards, extras)

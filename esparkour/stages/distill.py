@@ -3,9 +3,11 @@
 Writes ``model_N.pt`` / ``latest.pt`` (student weights, optimiser, iteration, the student, neuron
 and sensor configs), ``metrics.csv`` / ``.json`` and ``training_curves.png`` to the run directory;
 ``resume=true`` or ``checkpoint=PATH`` continues a run with the same optimiser state. With
-``distill.pretrain_frames`` > 0 the encoder is first fitted to teacher-driven frames (phase 0,
-``algorithms.vision_pretraining``): its held-out fit goes to ``pretrain.json``, and ``pretrained.pt`` is the
-checkpoint a resume starts warm-up from. At the end it
+``distill.actor_pretrain_iterations`` > 0 the actor is first fitted to the teacher by DAgger on robots without a
+camera (phase A, ``algorithms.actor_pretraining``; ``actor_pretrain.csv`` / ``.json``), and with
+``distill.pretrain_frames`` > 0 the encoder to teacher-driven frames (phase 0, ``algorithms.vision_pretraining``):
+its held-out fit goes to ``pretrain.json``. ``pretrained.pt`` is the checkpoint after them, which a resume starts
+warm-up from. At the end it
 also writes ``model.pt``, the same without the optimiser (a third of the size): the file to ship.
 """
 
@@ -19,6 +21,7 @@ from pathlib import Path
 import torch
 from omegaconf import DictConfig, OmegaConf, open_dict
 
+from esparkour.algorithms.actor_pretraining import pretrain_actor
 from esparkour.algorithms.checkpoint import check_match, load_checkpoint, save_atomic
 from esparkour.algorithms.distillation import DAgger
 from esparkour.algorithms.teacher import load_teacher_policy
@@ -32,6 +35,7 @@ from esparkour.stages.common import DEFAULT_TEACHER, config_snapshot, latest_che
 
 COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss", "scan_loss",
            "scan_variance", "actor_loss", "vision_loss"]
+ACTOR_PRETRAIN_COLUMNS = ["iteration", "env_steps", "wall_s", "beta", "teacher_fraction", "actor_loss"]
 
 
 def student_sensors(cfg: DictConfig) -> DictConfig:
@@ -41,6 +45,15 @@ def student_sensors(cfg: DictConfig) -> DictConfig:
         cfg.sensors.events = cfg.student.input == "events"
         cfg.sensors.depth = cfg.student.input == "depth"
         cfg.sensors.event_bins = int(cfg.timestep) if cfg.student.input_coding == "time_bins" else 0
+    return cfg
+
+
+def without_sensors(cfg: DictConfig) -> DictConfig:
+    """The same config with no camera: phase A's robots, which act on the teacher's observation alone."""
+    cfg = cfg.copy()
+    with open_dict(cfg):
+        cfg.sensors.events = cfg.sensors.depth = False
+        cfg.sensors.event_bins = 0
     return cfg
 
 
@@ -96,10 +109,17 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         save_atomic(state, out / "latest.pt")
         return state
 
-    if payload is None and dcfg.pretrain_frames > 0:  # phase 0; a resume, from pretrained.pt on, never repeats it
+    if payload is None and dcfg.actor_pretrain_iterations > 0:  # phase A; a resume, from pretrained.pt on, never repeats it
+        actor_log = CsvLog(out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names])
+        pretrained = pretrain_actor(make_env(without_sensors(cfg), dcfg.actor_pretrain_envs), teacher, student, dcfg,
+                                    dagger.rng, dagger.generator, lambda row: actor_log.append([row]))
+        (out / "actor_pretrain.json").write_text(json.dumps(pretrained, indent=1))
+        env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
+    if payload is None and dcfg.pretrain_frames > 0:  # phase 0
         pretrained = dagger.pretrain()
         (out / "pretrain.json").write_text(json.dumps(pretrained, indent=1))
-        env_steps, wall = pretrained["env_steps"], pretrained["seconds"]
+        env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
+    if payload is None and (dcfg.actor_pretrain_iterations > 0 or dcfg.pretrain_frames > 0):
         save("pretrained.pt", env_steps, wall)
     print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
           f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
