@@ -282,12 +282,15 @@ def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
     actor_on = student.actor_on
     student.actor_on = lambda x: seen.append(x.clone()) or actor_on(x)
     with torch.no_grad():
-        for oracle in ("none", "yaw", "yaw_scandots"):
+        for oracle in ("none", "yaw", "yaw_scandots", "track_axis"):
             StudentPolicy(student, env, oracle)(obs)
-    none, yaw, both = seen
+    none, yaw, both, axis = seen
     assert not torch.allclose(none[:, 6:8], torch.tensor(2.5)), "by default the actor sees the predicted yaw"
     assert torch.all(yaw[:, 6:8] == 2.5) and torch.equal(yaw[:, 53:], none[:, 53:]), "yaw: privileged yaw, estimated scandots"
     assert torch.equal(both, obs["policy"]), "yaw_scandots: the teacher's own observation"
+    assert torch.allclose(axis[:, 6:8], -obs["heading"].expand(-1, 2)) and torch.equal(axis[:, 53:], none[:, 53:]), \
+        "track_axis: the yaw to goals straight down the track, estimated scandots"
+    assert obs["heading"].abs().max() > 0, "a heading that tells the yaw from zero"
     with pytest.raises(ValueError, match="student_oracle"):
         StudentPolicy(student, env, "scandots")
 

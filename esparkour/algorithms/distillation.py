@@ -145,7 +145,7 @@ def scandots_in_view(env) -> np.ndarray:
     return ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height)
 
 
-ORACLES = ("none", "yaw", "yaw_scandots")
+ORACLES = ("none", "yaw", "yaw_scandots", "track_axis")
 
 
 class StudentPolicy:
@@ -153,7 +153,9 @@ class StudentPolicy:
 
     ``oracle`` is a diagnostic that tells which of the student's estimates fails it: ``yaw`` hands the
     actor the privileged yaw instead of the predicted one, ``yaw_scandots`` the scandots as well (the
-    actor alone on the teacher's observation). Training always uses ``none``.
+    actor alone on the teacher's observation). ``track_axis`` is no oracle but a baseline for the yaw estimate: it
+    hands the actor the yaw towards goals straight down the track (the heading's negative, both entries), which needs
+    no vision. Training always uses ``none``.
 
     ``track_errors`` keeps, per robot and episode, the mean squared error of the yaw estimate and (for a
     scandot latent) of the scandot estimate against the privileged truth, and hands them out with the
@@ -198,7 +200,10 @@ class StudentPolicy:
                 self.actor_input = self.actor_input.detach()
             return self.student.actor_on(self.actor_input)
         latent = self.student.privileged_target(obs["policy"])[:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.student.scan(self.state)
-        return self.student.actor_on(torch.cat([proprio, latent], 1))  # proprio still holds the privileged yaw
+        if self.oracle == "track_axis":
+            proprio = proprio.clone()
+            proprio[:, YAW_SLICE] = wrap(-heading)
+        return self.student.actor_on(torch.cat([proprio, latent], 1))  # otherwise proprio still holds the privileged yaw
 
     def _track_errors(self, obs) -> None:
         with torch.no_grad():
