@@ -23,8 +23,11 @@ teacher_training:
     num_learning_epochs: 2
 distill:  # the shipped student's recipe (models/student/event_snn/README.md)
   warmup_iterations: 100
-  dagger_iterations: 700
-  mixing_iterations: 300
+  dagger_iterations: 400
+  mixing_iterations: 200
+  # phase A: the actor alone on 256 robots without a camera, about 9 min on one core; its actor on the true yaw and
+  # scandots cleared 62-97 % of level-3 obstacles, against 44-100 % for the student it replaced (session 11)
+  actor_pretrain_iterations: 200
   vision_updates: 4
   vision_batch: 128
   # phase 0: 32000 teacher-driven frames (2.6 GB of event frames in memory), 5 passes, about 12 min on one core;

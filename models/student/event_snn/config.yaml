@@ -151,6 +151,7 @@ env:
     demote_fraction: 0.4
     fixed_level: -1
     rehearsal_fraction: 0.15
+    resample: false
   randomization:
     friction:
     - 0.4
@@ -177,6 +178,7 @@ env:
     - 0.75
     - 11.0
     scandot_offset: 0.3
+    scandot_ceiling: 1.0
     clip: 100.0
   termination:
     max_roll_pitch: 1.5
@@ -261,7 +263,7 @@ record:
   every_steps: 1
   every_iterations: 100
   steps: 250
-teacher: null
+teacher: models/teacher/model.pt
 teacher_training:
   iterations: 3000
   num_steps_per_env: 24
@@ -276,7 +278,7 @@ teacher_training:
   - 128
   activation: elu
   init_noise_std: 0.5
-  max_noise_std: null
+  max_noise_std: 0.6
   obs_normalization: true
   ppo:
     learning_rate: 0.0002
@@ -312,6 +314,7 @@ student:
   memory_frames: 20
   memory_radius: 0.05
   memory_prior: 0.1
+  scan_ceiling: 1.0
 neuron:
   kind: if
   v_threshold: 1.0
@@ -324,8 +327,8 @@ neuron:
   detach_reset: true
 distill:
   warmup_iterations: 100
-  dagger_iterations: 700
-  mixing_iterations: 300
+  dagger_iterations: 400
+  mixing_iterations: 200
   num_steps_per_env: 24
   learning_rate: 0.001
   max_grad_norm: 1.0
@@ -342,6 +345,12 @@ distill:
   pretrain_epochs: 5
   pretrain_learning_rate: 0.003
   pretrain_firing_rate: 0.1
+  actor_pretrain_iterations: 200
+  actor_pretrain_envs: 256
+  actor_pretrain_mixing: 40
+  actor_pretrain_updates: 8
+  actor_pretrain_batch: 2048
+  actor_pretrain_buffer: 40
 pipeline:
   students:
   - event_snn
@@ -362,4 +371,5 @@ evaluate:
   episodes: 32
   speed: 1.0
   terrain_seed: 1000
+  layouts: 4
   student_oracle: none
