@@ -17,6 +17,8 @@ end-to-end step the actor takes ``actor_updates`` cheap steps on teacher observa
 from the last ``actor_buffer`` iterations (dataset aggregation, as DAgger's name says). With
 ``actor_own_inputs`` each step also fits the same labels from what the student itself saw then, its
 estimated yaw and scandots: the actor learns to act on the estimates it will be given, errors and all.
+Phase A (``algorithms.actor_pretraining``, run by the stage) gives the actor most of its steps before this, on
+robots without a camera.
 
 Why ``vision_updates``: one window of 32 robots holds only about 160 camera frames, and they are
 alike, so the encoder learned almost nothing of the terrain in a thousand iterations (scandot MSE
