@@ -23,15 +23,9 @@ import numpy as np
 import torch
 from torch import nn
 
+from esparkour.algorithms.distillation import mix_actions, optimiser_step, teacher_share
 from esparkour.algorithms.replay import ReplayBuffer
 from esparkour.policies.student import Student
-
-
-def mix_actions(rng: np.random.Generator, beta: float, teacher: torch.Tensor, student: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """Who acts, drawn per robot: the teacher with probability ``beta``, else the student. Returns the executed actions
-    and which robots the teacher drove."""
-    teacher_acts = torch.from_numpy(rng.random(len(teacher)) < beta)
-    return torch.where(teacher_acts[:, None], teacher, student.detach()), teacher_acts
 
 
 def pretrain_actor(env, teacher: nn.Module, student: Student, cfg, rng: np.random.Generator, generator: torch.Generator,
@@ -47,7 +41,7 @@ def pretrain_actor(env, teacher: nn.Module, student: Student, cfg, rng: np.rando
     started, row = time.perf_counter(), {}
     log(f"[distill] actor pretrain: {n} robots without a camera, {cfg.actor_pretrain_iterations} iterations")
     for iteration in range(cfg.actor_pretrain_iterations):
-        beta = max(0.0, 1.0 - iteration / max(1, cfg.actor_pretrain_mixing))
+        beta = teacher_share(iteration, 0, cfg.actor_pretrain_mixing)
         teacher_acted = 0
         with torch.no_grad():
             for _ in range(steps):
@@ -61,17 +55,14 @@ def pretrain_actor(env, teacher: nn.Module, student: Student, cfg, rng: np.rando
         for _ in range(cfg.actor_pretrain_updates):
             batch = memory.sample(cfg.actor_pretrain_batch)
             step_loss = torch.mean((student.actor_on(batch["obs"]) - batch["label"]) ** 2)
-            optimizer.zero_grad(set_to_none=True)
-            step_loss.backward()
-            nn.utils.clip_grad_norm_(student.actor.parameters(), cfg.max_grad_norm)
-            optimizer.step()
+            optimiser_step(optimizer, step_loss, student.actor.parameters(), cfg.max_grad_norm)
             loss += step_loss.item() / cfg.actor_pretrain_updates
-        stats = env.drain_episode_stats()
+        success = {kind: s["success"] for kind, s in env.drain_episode_stats().items() if s["episodes"]}
         row = {"iteration": iteration, "env_steps": (iteration + 1) * steps * n, "wall_s": round(time.perf_counter() - started, 1),
                "beta": round(beta, 4), "teacher_fraction": round(teacher_acted / (steps * n), 4), "actor_loss": round(loss, 5),
-               **{f"success_{kind}": round(s["success"], 3) for kind, s in stats.items() if s["episodes"]}}
+               **{f"success_{kind}": round(rate, 3) for kind, rate in success.items()}}
         if on_iteration is not None:
             on_iteration(row)
         log(f"[distill] actor pretrain: it {iteration:>4}  beta {beta:.2f}  actor loss {loss:.4f}  success "
-            + " ".join(f"{kind}={s['success']:.2f}" for kind, s in stats.items() if s["episodes"]))
+            + " ".join(f"{kind}={rate:.2f}" for kind, rate in success.items()))
     return {**row, "robots": n, "seconds": round(time.perf_counter() - started, 1)}

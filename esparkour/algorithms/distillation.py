@@ -58,7 +58,6 @@ import numpy as np
 import torch
 from torch import nn
 
-from esparkour.algorithms.actor_pretraining import mix_actions
 from esparkour.algorithms.replay import ReplayBuffer
 from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, pretrain_encoder
 from esparkour.envs.observations import PROPRIO_DIM
@@ -148,6 +147,29 @@ def scandots_in_view(env) -> np.ndarray:
 
 
 ORACLES = ("none", "yaw", "yaw_scandots", "track_axis")
+
+
+def teacher_share(iteration: int, warmup: int, mixing: int) -> float:
+    """Probability that the teacher acts (beta): 1 for ``warmup`` iterations, then falling linearly to 0 over ``mixing``."""
+    if iteration < warmup:
+        return 1.0
+    return max(0.0, 1.0 - (iteration - warmup) / max(1, mixing))
+
+
+def mix_actions(rng: np.random.Generator, beta: float, teacher: torch.Tensor, student: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Who acts, drawn per robot: the teacher with probability ``beta``, else the student. Returns the executed actions
+    and which robots the teacher drove."""
+    teacher_acts = torch.from_numpy(rng.random(len(teacher)) < beta)
+    return torch.where(teacher_acts[:, None], teacher, student.detach()), teacher_acts
+
+
+def optimiser_step(optimizer: torch.optim.Optimizer, loss: torch.Tensor, parameters, max_grad_norm: float) -> None:
+    """One clipped step on ``loss``; parameters without a gradient keep their Adam state untouched."""
+    parameters = list(parameters)
+    optimizer.zero_grad(set_to_none=True)
+    loss.backward()
+    nn.utils.clip_grad_norm_(parameters, max_grad_norm)
+    optimizer.step()
 
 
 class StudentPolicy:
@@ -291,10 +313,7 @@ class DAgger:
 
     def beta(self, iteration: int) -> float:
         """Probability that the teacher acts."""
-        c = self.cfg
-        if iteration < c.warmup_iterations:
-            return 1.0
-        return max(0.0, 1.0 - (iteration - c.warmup_iterations) / max(1, c.mixing_iterations))
+        return teacher_share(iteration, self.cfg.warmup_iterations, self.cfg.mixing_iterations)
 
     def step(self) -> dict[str, float]:
         """One iteration: collect with mixing, then one update. Returns its metrics."""
@@ -344,10 +363,7 @@ class DAgger:
                 "scan_variance": scan_variance / steps, "actor_loss": actor_loss, "vision_loss": vision_loss, "teacher_fraction": teacher_acted / (steps * n)}
 
     def _optimise(self, loss: torch.Tensor) -> None:
-        self.optimizer.zero_grad(set_to_none=True)  # parameters without a gradient keep their Adam state untouched
-        loss.backward()
-        nn.utils.clip_grad_norm_(self.student.parameters(), self.cfg.max_grad_norm)
-        self.optimizer.step()
+        optimiser_step(self.optimizer, loss, self.student.parameters(), self.cfg.max_grad_norm)
 
     def _actor_update(self) -> float:
         """One actor-only step on a window-sized batch of buffered teacher observations (teacher yaw and scandots)

@@ -109,17 +109,17 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         save_atomic(state, out / "latest.pt")
         return state
 
-    if payload is None and dcfg.actor_pretrain_iterations > 0:  # phase A; a resume, from pretrained.pt on, never repeats it
-        actor_log = CsvLog(out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names])
-        pretrained = pretrain_actor(make_env(without_sensors(cfg), dcfg.actor_pretrain_envs), teacher, student, dcfg,
-                                    dagger.rng, dagger.generator, lambda row: actor_log.append([row]))
-        (out / "actor_pretrain.json").write_text(json.dumps(pretrained, indent=1))
-        env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
-    if payload is None and dcfg.pretrain_frames > 0:  # phase 0
-        pretrained = dagger.pretrain()
-        (out / "pretrain.json").write_text(json.dumps(pretrained, indent=1))
-        env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
-    if payload is None and (dcfg.actor_pretrain_iterations > 0 or dcfg.pretrain_frames > 0):
+    if payload is None and (dcfg.actor_pretrain_iterations > 0 or dcfg.pretrain_frames > 0):  # a resume never repeats them
+        if dcfg.actor_pretrain_iterations > 0:  # phase A
+            actor_log = CsvLog(out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names])
+            pretrained = pretrain_actor(make_env(without_sensors(cfg), dcfg.actor_pretrain_envs), teacher, student, dcfg,
+                                        dagger.rng, dagger.generator, lambda row: actor_log.append([row]))
+            (out / "actor_pretrain.json").write_text(json.dumps(pretrained, indent=1))
+            env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
+        if dcfg.pretrain_frames > 0:  # phase 0
+            pretrained = dagger.pretrain()
+            (out / "pretrain.json").write_text(json.dumps(pretrained, indent=1))
+            env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
         save("pretrained.pt", env_steps, wall)
     print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
           f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
