@@ -73,7 +73,7 @@ class EvaluateConfig:
     # tracks per terrain type, each driven by episodes / layouts robots: one layout is one draw of gap widths and
     # spacings, and on one track per type the teacher's level-3 gap success was 100 % on terrain 1000, 72 % on 2000
     layouts: int = 4
-    student_oracle: str = "none"  # diagnostic: yaw | yaw_scandots give a student the privileged yaw (and scandots); track_axis the yaw down the track
+    student_oracle: str = "none"  # diagnostic: yaw | yaw_scandots give a student the privileged yaw (and scandots); yaw_view_scandots the yaw and a scan memory fed the true scandots in view; track_axis the yaw down the track
 
 
 CONDITIONS = ["normal", "overexposed", "underexposed", "high_speed"]

@@ -284,12 +284,20 @@ def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
     with torch.no_grad():
         for oracle in ("none", "yaw", "yaw_scandots", "track_axis"):
             StudentPolicy(student, env, oracle)(obs)
-    none, yaw, both, axis = seen
+        view = StudentPolicy(student, env, "yaw_view_scandots")
+        view(obs)
+    none, yaw, both, axis, memory = seen
     assert not torch.allclose(none[:, 6:8], torch.tensor(2.5)), "by default the actor sees the predicted yaw"
     assert torch.all(yaw[:, 6:8] == 2.5) and torch.equal(yaw[:, 53:], none[:, 53:]), "yaw: privileged yaw, estimated scandots"
     assert torch.equal(both, obs["policy"]), "yaw_scandots: the teacher's own observation"
     assert torch.allclose(axis[:, 6:8], -obs["heading"].expand(-1, 2)) and torch.equal(axis[:, 53:], none[:, 53:]), \
         "track_axis: the yaw to goals straight down the track, estimated scandots"
+    in_view = view.student.scan_in_view
+    stored = view.state["memory_values"][:, :int(in_view.sum())]
+    assert torch.equal(stored, obs["policy"][:, 53:][:, in_view]), "yaw_view_scandots: the memory stores the true scandots in view"
+    assert torch.all(memory[:, 6:8] == 2.5) and torch.equal(memory[:, 53:], Student.scan(view.state)), \
+        "yaw_view_scandots: privileged yaw, the memory's scandots"
+    assert not torch.allclose(memory[:, 53:], none[:, 53:]), "the memory reads the stored truth, not the estimate"
     assert obs["heading"].abs().max() > 0, "a heading that tells the yaw from zero"
     with pytest.raises(ValueError, match="student_oracle"):
         StudentPolicy(student, env, "scandots")

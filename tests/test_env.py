@@ -197,6 +197,20 @@ def test_a_resampling_frozen_curriculum_moves_robots_over_tracks_of_their_own_ty
     assert np.array_equal(still.level, before[0]) and np.array_equal(still.col, before[1]), "without resample a frozen robot stays"
 
 
+def test_min_init_level_keeps_a_frozen_curriculum_on_the_hard_levels():
+    from esparkour.envs.curriculum import TerrainCurriculum
+
+    cfg = CurriculumConfig(enabled=False, min_init_level=3, max_init_level=7, resample=True)
+    cur = TerrainCurriculum(cfg, 2000, 10, TYPES, np.random.default_rng(0))
+    drawn = [cur.level.copy()]
+    for _ in range(5):
+        cur.update(np.arange(2000), distance=np.zeros(2000), expected=np.full(2000, 10.0), fell=np.ones(2000, bool))
+        drawn.append(cur.level.copy())
+    assert set(np.concatenate(drawn).tolist()) == {3, 4, 5, 6, 7}, "start and resample both draw from 3..7 only"
+    with pytest.raises(ValueError, match="min_init_level=8"):
+        TerrainCurriculum(CurriculumConfig(min_init_level=8, max_init_level=7), 2, 10, TYPES, np.random.default_rng(0))
+
+
 def test_rehearsal_sends_a_share_of_robots_back_to_a_level_they_passed():
     from esparkour.envs.curriculum import TerrainCurriculum
 

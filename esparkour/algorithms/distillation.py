@@ -146,7 +146,7 @@ def scandots_in_view(env) -> np.ndarray:
     return ground_in_view(env.sensors.cfg.camera, env.scan_pattern, env.robot_cfg.spawn_height)
 
 
-ORACLES = ("none", "yaw", "yaw_scandots", "track_axis")
+ORACLES = ("none", "yaw", "yaw_scandots", "yaw_view_scandots", "track_axis")
 
 
 def teacher_share(iteration: int, warmup: int, mixing: int) -> float:
@@ -177,7 +177,9 @@ class StudentPolicy:
 
     ``oracle`` is a diagnostic that tells which of the student's estimates fails it: ``yaw`` hands the
     actor the privileged yaw instead of the predicted one, ``yaw_scandots`` the scandots as well (the
-    actor alone on the teacher's observation). ``track_axis`` is no oracle but a baseline for the yaw estimate: it
+    actor alone on the teacher's observation). ``yaw_view_scandots`` hands it the privileged yaw and has the scan memory
+    store the true scandots in view at each frame: the actor then sees what the memory makes of a perfect in-view
+    estimate, so what it loses against ``yaw_scandots`` is the memory's. ``track_axis`` is no oracle but a baseline for the yaw estimate: it
     hands the actor the yaw towards goals straight down the track (the heading's negative, both entries), which needs
     no vision. Training always uses ``none``.
 
@@ -194,8 +196,10 @@ class StudentPolicy:
     def __init__(self, student: Student, env, oracle: str = "none", track_errors: bool = False, detach_estimates: bool = False):
         if oracle not in ORACLES:
             raise ValueError(f"evaluate.student_oracle={oracle!r}; choose from {ORACLES}")
-        if oracle == "yaw_scandots" and not latent_holds_scandots(student, env):
-            raise ValueError("evaluate.student_oracle=yaw_scandots needs a student whose latent estimates the scandots")
+        if oracle in ("yaw_scandots", "yaw_view_scandots") and not latent_holds_scandots(student, env):
+            raise ValueError(f"evaluate.student_oracle={oracle} needs a student whose latent estimates the scandots")
+        if oracle == "yaw_view_scandots" and not student.cfg.scan_memory:
+            raise ValueError("evaluate.student_oracle=yaw_view_scandots needs a student with a scan memory (student.scan_memory=true)")
         self.student, self.env, self.oracle, self.detach_estimates = student, env, oracle, detach_estimates
         in_view = scandots_in_view(env)
         if student.cfg.scan_memory:
@@ -215,7 +219,8 @@ class StudentPolicy:
         self.state = self.student.move(self.state, obs["odometry"] * self.env.dt, heading)
         if self.fresh:
             self.state_before_frame = self.state["h"][0].detach()
-            self.state = self.student.see(obs[vision_group(self.student)], proprio, heading, self.state)
+            stored = self.student.privileged_target(obs["policy"])[:, PROPRIO_DIM:] if self.oracle == "yaw_view_scandots" else None
+            self.state = self.student.see(obs[vision_group(self.student)], proprio, heading, self.state, stored)
         if self.error_sums:
             self._track_errors(obs)
         if self.oracle == "none":

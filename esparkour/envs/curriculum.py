@@ -14,6 +14,8 @@ class CurriculumConfig:
 
     enabled: bool = True
     max_init_level: int = 5
+    # lowest level drawn at the start and by ``resample``: a fine-tune can spend its robots on the hard levels
+    min_init_level: int = 0
     promote_fraction: float = 0.8
     demote_fraction: float = 0.4
     fixed_level: int = -1  # >= 0 pins every robot to that level (evaluation); disables the curriculum
@@ -21,7 +23,7 @@ class CurriculumConfig:
     # policy that climbed past a level keeps solving it (the teacher at 4940 cleared 66 % of level-6 hurdles
     # and 6 % of level-3 ones, whose robots had all moved on)
     rehearsal_fraction: float = 0.0
-    # with the curriculum off (and no fixed level): every episode end draws the robot a new level in 0..max_init_level
+    # with the curriculum off (and no fixed level): every episode end draws the robot a new level in min_init_level..max_init_level
     # and a new column of its terrain type, so that a few robots see many tracks. Distillation's 32 robots otherwise
     # drove the same 32 tracks all run long, and an event encoder fitted their frames to R^2 0.72 but the
     # later frames of those same robots only to 0.41 (``reports.encoder_fit``)
@@ -41,6 +43,11 @@ class TerrainCurriculum:
         self._same_type_count = np.array([len(c) for c in same])
         if not 0.0 <= cfg.rehearsal_fraction <= 1.0:
             raise ValueError(f"env.curriculum.rehearsal_fraction={cfg.rehearsal_fraction}: choose a share in [0, 1]")
+        if not 0 <= cfg.min_init_level <= min(cfg.max_init_level, num_levels - 1):
+            raise ValueError(
+                f"env.curriculum.min_init_level={cfg.min_init_level}: choose a level in 0..max_init_level "
+                f"({min(cfg.max_init_level, num_levels - 1)})"
+            )
         if cfg.fixed_level >= num_levels:
             raise ValueError(f"level={cfg.fixed_level} but the terrain has levels 0..{num_levels - 1}")
         if cfg.fixed_level >= 0:
@@ -59,7 +66,7 @@ class TerrainCurriculum:
         return self.cfg.resample and not self.cfg.enabled and self.cfg.fixed_level < 0
 
     def _initial_levels(self, count: int) -> np.ndarray:
-        return self.rng.integers(0, min(self.cfg.max_init_level, self.num_levels - 1) + 1, count)
+        return self.rng.integers(self.cfg.min_init_level, min(self.cfg.max_init_level, self.num_levels - 1) + 1, count)
 
     def update(self, ids: np.ndarray, distance: np.ndarray, expected: np.ndarray, fell: np.ndarray) -> None:
         """Move robots ``ids`` whose episodes just ended; past the top level they go to a random level."""

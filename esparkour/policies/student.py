@@ -145,8 +145,11 @@ class Student(nn.Module):
             return frame.reshape(frame.shape[0], self.timesteps, self.in_channels, *INPUT_SHAPE[1:]).transpose(0, 1)
         return self._repeat(frame.reshape(frame.shape[0], self.in_channels, *INPUT_SHAPE[1:]))
 
-    def see(self, frame: torch.Tensor, proprio: torch.Tensor, heading: torch.Tensor, state: dict) -> dict:
-        """Update the recurrent state with a new camera frame (B, C*58*87 flat) and the heading (B, 1) at that frame."""
+    def see(self, frame: torch.Tensor, proprio: torch.Tensor, heading: torch.Tensor, state: dict,
+            stored: torch.Tensor | None = None) -> dict:
+        """Update the recurrent state with a new camera frame (B, C*58*87 flat) and the heading (B, 1) at that frame.
+        ``stored`` (B, K), if given, is what the scan memory stores of the scandots in view instead of the network's
+        estimates (an evaluation oracle that tells the memory's error from the estimate's)."""
         features = self.encoder(self.code_frames(frame)).mean(0)
         blind = proprio.clone()
         blind[:, YAW_SLICE] = 0.0  # the student never sees the privileged yaw
@@ -156,7 +159,7 @@ class Student(nn.Module):
         seen = {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:], "heading": heading}
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
             memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view],
-                                       seen["latent"][:, self.scan_in_view])
+                                       (seen["latent"] if stored is None else stored)[:, self.scan_in_view])
             seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
         return seen
 
