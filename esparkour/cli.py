@@ -26,7 +26,8 @@ STAGES: dict[str, tuple[str, str]] = {
     "sensor-preview": ("esparkour.stages.sensor_preview", "depth and event frames under each lighting condition"),
 }
 TOOLS = {"view": "open a run's Rerun recordings: esparkour view RUN_DIR",
-         "report": "aggregate a sweep into one table and one plot: esparkour report SWEEP_DIR"}
+         "report": "aggregate a sweep into one table and one plot: esparkour report SWEEP_DIR",
+         "average": "average the weights of one run's checkpoints: esparkour average OUT.pt CHECKPOINT ..."}
 USAGE_EXIT = 2
 
 
@@ -120,6 +121,10 @@ def main(argv: list[str] | None = None) -> None:
         from esparkour.reports.sweep import report
 
         sys.exit(report(rest))
+    if stage == "average":
+        from esparkour.algorithms.weight_average import average
+
+        sys.exit(average(rest))
     if stage not in STAGES:
         print(f"esparkour: error: unknown stage '{stage}' (choose from {', '.join([*STAGES, *TOOLS])})", file=sys.stderr)
         sys.exit(USAGE_EXIT)

@@ -22,8 +22,8 @@ def save_atomic(payload: dict[str, Any], path: str | Path) -> None:
     os.replace(tmp, path)
 
 
-def load_checkpoint(path: str | Path, kind: str, required: tuple[str, ...]) -> dict[str, Any]:
-    """Load ``path`` and check it is an esparkour checkpoint of ``kind`` holding ``required`` keys."""
+def load_checkpoint(path: str | Path, kind: str | None, required: tuple[str, ...]) -> dict[str, Any]:
+    """Load ``path`` and check it is an esparkour checkpoint of ``kind`` (None: of any kind) holding ``required`` keys."""
     path = Path(path)
     if not path.is_file():
         raise UserError(f"checkpoint not found: {path}")
@@ -35,8 +35,8 @@ def load_checkpoint(path: str | Path, kind: str, required: tuple[str, ...]) -> d
         raise UserError(f"checkpoint {path} is not an esparkour checkpoint (holds a {type(payload).__name__})")
     infos = payload.get("infos") or {}
     found = infos.get("kind") if isinstance(infos, dict) else None
-    if found != kind:
-        raise UserError(f"checkpoint {path} holds a '{found}' model, expected '{kind}'")
+    if found is None or (kind is not None and found != kind):
+        raise UserError(f"checkpoint {path} holds a '{found}' model, expected '{kind or 'teacher or student'}'")
     missing = [k for k in required if k not in payload]
     if missing:
         raise UserError(f"checkpoint {path} lacks {', '.join(missing)}")
