@@ -4,7 +4,7 @@ seed: 0
 num_envs: 512
 timestep: 4
 threads: 1
-checkpoint: models/teacher/model.pt
+checkpoint: runs/train-teacher/full27/model_10820.pt
 resume: false
 terrain:
   types:
@@ -14,7 +14,7 @@ terrain:
   - hurdle
   - parkour
   - flat
-  columns_per_type: 1
+  columns_per_type: 4
   num_levels: 10
   length: 18.0
   width: 4.0
@@ -123,7 +123,7 @@ sim:
 env:
   commands:
     speed_range:
-    - 0.0
+    - 0.8
     - 1.5
     zero_below: 0.2
     fixed_speed: null
@@ -148,10 +148,12 @@ env:
   curriculum:
     enabled: false
     max_init_level: 7
+    min_init_level: 3
     promote_fraction: 0.8
     demote_fraction: 0.4
     fixed_level: -1
     rehearsal_fraction: 0.15
+    resample: true
   randomization:
     friction:
     - 0.4
@@ -259,7 +261,7 @@ record:
   steps: 500
 teacher: null
 teacher_training:
-  iterations: 10000
+  iterations: 13000
   num_steps_per_env: 24
   save_interval: 20
   actor_hidden:
@@ -321,8 +323,8 @@ neuron:
   detach_reset: true
 distill:
   warmup_iterations: 100
-  dagger_iterations: 700
-  mixing_iterations: 300
+  dagger_iterations: 400
+  mixing_iterations: 200
   num_steps_per_env: 24
   learning_rate: 0.001
   max_grad_norm: 1.0
@@ -339,6 +341,12 @@ distill:
   pretrain_epochs: 5
   pretrain_learning_rate: 0.003
   pretrain_firing_rate: 0.1
+  actor_pretrain_iterations: 200
+  actor_pretrain_envs: 256
+  actor_pretrain_mixing: 40
+  actor_pretrain_updates: 8
+  actor_pretrain_batch: 2048
+  actor_pretrain_buffer: 40
 pipeline:
   students:
   - event_snn
@@ -359,4 +367,5 @@ evaluate:
   episodes: 32
   speed: 1.0
   terrain_seed: 1000
+  layouts: 4
   student_oracle: none
