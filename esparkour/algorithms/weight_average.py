@@ -1,7 +1,7 @@
 """``esparkour average OUT CHECKPOINT ...``: one policy whose weights are the mean of several checkpoints' of one run.
 
 Why: the teacher's deterministic behaviour at level-6 gaps swings from one saved checkpoint to the next (on 128
-episodes over 16 tracks, fine-tune checkpoints 100 iterations apart scored 21 to 48 %), while the mean of a run's
+episodes over 16 tracks, fine-tune checkpoints 100 iterations apart scored 21 to 56 %), while the mean of a run's
 recent checkpoints (the uniform version of stochastic weight averaging) scored at the top of that range. The
 checkpoints must come from one run, so that they lie in one basin: the tool refuses files of different kinds, or
 whose networks differ in any name or shape, naming the file.
