@@ -25,16 +25,20 @@ STAGES: dict[str, tuple[str, str]] = {
     "terrain-preview": ("esparkour.stages.terrain_preview", "top-down PNG of the generated terrain grid"),
     "sensor-preview": ("esparkour.stages.sensor_preview", "depth and event frames under each lighting condition"),
 }
-TOOLS = {"view": "open a run's Rerun recordings: esparkour view RUN_DIR",
-         "report": "aggregate a sweep into one table and one plot: esparkour report SWEEP_DIR",
-         "average": "average the weights of one run's checkpoints: esparkour average OUT.pt CHECKPOINT ..."}
+# tool -> (module, its function of the argument list returning an exit code, one-line description): plain argv, no Hydra
+TOOLS: dict[str, tuple[str, str, str]] = {
+    "view": ("esparkour.recording.view", "view", "open a run's Rerun recordings: esparkour view RUN_DIR"),
+    "report": ("esparkour.reports.sweep", "report", "aggregate a sweep into one table and one plot: esparkour report SWEEP_DIR"),
+    "average": ("esparkour.algorithms.weight_average", "average",
+                "average the weights of one run's checkpoints: esparkour average OUT.pt CHECKPOINT ..."),
+}
 USAGE_EXIT = 2
 
 
 def _usage() -> str:
     lines = ["usage: esparkour STAGE [key=value ...] [-m] [--cfg job] [hydra options]", "", "stages:"]
     lines += [f"  {name:<16} {desc}" for name, (_, desc) in STAGES.items()]
-    lines += [f"  {name:<16} {desc}" for name, desc in TOOLS.items()]
+    lines += [f"  {name:<16} {desc}" for name, (_, _, desc) in TOOLS.items()]
     lines += ["", "Config groups: terrain, robot, sim, lighting, profile, student, encoder, neuron. Example: esparkour train-teacher profile=quick",
               "Stage help (config and options): esparkour STAGE --help"]
     return "\n".join(lines)
@@ -113,18 +117,9 @@ def main(argv: list[str] | None = None) -> None:
         print(_usage())
         sys.exit(0 if argv else USAGE_EXIT)
     stage, rest = argv[0], argv[1:]
-    if stage == "view":
-        from esparkour.recording.view import view
-
-        sys.exit(view(rest))
-    if stage == "report":
-        from esparkour.reports.sweep import report
-
-        sys.exit(report(rest))
-    if stage == "average":
-        from esparkour.algorithms.weight_average import average
-
-        sys.exit(average(rest))
+    if stage in TOOLS:
+        module, function, _ = TOOLS[stage]
+        sys.exit(getattr(importlib.import_module(module), function)(rest))
     if stage not in STAGES:
         print(f"esparkour: error: unknown stage '{stage}' (choose from {', '.join([*STAGES, *TOOLS])})", file=sys.stderr)
         sys.exit(USAGE_EXIT)
