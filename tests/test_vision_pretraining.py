@@ -4,12 +4,13 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 import torch
 from torch import nn
 
 from esparkour.algorithms.distillation import scandots_in_view
-from esparkour.algorithms.vision_pretraining import collect_frames, pretrain_encoder
+from esparkour.algorithms.vision_pretraining import collect_frames, mirror_frames, mirror_permutation, pretrain_encoder
 from esparkour.policies.student import Student, StudentConfig, load_student
 from esparkour.snn.calibration import calibrate_firing
 from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
@@ -72,6 +73,44 @@ def test_pretraining_fits_the_encoder_to_what_held_out_frames_show(spiking):
     assert len(result["calibrated_rates"]) == (3 if spiking else 0)
 
 
+def test_mirror_swaps_each_scandot_in_view_with_its_image_across_the_trunks_axis():
+    from esparkour.envs.observations import ObservationConfig, scandot_pattern
+    from esparkour.sensors.camera import CameraConfig, ground_in_view
+
+    points = scandot_pattern(ObservationConfig())
+    in_view = points[ground_in_view(CameraConfig(), points, 0.32)]
+    perm = mirror_permutation(in_view)
+    assert len(in_view) == 41 and sorted(perm.tolist()) == list(range(41)) and torch.equal(perm[perm], torch.arange(41))
+    assert np.allclose(in_view[perm], in_view * [1.0, -1.0])
+    assert (perm != torch.arange(41)).sum() == 41 - 5, "only the 5 scandots on the axis (y = 0) are their own image"
+    with pytest.raises(ValueError, match="symmetric"):
+        mirror_permutation(in_view + [0.0, 0.05])
+
+
+def test_mirror_frames_flips_every_channel_and_time_bin_left_to_right():
+    frames = torch.zeros(3, 4, 2, 58, 87)
+    frames[1, 2, 1, 10, 3] = 1.0  # robot 1, time bin 2, negative polarity, row 10, column 3
+    flipped = mirror_frames(frames.flatten(1)).reshape(frames.shape)
+    assert flipped.sum() == 1 and flipped[1, 2, 1, 10, 87 - 1 - 3] == 1
+    assert torch.equal(mirror_frames(mirror_frames(frames.flatten(1))), frames.flatten(1))
+
+
+def test_pretraining_on_mirrored_frames_fits_only_with_their_targets_swapped():
+    """Left and right event densities as targets: a flipped frame shows them swapped, so the fit holds with the
+    permutation that swaps them and fails with one that does not."""
+    def fit(perm: list[int]) -> float:
+        torch.manual_seed(0)
+        generator = torch.Generator().manual_seed(0)
+        student = Student(StudentConfig(name="event_ann", spiking=False, input_coding="counts", hidden=16, actor_hidden=[16]),
+                          NeuronConfig(), timesteps=1)
+        return pretrain_encoder(student, _shapes(480, generator), epochs=4, batch=32, learning_rate=3e-3, holdout=0.2,
+                                firing_rate=0.0, generator=generator, log=lambda line: None,
+                                mirror=torch.tensor(perm))["held_out_r2"]
+
+    swapped, unswapped = fit([1, 0]), fit([0, 1])
+    assert swapped > 0.8 and unswapped < 0.6, (swapped, unswapped)  # measured: 0.99 and 0.41
+
+
 def test_pretraining_needs_a_batch_of_frames_to_train_on():
     with pytest.raises(ValueError, match="pretrain_frames"):
         _dagger(pretrain_frames=10, vision_batch=64)
@@ -85,7 +124,7 @@ def test_distill_pretrains_the_actor_and_the_encoder_once_and_a_resume_from_its_
               "distill.dagger_iterations=0", "distill.num_steps_per_env=5", "distill.vision_batch=8", "student.hidden=32",
               "student.actor_hidden=[32]", "record.mcap=false", "record.rerun=false"]
     run = tmp_path / "distill"
-    phases = ["distill.pretrain_frames=24", "distill.actor_pretrain_iterations=2", "distill.actor_pretrain_envs=3",
+    phases = ["distill.pretrain_frames=24", "distill.pretrain_mirror=true", "distill.actor_pretrain_iterations=2", "distill.actor_pretrain_envs=3",
               "distill.actor_pretrain_batch=8"]
     out = subprocess.run([*common, *phases, "distill.pretrain_epochs=2", f"hydra.run.dir={run}"],
                          capture_output=True, text=True, timeout=300)

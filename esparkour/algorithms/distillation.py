@@ -59,7 +59,7 @@ import torch
 from torch import nn
 
 from esparkour.algorithms.replay import ReplayBuffer
-from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, pretrain_encoder
+from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, mirror_permutation, pretrain_encoder
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.student import YAW_SLICE, Student, wrap
 from esparkour.sensors.camera import ground_in_view
@@ -90,6 +90,7 @@ class DistillConfig:
     pretrain_epochs: int = 6
     pretrain_learning_rate: float = 3.0e-3
     pretrain_firing_rate: float = 0.1  # a spiking encoder is first scaled to fire at this rate (snn.calibration; 0: not)
+    pretrain_mirror: bool = False  # each batch flips half its frames left to right and swaps their scandots to match
     # phase A (algorithms.actor_pretraining): the actor alone, DAgger on the true observation of robots without a
     # camera, before phase 0 (0 iterations: off)
     actor_pretrain_iterations: int = 0
@@ -309,10 +310,12 @@ class DAgger:
         c = self.cfg
         log(f"[distill] pretrain: the teacher drives for {c.pretrain_frames} camera frames")
         started = time.perf_counter()
-        data, steps = collect_frames(self.env, self.teacher, vision_group(self.student), scandots_in_view(self.env), c.pretrain_frames)
+        in_view = scandots_in_view(self.env)
+        mirror = mirror_permutation(self.env.scan_pattern[in_view]) if c.pretrain_mirror else None  # refused before the drive
+        data, steps = collect_frames(self.env, self.teacher, vision_group(self.student), in_view, c.pretrain_frames)
         log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
         result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
-                                  c.pretrain_firing_rate, self.generator, log)
+                                  c.pretrain_firing_rate, self.generator, log, mirror)
         self.obs = self.env.get_observations()
         return {**result, "env_steps": steps, "seconds": round(time.perf_counter() - started, 1)}
 

@@ -11,6 +11,12 @@ warm-up. The last ``holdout`` share of frames, the latest in time, is held out, 
 as R^2 = 1 - MSE / variance over all scandots in view: what a single frame tells. The targets are capped at
 ``student.scan_ceiling``, as in DAgger: the camera never sees a gap's floor, and deeper readings held 84 % of the
 targets' variance (``reports.encoder_fit`` compares encoders on this fit).
+
+Why ``mirror`` (``distill.pretrain_mirror``): the fit is short of data. Over 10 passes of 28800 frames the held-out R^2
+stopped at 0.49 while the training error kept falling (0.0146 to 0.0109, held out 0.0204 to 0.0193; session 13). The
+camera sits on the trunk's axis and the scandots lie symmetric about it, so a frame flipped left to right is the
+view of the mirrored terrain, whose scandots are the same ones swapped across the axis: each batch flips half its
+frames and swaps their targets so.
 """
 
 from __future__ import annotations
@@ -23,6 +29,7 @@ import torch
 from torch import nn
 
 from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.policies.encoders import INPUT_SHAPE
 from esparkour.policies.student import Student
 from esparkour.snn.calibration import calibrate_firing
 
@@ -53,6 +60,22 @@ def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, fra
     return data, steps
 
 
+def mirror_permutation(points: np.ndarray) -> torch.Tensor:
+    """For scandots at ``points`` (V, 2: x ahead, y left), the index of each one's mirror image across the trunk's axis
+    (x, -y): ``target[:, perm]`` are the scandots of the mirrored terrain. Refused where a mirror image is missing."""
+    flipped = points * np.array([1.0, -1.0])
+    distance = np.linalg.norm(flipped[:, None, :] - points[None, :, :], axis=2)
+    perm = distance.argmin(1)
+    if not np.all(distance[np.arange(len(points)), perm] < 1e-6):
+        raise ValueError("distill.pretrain_mirror=true needs the scandots in view symmetric about the trunk's axis")
+    return torch.from_numpy(perm)
+
+
+def mirror_frames(frames: torch.Tensor) -> torch.Tensor:
+    """Flat frames (B, ... x 58 x 87, any channels and time bins) flipped left to right."""
+    return frames.reshape(len(frames), -1, INPUT_SHAPE[2]).flip(-1).reshape(frames.shape)
+
+
 def held_out_frames(frames: int, holdout: float) -> int:
     return max(1, int(round(holdout * frames)))
 
@@ -63,9 +86,11 @@ def _features(student: Student, frames: torch.Tensor) -> torch.Tensor:
 
 
 def pretrain_encoder(student: Student, data: dict[str, torch.Tensor], epochs: int, batch: int, learning_rate: float,
-                     holdout: float, firing_rate: float, generator: torch.Generator, log=print) -> dict[str, float]:
+                     holdout: float, firing_rate: float, generator: torch.Generator, log=print,
+                     mirror: torch.Tensor | None = None) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
-    encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not)."""
+    encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not).
+    With ``mirror`` (``mirror_permutation`` of the targets' scandots) half of each batch is flipped left to right."""
     data = {**data, "target": student.cap_scandots(data["target"])}  # what it is asked to estimate
     n = len(data["frame"])
     n_test = held_out_frames(n, holdout)
@@ -90,7 +115,12 @@ def pretrain_encoder(student: Student, data: dict[str, torch.Tensor], epochs: in
         train_loss = 0.0
         for s in range(steps):
             index = order[s * batch:(s + 1) * batch]
-            loss = torch.mean((probe(_features(student, data["frame"][index])) - data["target"][index]) ** 2)
+            frames, target = data["frame"][index], data["target"][index]
+            if mirror is not None:
+                flip = torch.rand(len(index), generator=generator) < 0.5
+                frames = torch.where(flip[:, None], mirror_frames(frames), frames)
+                target = torch.where(flip[:, None], target[:, mirror], target)
+            loss = torch.mean((probe(_features(student, frames)) - target) ** 2)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             nn.utils.clip_grad_norm_(params, 1.0)

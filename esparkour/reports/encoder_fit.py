@@ -37,7 +37,7 @@ def parse_variant(text: str) -> tuple[str, list[str]]:
 def main(argv: list[str] | None = None) -> dict:
     from esparkour.algorithms.distillation import scandots_in_view
     from esparkour.algorithms.teacher import load_teacher_policy
-    from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, pretrain_encoder
+    from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, mirror_permutation, pretrain_encoder
     from esparkour.config import compose_stage
     from esparkour.envs.factory import make_env
     from esparkour.policies.student import Student
@@ -67,15 +67,17 @@ def main(argv: list[str] | None = None) -> dict:
             obs = env.get_observations()
             teacher, _ = load_teacher_policy(args.teacher, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
             started = time.perf_counter()
-            frames = collect_frames(env, teacher, cfg.student.input, scandots_in_view(env), args.frames)[0]
-            frames_by_sensors[key] = frames, env.num_actions
+            in_view = scandots_in_view(env)
+            frames = collect_frames(env, teacher, cfg.student.input, in_view, args.frames)[0]
+            frames_by_sensors[key] = frames, env.num_actions, env.scan_pattern[in_view]
             print(f"[encoder-fit] {name}: {args.frames} frames collected in {time.perf_counter() - started:.0f} s", flush=True)
-        frames, num_actions = frames_by_sensors[key]
+        frames, num_actions, points_in_view = frames_by_sensors[key]
         student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep), num_actions)
         dcfg = cfg.distill
         fit = pretrain_encoder(student, frames, args.epochs, int(dcfg.vision_batch), float(dcfg.pretrain_learning_rate),
                                PRETRAIN_HOLDOUT, float(dcfg.pretrain_firing_rate), torch.Generator().manual_seed(int(cfg.seed)),
-                               log=lambda line, n=name: print(line.replace("[distill] pretrain", f"[encoder-fit] {n}"), flush=True))
+                               log=lambda line, n=name: print(line.replace("[distill] pretrain", f"[encoder-fit] {n}"), flush=True),
+                               mirror=mirror_permutation(points_in_view) if dcfg.pretrain_mirror else None)
         sc = student.cfg
         rows.append({"variant": name, "overrides": overrides, "student": sc.name, "encoder": sc.encoder, "input": sc.input,
                      "spiking": sc.spiking, "neuron": cfg.neuron.kind if sc.spiking else "ELU", "timestep": int(cfg.timestep),
