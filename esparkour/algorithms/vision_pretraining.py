@@ -13,7 +13,7 @@ as R^2 = 1 - MSE / variance over all scandots in view: what a single frame tells
 targets' variance (``reports.encoder_fit`` compares encoders on this fit).
 
 Why ``mirror`` (``distill.pretrain_mirror``): the fit is short of data. Over 10 passes of 28800 frames the held-out R^2
-stopped at 0.49 while the training error kept falling (0.0146 to 0.0109, held out 0.0204 to 0.0193; session 13). The
+stopped at 0.49 while the training error kept falling (0.0146 to 0.0103, held out 0.0204 to 0.0194; session 13). The
 camera sits on the trunk's axis and the scandots lie symmetric about it, so a frame flipped left to right is the
 view of the mirrored terrain, whose scandots are the same ones swapped across the axis: each batch flips half its
 frames and swaps their targets so. On 16000 frames over 6 passes it lowered the held-out MSE from 0.0208 to 0.0201
