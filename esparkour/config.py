@@ -64,6 +64,16 @@ class TeacherConfig:
 
 
 @dataclass
+class StudentMemoryConfig:
+    """A student's ``memory_*`` keys (``policies.student.StudentConfig``); None keeps the checkpoint's."""
+
+    memory_frames: Optional[int] = None
+    memory_radius: Optional[float] = None
+    memory_prior: Optional[float] = None
+    memory_decay: Optional[float] = None
+
+
+@dataclass
 class EvaluateConfig:
     policy: str = "teacher"
     level: int = 3
@@ -73,6 +83,9 @@ class EvaluateConfig:
     # tracks per terrain type, each driven by episodes / layouts robots: one layout is one draw of gap widths and
     # spacings, and on one track per type the teacher's level-3 gap success was 100 % on terrain 1000, 72 % on 2000
     layouts: int = 4
+    # the student's scan-memory keys for this evaluation, where set: the memory is geometry, not learned, so it can
+    # change without retraining (e.g. evaluate.student_memory.memory_decay=0.8)
+    student_memory: StudentMemoryConfig = field(default_factory=StudentMemoryConfig)
     student_oracle: str = "none"  # diagnostic: yaw | yaw_scandots give a student the privileged yaw (and scandots); yaw_view_scandots the yaw and a scan memory fed the true scandots in view; track_axis the yaw down the track
 
 

@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
 
 import numpy as np
+import pytest
 import torch
 
+from esparkour.config import compose_stage
+from esparkour.errors import UserError
 from esparkour.policies import scan_memory
-from esparkour.policies.student import Student, StudentConfig
+from esparkour.policies.student import Student, StudentConfig, load_student
 from esparkour.snn.neurons import NeuronConfig
+from esparkour.stages.evaluate import run as evaluate
 
 
 def test_a_point_seen_ahead_is_read_under_the_robot_after_it_walks_there_and_rises():
@@ -51,3 +56,28 @@ def test_student_memory_moves_with_odometry_and_is_zeroed_at_an_episode_end():
     assert torch.allclose(student.scan(state)[:, 0], expected, atol=1e-4), "0.6 m later the point is under the robot"
     state = Student.reset_state(state, torch.tensor([True, False]))
     assert state["memory_weight"][0].sum() == 0 and state["memory_weight"][1].sum() == 1
+
+
+def test_with_a_decay_a_point_k_frames_old_weighs_decay_to_the_k_in_the_mean():
+    memory = scan_memory.initial_memory(1, points_per_frame=1, frames=3)
+    for value in (0.3, 0.0, 0.6):  # the same spot seen three times, the newest last
+        memory = scan_memory.write(memory, torch.tensor([[0.0, 0.0]]), torch.tensor([[value]]), decay=0.5)
+    assert memory["memory_weight"][0].tolist() == [1.0, 0.5, 0.25]
+    grid = scan_memory.ScanGrid.of(torch.tensor([[0.0, 0.0], [0.6, 0.0]]))
+    estimate = scan_memory.read(memory, grid, torch.zeros(1, 2), radius=0.05, prior_weight=1e-6)
+    assert math.isclose(float(estimate[0, 0]), (1.0 * 0.6 + 0.5 * 0.0 + 0.25 * 0.3) / 1.75, rel_tol=1e-5)
+
+
+def test_an_evaluation_may_change_a_students_memory_keys_but_not_past_their_range(tmp_path):
+    cfg = StudentConfig(hidden=16, actor_hidden=[16], memory_frames=4)
+    student = Student(cfg, NeuronConfig(), 4)
+    path = tmp_path / "student.pt"
+    torch.save({"student_state_dict": student.state_dict(), "iter": 0,
+                "infos": {"kind": "student", "student": asdict(cfg), "neuron": asdict(NeuronConfig()), "timestep": 4}}, path)
+    loaded, payload = load_student(path, memory={"memory_decay": 0.8, "memory_frames": 7})
+    assert (loaded.cfg.memory_decay, loaded.cfg.memory_frames, loaded.cfg.hidden) == (0.8, 7, 16)
+    assert payload["infos"]["student"]["memory_frames"] == 7, "the results' config says what ran"
+    for overrides, needle in ([f"checkpoint={path}", "evaluate.policy=student", "evaluate.student_memory.memory_decay=1.5"], "memory_decay=1.5"),\
+            ([f"checkpoint={path}", "evaluate.student_memory.memory_frames=3"], "has no scan memory"):
+        with pytest.raises(UserError, match=needle):
+            evaluate(compose_stage("evaluate", overrides), tmp_path / "out")

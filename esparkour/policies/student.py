@@ -61,6 +61,7 @@ class StudentConfig:
     memory_frames: int = 20  # camera frames it keeps (2 s at 10 Hz)
     memory_radius: float = 0.05  # m, its Gaussian kernel
     memory_prior: float = 0.1  # the network's own estimate's weight against one stored point on the spot
+    memory_decay: float = 1.0  # a stored point keeps this share of its weight at each new frame (1: all frames alike)
     # the deepest scandot reading the student is asked for (m below the nominal ground; 1.0: the teacher's own clip):
     # its camera never sees a gap's floor, and deeper truths, 84 % of the in-view scandots' variance, were what its
     # estimate could not fit (``algorithms.vision_pretraining``)
@@ -92,6 +93,11 @@ class Student(nn.Module):
             raise ValueError("student.input_coding=time_bins needs a spiking student on events")
         if cfg.goal_bearing and not cfg.heading:
             raise ValueError("student.goal_bearing=true needs student.heading=true: the yaw is the bearing less the heading")
+        if not 0.0 < cfg.memory_decay <= 1.0:
+            raise ValueError(f"student.memory_decay={cfg.memory_decay}: choose a share in (0, 1]")
+        if cfg.memory_frames < 1 or cfg.memory_radius <= 0 or cfg.memory_prior <= 0:  # the prior fills cells never seen
+            raise ValueError(f"student.memory_frames={cfg.memory_frames}, memory_radius={cfg.memory_radius}, memory_prior="
+                             f"{cfg.memory_prior}: choose at least one frame and a radius and prior above 0")
         if cfg.scan_ceiling <= -1.0:
             raise ValueError(f"student.scan_ceiling={cfg.scan_ceiling}: scandots read from -1 up, so choose a ceiling above -1")
         self.cfg, self.num_actions = cfg, num_actions
@@ -159,7 +165,7 @@ class Student(nn.Module):
         seen = {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:], "heading": heading}
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
             memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view],
-                                       (seen["latent"] if stored is None else stored)[:, self.scan_in_view])
+                                       (seen["latent"] if stored is None else stored)[:, self.scan_in_view], self.cfg.memory_decay)
             seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
         return seen
 
@@ -230,12 +236,14 @@ def with_legacy_defaults(infos: dict) -> dict:
     return infos
 
 
-def load_student(path, num_actions: int = 12) -> tuple[Student, dict]:
-    """Rebuild a student from its checkpoint alone (its config travels in the file)."""
+def load_student(path, num_actions: int = 12, memory: dict | None = None) -> tuple[Student, dict]:
+    """Rebuild a student from its checkpoint alone (its config travels in the file). ``memory`` overrides its scan-memory
+    keys (``memory_frames`` ...; in the returned infos too): they shape no weight, so they can change without retraining."""
     from esparkour.algorithms.checkpoint import load_checkpoint, load_weights
 
     payload = load_checkpoint(path, KIND, REQUIRED)
     infos = with_legacy_defaults(payload["infos"])
+    infos["student"].update(memory or {})
     student = Student(StudentConfig(**infos["student"]), NeuronConfig(**infos["neuron"]), int(infos["timestep"]), num_actions)
     load_weights(student, payload["student_state_dict"], path, "student")
     student.eval()

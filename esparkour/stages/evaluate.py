@@ -110,9 +110,15 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     if not checkpoint.is_file():
         stage = "train-teacher" if ev.policy == "teacher" else "distill"
         raise UserError(f"checkpoint not found: {checkpoint} (make one with `esparkour {stage}` or pass checkpoint=PATH)")
+    memory = {k: v for k, v in OmegaConf.to_container(ev.student_memory).items() if v is not None}
+    if memory and ev.policy != "student":
+        raise UserError(f"evaluate.student_memory sets {', '.join(memory)}, but evaluate.policy={ev.policy} has no scan memory")
     student = payload = None
     if ev.policy == "student":
-        student, payload = load_student(checkpoint)
+        try:
+            student, payload = load_student(checkpoint, memory=memory)
+        except ValueError as err:  # a memory key out of its range
+            raise UserError(f"evaluate.student_memory: {err}") from err
         cfg = as_distilled(cfg, payload)
     cfg = evaluation_config(cfg)
     num_types = len(cfg.terrain.types)
@@ -146,6 +152,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     results = {"policy": name, "checkpoint": str(checkpoint), "level": int(ev.level), "lighting": str(cfg.lighting.name),
                "seed": int(cfg.seed), "terrain_seed": int(ev.terrain_seed),
                "layouts": int(cfg.terrain.columns_per_type), "speed": float(ev.speed * cfg.lighting.speed_scale),
+               **({"student_memory": memory} if memory else {}),
                "terrains": summarise(outcome)}
     write_results(out, results)
     print((out / "results.md").read_text(), flush=True)
