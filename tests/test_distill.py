@@ -2,6 +2,7 @@
 
 import math
 import subprocess
+from dataclasses import asdict
 import sys
 
 import numpy as np
@@ -10,7 +11,7 @@ import torch
 
 from esparkour.algorithms.distillation import DAgger, DistillConfig
 from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.policies.student import Student, StudentConfig, load_student
+from esparkour.policies.student import LEGACY_DEFAULTS, Student, StudentConfig, load_student, with_legacy_defaults
 from esparkour.sensors.suite import SensorConfig
 from esparkour.snn.neurons import NeuronConfig
 from esparkour.world.physics import SimConfig
@@ -268,6 +269,13 @@ def test_distill_checkpoint_round_trip(tmp_path):
                                "student.hidden=64", f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'bad'}"],
                               capture_output=True, text=True, timeout=300)
     assert mismatch.returncode == 2 and "does not match" in mismatch.stderr
+
+
+def test_a_checkpoint_from_before_a_student_key_existed_matches_the_student_it_was_built_as():
+    built = asdict(StudentConfig(**LEGACY_DEFAULTS))  # the student those checkpoints hold
+    saved = {k: v for k, v in built.items() if k not in LEGACY_DEFAULTS}
+    assert with_legacy_defaults({"student": saved})["student"] == built, "resume and evaluate see the student as it was"
+    assert set(LEGACY_DEFAULTS) <= set(built) and "memory_decay" in LEGACY_DEFAULTS
 
 
 def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
