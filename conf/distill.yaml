@@ -10,6 +10,9 @@ env:
   curriculum:
     enabled: false  # frozen while distilling: each robot keeps its level
     max_init_level: 6  # levels 0-6 (evaluation uses 3 and 6); the teacher mostly fails above
+    resample: true  # each episode end draws a new level and track: 32 robots see many of the 20 tracks a level has
+terrain:
+  columns_per_type: 4  # tracks of each type per level (the mixed terrain has 1)
 record:  # a sampled rollout of one robot every 100 iterations (5 s), in MCAP and Rerun
   mcap: true
   rerun: true

@@ -17,8 +17,9 @@ stopped at 0.49 while the training error kept falling (0.0146 to 0.0103, held ou
 camera sits on the trunk's axis and the scandots lie symmetric about it, so a frame flipped left to right is the
 view of the mirrored terrain, whose scandots are the same ones swapped across the axis: each batch flips half its
 frames and swaps their targets so. On 16000 frames over 6 passes it lowered the held-out MSE from 0.0208 to 0.0201
-(R^2 0.419 to 0.437), and over 12 passes from 0.0194 to 0.0190 (R^2 0.457 to 0.468): a small gain, so it is off by
-default.
+(R^2 0.419 to 0.437), and over 12 passes from 0.0194 to 0.0190 (R^2 0.457 to 0.468). With it, 64000 frames and robots
+that draw a new track at every episode end (the full profile), the training and held-out errors stayed level over 4
+passes (0.0183 and 0.0186), and the student cleared 21.9 % of level-3 gaps against 3.1 % without the three (session 14).
 """
 
 from __future__ import annotations

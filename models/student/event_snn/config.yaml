@@ -13,7 +13,7 @@ terrain:
   - hurdle
   - parkour
   - flat
-  columns_per_type: 1
+  columns_per_type: 4
   num_levels: 10
   length: 18.0
   width: 4.0
@@ -147,11 +147,12 @@ env:
   curriculum:
     enabled: false
     max_init_level: 6
+    min_init_level: 0
     promote_fraction: 0.8
     demote_fraction: 0.4
     fixed_level: -1
     rehearsal_fraction: 0.15
-    resample: false
+    resample: true
   randomization:
     friction:
     - 0.4
@@ -341,10 +342,11 @@ distill:
   vision_sequence: 1
   end_to_end: false
   save_interval: 20
-  pretrain_frames: 32000
-  pretrain_epochs: 5
+  pretrain_frames: 64000
+  pretrain_epochs: 4
   pretrain_learning_rate: 0.003
   pretrain_firing_rate: 0.1
+  pretrain_mirror: true
   actor_pretrain_iterations: 200
   actor_pretrain_envs: 256
   actor_pretrain_mixing: 40
