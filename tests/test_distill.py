@@ -247,7 +247,7 @@ def test_distill_checkpoint_round_trip(tmp_path):
     run = tmp_path / "distill"
     out = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
                           "distill.warmup_iterations=1", "distill.dagger_iterations=1", "distill.num_steps_per_env=5", "distill.pretrain_frames=0",
-                          "student.hidden=32", "student.actor_hidden=[32]", f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=300)
+                          "distill.actor_pretrain_iterations=0", "student.hidden=32", "student.actor_hidden=[32]", f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
     student, payload = load_student(run / "latest.pt")
     assert payload["iter"] == 1 and payload["infos"]["student"]["hidden"] == 32
