@@ -6,10 +6,10 @@ values at composition time, before any work starts.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, make_dataclass
 from importlib import resources
 from pathlib import Path
-from typing import List, Optional
+from typing import List, Optional, get_type_hints
 
 from hydra.core.config_store import ConfigStore
 
@@ -63,14 +63,10 @@ class TeacherConfig:
     ppo: PPOConfig = field(default_factory=PPOConfig)
 
 
-@dataclass
-class StudentMemoryConfig:
-    """A student's ``memory_*`` keys (``policies.student.StudentConfig``); None keeps the checkpoint's."""
-
-    memory_frames: Optional[int] = None
-    memory_radius: Optional[float] = None
-    memory_prior: Optional[float] = None
-    memory_decay: Optional[float] = None
+# a student's ``memory_*`` keys (``policies.student.StudentConfig``), each optional: None keeps the checkpoint's
+_STUDENT_TYPES = get_type_hints(StudentConfig)
+StudentMemoryConfig = make_dataclass("StudentMemoryConfig", [
+    (f.name, Optional[_STUDENT_TYPES[f.name]], None) for f in fields(StudentConfig) if f.name.startswith("memory_")])
 
 
 @dataclass

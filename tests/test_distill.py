@@ -2,8 +2,8 @@
 
 import math
 import subprocess
-from dataclasses import asdict
 import sys
+from dataclasses import asdict
 
 import numpy as np
 import pytest
