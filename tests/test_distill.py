@@ -30,10 +30,11 @@ class ConstantTeacher(torch.nn.Module):
         return torch.full((obs.batch_size[0], 12), self.value)
 
 
-def _dagger(warmup=1, mixing=1, teacher_action=0.7, teacher=None, scan_ceiling=1.0, **distill):
+def _dagger(warmup=1, mixing=1, teacher_action=0.7, teacher=None, scan_ceiling=1.0, frame_stack=1, **distill):
     env = ParkourEnv(4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1),
                      sensors=SensorConfig(events=True))
-    student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32], scan_ceiling=scan_ceiling), NeuronConfig(), timesteps=2)
+    student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32], scan_ceiling=scan_ceiling, frame_stack=frame_stack),
+                      NeuronConfig(), timesteps=2)
     cfg = DistillConfig(warmup_iterations=warmup, mixing_iterations=mixing, num_steps_per_env=3, **distill)
     return env, DAgger(env, teacher or ConstantTeacher(teacher_action), student, cfg)
 
@@ -113,6 +114,51 @@ def test_vision_updates_fit_buffered_frames_to_scandots_and_yaw_leaving_the_acto
     losses = [dagger._vision_update() for _ in range(40)]
     assert np.mean(losses[-5:]) < 0.5 * np.mean(losses[:5]), "the encoder, GRU and head fit the stored targets"
     assert all(torch.equal(actor[k], v) for k, v in dagger.student.actor.state_dict().items()), "the actor stays put"
+
+
+def test_a_stacked_student_sees_each_frame_with_the_robots_previous_ones_and_forgets_them_at_an_episode_end():
+    student = Student(StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, scan_memory=False, frame_stack=3),
+                      NeuronConfig(), 1)
+    assert student.in_channels == 3 and student.encoder.net[0].layer.in_channels == 3
+    size = 58 * 87
+    frames = [torch.full((2, size), float(k)) for k in (1, 2, 3)]
+    state = student.initial_state(2)
+    proprio, heading = torch.zeros(2, 53), torch.zeros(2, 1)
+    seen = []
+    for frame in frames:
+        encoder_input, state = student.stack(frame, state)
+        seen.append(encoder_input[0].reshape(3, size)[:, 0].tolist())
+        with torch.no_grad():
+            state = student.see(encoder_input, proprio, heading, state)
+    assert seen == [[1, 0, 0], [2, 1, 0], [3, 2, 1]], "newest first, zeros before the first frame"
+    state = Student.reset_state(state, torch.tensor([True, False]))
+    encoder_input = student.stack(torch.full((2, size), 4.0), state)[0].reshape(2, 3, size)[:, :, 0]
+    assert encoder_input.tolist() == [[4, 0, 0], [4, 3, 2]], "robot 0's episode ended: its past frames are gone"
+    with pytest.raises(ValueError, match="frame_stack"):
+        Student(StudentConfig(frame_stack=0), NeuronConfig(), 2)
+
+
+def test_stacked_time_bins_reach_the_encoder_as_each_steps_frames_side_by_side():
+    student = Student(StudentConfig(hidden=16, actor_hidden=[16], input_coding="time_bins", frame_stack=2, scan_memory=False),
+                      NeuronConfig(), 3)
+    size = 2 * 58 * 87  # one time bin's two polarities
+    # frame k's time bin t, polarity c holds 100 k + 10 t + c everywhere
+    frame = lambda k: torch.cat([torch.full((1, size // 2), 100.0 * k + 10 * t + c) for t in range(3) for c in range(2)], 1)  # noqa: E731
+    stacked, state = student.stack(frame(0), student.initial_state(1))
+    stacked, state = student.stack(frame(1), state)
+    coded = student.code_frames(stacked)
+    assert coded.shape == (3, 1, 4, 58, 87)
+    assert coded[:, 0, :, 0, 0].tolist() == [[100 + 10 * t, 101 + 10 * t, 10 * t, 1 + 10 * t] for t in range(3)]
+
+
+def test_the_vision_replay_keeps_what_a_stacked_encoder_saw():
+    env, dagger = _dagger(actor_updates=0, vision_updates=1, frame_stack=2)
+    first = dagger.obs
+    dagger.step()  # each robot's first frame, then the camera's first render
+    frames, size = dagger.vision_memory.data["frame"], first["events"].shape[1]
+    assert frames.shape[1] == 2 * size
+    assert torch.equal(frames[:4, :size].float(), first["events"].half().float()) and frames[:4, size:].abs().sum() == 0
+    assert torch.equal(frames[4:8, size:], frames[:4, :size]), "the second frame is stored with the first behind it"
 
 
 def test_replay_windows_are_one_robots_consecutive_rows_in_the_order_written():

@@ -48,6 +48,12 @@ def test_collected_frames_are_the_frames_the_camera_made_with_their_true_scandot
     assert steps % 4 == 0 and period < steps // 4 <= 2 * period and env.sensors.new_frame, \
         "3 frames a robot: the first, the camera's first render, one camera period later the last"
     assert not torch.equal(data["frame"][4:8], data["frame"][:4]), "later frames are new renders"
+    env, _ = _dagger()
+    stacked = collect_frames(env, ConstantTeacher(), "events", in_view, 12, stack=2)[0]["frame"]
+    size = first["events"].shape[1]
+    assert torch.equal(stacked[:, :size], data["frame"]), "the same drive, each frame first"
+    assert stacked[:4, size:].abs().sum() == 0 and torch.equal(stacked[4:8, size:], data["frame"][:4]), \
+        "then the robot's frame before it, zeros before its first"
 
 
 def _shapes(n: int, generator: torch.Generator) -> dict[str, torch.Tensor]:

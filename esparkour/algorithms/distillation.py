@@ -208,6 +208,7 @@ class StudentPolicy:
         self.state = student.initial_state(env.num_envs)
         self.fresh = True
         self.state_before_frame: torch.Tensor | None = None  # the GRU state the last frame arrived in, if this call saw one
+        self.encoder_input: torch.Tensor | None = None  # what the encoder saw then (``Student.stack``)
         self.actor_input: torch.Tensor | None = None  # what the actor saw on the last call (oracle none)
         names = ESTIMATE_ERRORS if latent_holds_scandots(student, env) else ESTIMATE_ERRORS[:1]
         self.error_sums = {k: np.zeros(env.num_envs) for k in names} if track_errors else {}
@@ -221,7 +222,8 @@ class StudentPolicy:
         if self.fresh:
             self.state_before_frame = self.state["h"][0].detach()
             stored = self.student.privileged_target(obs["policy"])[:, PROPRIO_DIM:] if self.oracle == "yaw_view_scandots" else None
-            self.state = self.student.see(obs[vision_group(self.student)], proprio, heading, self.state, stored)
+            self.encoder_input, self.state = self.student.stack(obs[vision_group(self.student)], self.state)
+            self.state = self.student.see(self.encoder_input, proprio, heading, self.state, stored)
         if self.error_sums:
             self._track_errors(obs)
         if self.oracle == "none":
@@ -282,7 +284,7 @@ class DAgger:
             self.generator) if cfg.actor_updates > 0 else None
         frames_per_iteration = -(-steps // env.sensors.cfg.camera.period_steps) * n
         self.vision_memory = ReplayBuffer(cfg.vision_buffer * frames_per_iteration, {
-            "frame": ((int(self.obs[vision_group(student)].shape[1]),), torch.float16), "proprio": ((PROPRIO_DIM,), torch.float32),
+            "frame": ((int(self.obs[vision_group(student)].shape[1]) * student.cfg.frame_stack,), torch.float16), "proprio": ((PROPRIO_DIM,), torch.float32),
             "heading": ((1,), torch.float32), "h": ((student.cfg.hidden,), torch.float32),
             "scandots": ((len(env.scan_pattern),), torch.float32), "yaw": ((2,), torch.float32), "reset": ((), torch.bool)},
             self.generator) if cfg.vision_updates > 0 else None
@@ -312,7 +314,8 @@ class DAgger:
         started = time.perf_counter()
         in_view = scandots_in_view(self.env)
         mirror = mirror_permutation(self.env.scan_pattern[in_view]) if c.pretrain_mirror else None  # refused before the drive
-        data, steps = collect_frames(self.env, self.teacher, vision_group(self.student), in_view, c.pretrain_frames)
+        data, steps = collect_frames(self.env, self.teacher, vision_group(self.student), in_view, c.pretrain_frames,
+                                     self.student.cfg.frame_stack)
         log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
         result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
                                   c.pretrain_firing_rate, self.generator, log, mirror)
@@ -341,7 +344,7 @@ class DAgger:
             if self.actor_memory is not None:
                 self.actor_memory.add(obs=teacher_obs, own=self.policy.actor_input, label=target)
             if self.vision_memory is not None and self.policy.state_before_frame is not None:
-                self.vision_memory.add(frame=obs[vision_group(self.student)], proprio=teacher_obs[:, :PROPRIO_DIM], heading=obs["heading"],
+                self.vision_memory.add(frame=self.policy.encoder_input, proprio=teacher_obs[:, :PROPRIO_DIM], heading=obs["heading"],
                                        h=self.policy.state_before_frame, scandots=teacher_obs[:, PROPRIO_DIM:], yaw=teacher_obs[:, YAW_SLICE],
                                        reset=self.ended_since_frame)
                 self.ended_since_frame = torch.zeros(n, dtype=torch.bool)

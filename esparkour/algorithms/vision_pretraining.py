@@ -39,26 +39,33 @@ from esparkour.snn.calibration import calibrate_firing
 PRETRAIN_HOLDOUT = 0.1  # the share of collected frames, the latest, that the fit is reported on
 
 
-def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, frames: int) -> tuple[dict[str, torch.Tensor], int]:
+def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, frames: int,
+                   stack: int = 1) -> tuple[dict[str, torch.Tensor], int]:
     """Roll the teacher out until ``frames`` camera frames of group ``group`` have arrived (all robots together):
-    frames (float16, as distillation's replay keeps them) and the true scandots in view at each (float32), in time
-    order; and the env steps that took."""
+    the encoder's inputs (float16, as distillation's replay keeps them; each frame followed by the robot's ``stack - 1``
+    before it, zeros before its episode's first, as ``Student.stack`` makes them) and the true scandots in view at each
+    (float32), in time order; and the env steps that took."""
     obs = env.get_observations()
     view = torch.from_numpy(in_view)
-    data = {"frame": torch.empty(frames, obs[group].shape[1], dtype=torch.float16),  # filled in place: 2.6 GB at 32000 event frames
+    size = obs[group].shape[1]
+    data = {"frame": torch.empty(frames, size * stack, dtype=torch.float16),  # filled in place: 5.2 GB at 64000 time-binned event frames, times the stack
             "target": torch.empty(frames, int(view.sum()))}
+    past = torch.zeros(env.num_envs, size * (stack - 1))
     fresh, held, steps = True, 0, 0
     clip = env.robot_cfg.action_clip
     with torch.no_grad():
         while True:
             if fresh:
                 take = min(env.num_envs, frames - held)
-                data["frame"][held:held + take] = obs[group][:take]
+                stacked = torch.cat([obs[group], past], 1)
+                data["frame"][held:held + take] = stacked[:take]
                 data["target"][held:held + take] = obs["policy"][:take, PROPRIO_DIM:][:, view]
+                past = stacked[:, :past.shape[1]]
                 held += take
                 if held >= frames:
                     break
-            obs = env.step(teacher(obs).clamp(-clip, clip))[0]
+            obs, _, dones, _ = env.step(teacher(obs).clamp(-clip, clip))
+            past[dones] = 0.0
             fresh, steps = env.sensors.new_frame, steps + env.num_envs
     return data, steps
 

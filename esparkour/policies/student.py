@@ -24,6 +24,7 @@ ANN: tells a vision failure from a spiking one) and ``depth_ann`` (Extreme Parko
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import List
 
@@ -47,6 +48,11 @@ class StudentConfig:
     # counts: the 100 ms count frame, repeated over T (the stem is an analog MAC layer);
     # time_bins: T binary event maps, one per time bin (spiking students only; the stem sees spikes)
     input_coding: str = "counts"
+    # camera frames the encoder sees at once: this one and the robot's ``frame_stack - 1`` before it (zeros before its
+    # episode's first), stacked as channels. An event frame is the brightness gradient times the ego-motion's flow, so one
+    # frame cannot tell a near edge passed slowly from a far one passed fast; the frame 100 ms before shows how far each
+    # edge moved (its phase-0 fit against one frame's: README, "What one frame can tell")
+    frame_stack: int = 1
     spiking: bool = True
     feature_dim: int = 32
     hidden: int = 512  # GRU
@@ -98,12 +104,17 @@ class Student(nn.Module):
         if cfg.memory_frames < 1 or cfg.memory_radius <= 0 or cfg.memory_prior <= 0:  # the prior fills cells never seen
             raise ValueError(f"student.memory_frames={cfg.memory_frames}, memory_radius={cfg.memory_radius}, memory_prior="
                              f"{cfg.memory_prior}: choose at least one frame and a radius and prior above 0")
+        if cfg.frame_stack < 1:
+            raise ValueError(f"student.frame_stack={cfg.frame_stack}: choose 1 or more frames")
         if cfg.scan_ceiling <= -1.0:
             raise ValueError(f"student.scan_ceiling={cfg.scan_ceiling}: scandots read from -1 up, so choose a ceiling above -1")
         self.cfg, self.num_actions = cfg, num_actions
         self.timesteps = timesteps if cfg.spiking else 1
         spiking_neuron = neuron if cfg.spiking else None
-        self.in_channels = 2 if cfg.input == "events" else 1
+        self.frame_channels = 2 if cfg.input == "events" else 1  # of one camera frame
+        self.in_channels = self.frame_channels * cfg.frame_stack  # the encoder's
+        # one camera frame's flat size, as the env hands it (T binary maps with time bins)
+        self.frame_size = self.frame_channels * math.prod(INPUT_SHAPE[1:]) * (self.timesteps if cfg.input_coding == "time_bins" else 1)
         self.encoder = build_encoder(cfg.encoder, cfg.feature_dim, spiking_neuron, in_channels=self.in_channels)
         self.gru = nn.GRU(cfg.feature_dim + PROPRIO_DIM + int(cfg.heading), cfg.hidden)
         self.vision_head = nn.Linear(cfg.hidden, cfg.latent_dim + 2)
@@ -124,6 +135,8 @@ class Student(nn.Module):
     def initial_state(self, batch: int) -> dict[str, torch.Tensor]:
         state = {"h": torch.zeros(1, batch, self.cfg.hidden), "latent": torch.zeros(batch, self.cfg.latent_dim),
                  "yaw": torch.zeros(batch, 2), "heading": torch.zeros(batch, 1)}
+        if self.cfg.frame_stack > 1:
+            state["past_frames"] = torch.zeros(batch, (self.cfg.frame_stack - 1) * self.frame_size)
         if self.cfg.scan_memory:
             if self.scan_points is None:
                 raise ValueError("a student with a scan memory needs set_scan_geometry() before its first state")
@@ -145,15 +158,27 @@ class Student(nn.Module):
     def _repeat(self, x: torch.Tensor) -> torch.Tensor:
         return x.unsqueeze(0).expand(self.timesteps, *x.shape)
 
+    def stack(self, frame: torch.Tensor, state: dict) -> tuple[torch.Tensor, dict]:
+        """The encoder's input for a new camera frame (B, C*58*87 flat): the frame followed by the robot's last
+        ``frame_stack - 1`` frames, newest first; and the state that remembers them (``reset_state`` zeroes them)."""
+        if self.cfg.frame_stack == 1:
+            return frame, state
+        stacked = torch.cat([frame, state["past_frames"]], 1)
+        return stacked, {**state, "past_frames": stacked[:, :state["past_frames"].shape[1]]}
+
     def code_frames(self, frame: torch.Tensor) -> torch.Tensor:
-        """Flat frames (B, C*58*87, or T*C*58*87 with time bins) as the encoder's input [T, B, C, 58, 87]."""
+        """Flat encoder inputs (B, N*C*58*87, or N*T*C*58*87 with time bins; N = ``frame_stack`` frames, each as the
+        camera makes it) as [T, B, N*C, 58, 87]: at every step the N frames' channels, newest first."""
+        b = frame.shape[0]
         if self.cfg.input_coding == "time_bins":  # one binary map per step
-            return frame.reshape(frame.shape[0], self.timesteps, self.in_channels, *INPUT_SHAPE[1:]).transpose(0, 1)
-        return self._repeat(frame.reshape(frame.shape[0], self.in_channels, *INPUT_SHAPE[1:]))
+            bins = frame.reshape(b, self.cfg.frame_stack, self.timesteps, self.frame_channels, *INPUT_SHAPE[1:]).transpose(1, 2)
+            return bins.reshape(b, self.timesteps, self.in_channels, *INPUT_SHAPE[1:]).transpose(0, 1)
+        return self._repeat(frame.reshape(b, self.in_channels, *INPUT_SHAPE[1:]))
 
     def see(self, frame: torch.Tensor, proprio: torch.Tensor, heading: torch.Tensor, state: dict,
             stored: torch.Tensor | None = None) -> dict:
-        """Update the recurrent state with a new camera frame (B, C*58*87 flat) and the heading (B, 1) at that frame.
+        """Update the recurrent state with a new encoder input (B, frame_stack*C*58*87 flat, ``stack``) and the heading
+        (B, 1) at that frame.
         ``stored`` (B, K), if given, is what the scan memory stores of the scandots in view instead of the network's
         estimates (an evaluation oracle that tells the memory's error from the estimate's)."""
         features = self.encoder(self.code_frames(frame)).mean(0)
@@ -163,6 +188,8 @@ class Student(nn.Module):
         out, h = self.gru(torch.cat(inputs, 1).unsqueeze(0), state["h"])
         head = self.vision_head(out[0])
         seen = {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:], "heading": heading}
+        if "past_frames" in state:  # ``stack`` has already moved them on
+            seen["past_frames"] = state["past_frames"]
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
             memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view],
                                        (seen["latent"] if stored is None else stored)[:, self.scan_in_view], self.cfg.memory_decay)
@@ -226,7 +253,8 @@ RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume n
 
 
 # the value of each student key for students distilled before the key existed
-LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0, "memory_decay": 1.0}
+LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0, "memory_decay": 1.0,
+                   "frame_stack": 1}
 
 
 def with_legacy_defaults(infos: dict) -> dict:

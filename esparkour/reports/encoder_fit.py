@@ -61,14 +61,15 @@ def main(argv: list[str] | None = None) -> dict:
     for name, overrides in variants:
         cfg = student_sensors(compose_stage("distill", [f"threads={args.threads}", f"sim.nthread={args.threads}", *args.common, *overrides]))
         torch.manual_seed(int(cfg.seed))
-        key = OmegaConf.to_yaml(OmegaConf.create({"sensors": cfg.sensors, "lighting": cfg.lighting, "env": cfg.env}))
+        key = OmegaConf.to_yaml(OmegaConf.create({"sensors": cfg.sensors, "lighting": cfg.lighting, "env": cfg.env,
+                                                  "frame_stack": cfg.student.frame_stack}))
         if key not in frames_by_sensors:
             env = make_env(cfg)
             obs = env.get_observations()
             teacher, _ = load_teacher_policy(args.teacher, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
             started = time.perf_counter()
             in_view = scandots_in_view(env)
-            frames = collect_frames(env, teacher, cfg.student.input, in_view, args.frames)[0]
+            frames = collect_frames(env, teacher, cfg.student.input, in_view, args.frames, int(cfg.student.frame_stack))[0]
             frames_by_sensors[key] = frames, env.num_actions, env.scan_pattern[in_view]
             print(f"[encoder-fit] {name}: {args.frames} frames collected in {time.perf_counter() - started:.0f} s", flush=True)
         frames, num_actions, points_in_view = frames_by_sensors[key]
@@ -81,14 +82,14 @@ def main(argv: list[str] | None = None) -> dict:
         sc = student.cfg
         rows.append({"variant": name, "overrides": overrides, "student": sc.name, "encoder": sc.encoder, "input": sc.input,
                      "spiking": sc.spiking, "neuron": cfg.neuron.kind if sc.spiking else "ELU", "timestep": int(cfg.timestep),
-                     "feature_dim": sc.feature_dim,
+                     "feature_dim": sc.feature_dim, "frame_stack": sc.frame_stack,
                      "encoder_parameters": sum(q.numel() for q in student.encoder.parameters()), **fit})
     result = {"teacher": args.teacher, "frames": args.frames, "epochs": args.epochs, "common": args.common, "variants": rows}
     lines = [f"# Encoder fit: {args.frames} teacher-driven frames, {args.epochs} epochs, held-out last {PRETRAIN_HOLDOUT:.0%}", "",
-             "| variant | student | encoder | neuron | T | features | parameters | held-out MSE | R^2 | fit s |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "| variant | student | encoder | neuron | T | features | frames stacked | parameters | held-out MSE | R^2 | fit s |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
-        lines.append(f"| {r['variant']} | {r['student']} | {r['encoder']} | {r['neuron']} | {r['timestep']} | {r['feature_dim']} | "
+        lines.append(f"| {r['variant']} | {r['student']} | {r['encoder']} | {r['neuron']} | {r['timestep']} | {r['feature_dim']} | {r['frame_stack']} | "
                      f"{r['encoder_parameters']:,} | {r['held_out_mse']:.4f} | {r['held_out_r2']:.3f} | {r['seconds']:.0f} |")
     return write_report(Path(args.out), "encoder_fit", lines, result)
 
