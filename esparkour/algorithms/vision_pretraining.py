@@ -33,7 +33,7 @@ from torch import nn
 
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.encoders import INPUT_SHAPE
-from esparkour.policies.student import Student
+from esparkour.policies.student import Student, stack_frames
 from esparkour.snn.calibration import calibrate_firing
 
 PRETRAIN_HOLDOUT = 0.1  # the share of collected frames, the latest, that the fit is reported on
@@ -43,7 +43,7 @@ def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, fra
                    stack: int = 1) -> tuple[dict[str, torch.Tensor], int]:
     """Roll the teacher out until ``frames`` camera frames of group ``group`` have arrived (all robots together):
     the encoder's inputs (float16, as distillation's replay keeps them; each frame followed by the robot's ``stack - 1``
-    before it, zeros before its episode's first, as ``Student.stack`` makes them) and the true scandots in view at each
+    before it, zeros before its episode's first, as ``Student.stack`` makes them: ``stack_frames``) and the true scandots in view at each
     (float32), in time order; and the env steps that took."""
     obs = env.get_observations()
     view = torch.from_numpy(in_view)
@@ -57,10 +57,9 @@ def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, fra
         while True:
             if fresh:
                 take = min(env.num_envs, frames - held)
-                stacked = torch.cat([obs[group], past], 1)
+                stacked, past = stack_frames(obs[group], past)
                 data["frame"][held:held + take] = stacked[:take]
                 data["target"][held:held + take] = obs["policy"][:take, PROPRIO_DIM:][:, view]
-                past = stacked[:, :past.shape[1]]
                 held += take
                 if held >= frames:
                     break

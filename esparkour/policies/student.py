@@ -74,6 +74,13 @@ class StudentConfig:
     scan_ceiling: float = 1.0
 
 
+def stack_frames(frame: torch.Tensor, past: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """A new frame (B, F) followed by the robot's past frames (B, (N-1)*F), newest first: the stacked input (B, N*F) and
+    the past frames to keep for the next one (its first N-1). The one place a student's and phase 0's inputs are made."""
+    stacked = torch.cat([frame, past], 1)
+    return stacked, stacked[:, :past.shape[1]]
+
+
 def wrap(angle: torch.Tensor) -> torch.Tensor:
     """Angles to (-pi, pi], differentiably."""
     return torch.atan2(torch.sin(angle), torch.cos(angle))
@@ -159,12 +166,12 @@ class Student(nn.Module):
         return x.unsqueeze(0).expand(self.timesteps, *x.shape)
 
     def stack(self, frame: torch.Tensor, state: dict) -> tuple[torch.Tensor, dict]:
-        """The encoder's input for a new camera frame (B, C*58*87 flat): the frame followed by the robot's last
-        ``frame_stack - 1`` frames, newest first; and the state that remembers them (``reset_state`` zeroes them)."""
+        """The encoder's input for a new camera frame (B, C*58*87 flat, ``stack_frames``) and the state that remembers
+        the frames it keeps (``reset_state`` zeroes them)."""
         if self.cfg.frame_stack == 1:
             return frame, state
-        stacked = torch.cat([frame, state["past_frames"]], 1)
-        return stacked, {**state, "past_frames": stacked[:, :state["past_frames"].shape[1]]}
+        stacked, past = stack_frames(frame, state["past_frames"])
+        return stacked, {**state, "past_frames": past}
 
     def code_frames(self, frame: torch.Tensor) -> torch.Tensor:
         """Flat encoder inputs (B, N*C*58*87, or N*T*C*58*87 with time bins; N = ``frame_stack`` frames, each as the
