@@ -10,10 +10,16 @@ import torch
 from torch import nn
 
 from esparkour.algorithms.distillation import scandots_in_view
+from esparkour.algorithms.frame_store import FrameStore
+from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
 from esparkour.algorithms.vision_pretraining import collect_frames, mirror_frames, mirror_permutation, pretrain_encoder
 from esparkour.policies.student import Student, StudentConfig, load_student
+from esparkour.sensors.suite import SensorConfig
 from esparkour.snn.calibration import calibrate_firing
 from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
+from esparkour.world.physics import SimConfig
+from esparkour.world.robot import RobotConfig
+from esparkour.world.terrain import TerrainConfig
 from tests.test_distill import ConstantTeacher, _dagger
 
 
@@ -36,34 +42,54 @@ def test_calibration_scales_each_layer_until_its_neurons_fire_at_the_target_rate
         calibrate_firing(net, x, 1.5)
 
 
-def test_collected_frames_are_the_frames_the_camera_made_with_their_true_scandots_in_view():
-    env, _ = _dagger()
-    first = env.get_observations()
-    in_view = scandots_in_view(env)
-    data, steps = collect_frames(env, ConstantTeacher(), "events", in_view, 12)
-    assert data["frame"].shape == (12, first["events"].shape[1]) and data["frame"].dtype == torch.float16
-    assert torch.equal(data["frame"][:4], first["events"].half()), "the first frame of each robot is the one it starts with"
+@pytest.mark.parametrize("event_bins", [0, 2])
+def test_collected_frames_are_the_frames_the_camera_made_with_their_true_scandots_in_view(event_bins):
+    def drive(stack: int):
+        env = ParkourEnv(4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1),
+                         sensors=SensorConfig(events=True, event_bins=event_bins))
+        first, in_view = env.get_observations(), scandots_in_view(env)
+        return env, first, in_view, *collect_frames(env, ConstantTeacher(), "events", in_view, 12, stack=stack)
+
+    env, first, in_view, data, steps = drive(1)
+    size = first["events"].shape[1]
+    # time bins are kept as bits, losslessly; counts as float16
+    assert data["frame"].shape == (12, size) and data["frame"].binary == (event_bins > 0)
+    assert data["frame"].nbytes == 12 * (-(-size // 8) if event_bins else 2 * size)
+    assert torch.equal(data["frame"][:4], first["events"].half().float()), "the first frame of each robot is the one it starts with"
     assert torch.equal(data["target"][:4], first["policy"][:, 53:][:, torch.from_numpy(in_view)])
     period = env.sensors.cfg.camera.period_steps
     assert steps % 4 == 0 and period < steps // 4 <= 2 * period and env.sensors.new_frame, \
         "3 frames a robot: the first, the camera's first render, one camera period later the last"
     assert not torch.equal(data["frame"][4:8], data["frame"][:4]), "later frames are new renders"
-    env, _ = _dagger()
-    stacked = collect_frames(env, ConstantTeacher(), "events", in_view, 12, stack=2)[0]["frame"]
-    size = first["events"].shape[1]
-    assert torch.equal(stacked[:, :size], data["frame"]), "the same drive, each frame first"
+    assert data["frame"][8:12].abs().sum() > 0, "the camera's frames hold events"
+    stacked = drive(2)[3]["frame"][torch.arange(12)]
+    assert torch.equal(stacked[:, :size], data["frame"][0:12]), "the same drive, each frame first"
     assert stacked[:4, size:].abs().sum() == 0 and torch.equal(stacked[4:8, size:], data["frame"][:4]), \
         "then the robot's frame before it, zeros before its first"
 
 
-def _shapes(n: int, generator: torch.Generator) -> dict[str, torch.Tensor]:
+def test_a_binary_frame_store_keeps_bits_exactly_and_refuses_other_values():
+    frames = (torch.rand(5, 21, generator=torch.Generator().manual_seed(0)) < 0.3).float()
+    store = FrameStore(5, 21, binary=True)
+    store[0:5] = frames
+    assert store.nbytes == 5 * 3 and torch.equal(store[1:4], frames[1:4]) and torch.equal(store[torch.tensor([4, 0])], frames[[4, 0]])
+    with pytest.raises(ValueError, match="other than 0 and 1"):
+        store[0:1] = frames[:1] * 2
+    with pytest.raises(ValueError, match="21-value frames"):
+        store[0:1] = frames[:1, :20]
+    assert torch.equal(store[0:1], frames[:1]), "a refused write changes nothing"
+
+
+def _shapes(n: int, generator: torch.Generator) -> dict[str, FrameStore | torch.Tensor]:
     """Event frames whose two targets are what they show: the event density of the left and of the right half."""
     density = torch.rand(n, 2, generator=generator) * 0.4
     frames = torch.zeros(n, 2, 58, 87)
     noise = torch.rand(n, 2, 58, 87, generator=generator)
     frames[..., :43] = (noise[..., :43] < density[:, 0, None, None, None]).float()
     frames[..., 43:] = (noise[..., 43:] < density[:, 1, None, None, None]).float()
-    return {"frame": frames.flatten(1).half(), "target": density * 5.0}
+    store = FrameStore(n, frames[0].numel(), binary=True)
+    store[0:n] = frames.flatten(1)
+    return {"frame": store, "target": density * 5.0}
 
 
 @pytest.mark.parametrize("spiking", [False, True])

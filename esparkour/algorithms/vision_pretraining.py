@@ -31,6 +31,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from esparkour.algorithms.frame_store import FrameStore
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.encoders import INPUT_SHAPE
 from esparkour.policies.student import Student, stack_frames
@@ -40,15 +41,15 @@ PRETRAIN_HOLDOUT = 0.1  # the share of collected frames, the latest, that the fi
 
 
 def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, frames: int,
-                   stack: int = 1) -> tuple[dict[str, torch.Tensor], int]:
+                   stack: int = 1) -> tuple[dict[str, FrameStore | torch.Tensor], int]:
     """Roll the teacher out until ``frames`` camera frames of group ``group`` have arrived (all robots together):
-    the encoder's inputs (float16, as distillation's replay keeps them; each frame followed by the robot's ``stack - 1``
-    before it, zeros before its episode's first, as ``Student.stack`` makes them: ``stack_frames``) and the true scandots in view at each
-    (float32), in time order; and the env steps that took."""
+    the encoder's inputs (a ``FrameStore``: bits for time-bin event maps, else float16; each frame followed by the
+    robot's ``stack - 1`` before it, zeros before its episode's first, as ``Student.stack`` makes them:
+    ``stack_frames``) and the true scandots in view at each (float32), in time order; and the env steps that took."""
     obs = env.get_observations()
     view = torch.from_numpy(in_view)
     size = obs[group].shape[1]
-    data = {"frame": torch.empty(frames, size * stack, dtype=torch.float16),  # filled in place: 5.2 GB at 64000 time-binned event frames, times the stack
+    data = {"frame": FrameStore(frames, size * stack, env.sensors.cfg.binary(group)),  # 64000 time-binned event frames: 323 MB
             "target": torch.empty(frames, int(view.sum()))}
     past = torch.zeros(env.num_envs, size * (stack - 1))
     fresh, held, steps = True, 0, 0
@@ -94,7 +95,7 @@ def _features(student: Student, frames: torch.Tensor) -> torch.Tensor:
     return student.encoder(student.code_frames(frames.float())).mean(0)
 
 
-def pretrain_encoder(student: Student, data: dict[str, torch.Tensor], epochs: int, batch: int, learning_rate: float,
+def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor], epochs: int, batch: int, learning_rate: float,
                      holdout: float, firing_rate: float, generator: torch.Generator, log=print,
                      mirror: torch.Tensor | None = None) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
@@ -106,7 +107,7 @@ def pretrain_encoder(student: Student, data: dict[str, torch.Tensor], epochs: in
     train, test = slice(0, n - n_test), slice(n - n_test, n)
     rates: list[float] = []
     if student.cfg.spiking and firing_rate > 0:
-        rates = calibrate_firing(student.encoder.net, student.code_frames(data["frame"][:batch].float()), firing_rate)
+        rates = calibrate_firing(student.encoder.net, student.code_frames(data["frame"][:batch]), firing_rate)
         log(f"[distill] pretrain: encoder scaled to fire at {firing_rate:g}: rates " + " ".join(f"{r:.3f}" for r in rates))
     target_mean = data["target"][train].mean(0)
     probe = nn.Linear(student.cfg.feature_dim, data["target"].shape[1])
@@ -145,7 +146,7 @@ def _held_out_fit(student: Student, probe: nn.Linear, data: dict[str, torch.Tens
     student.encoder.eval()
     target = data["target"][test]
     with torch.no_grad():
-        estimate = torch.cat([probe(_features(student, data["frame"][test][i:i + batch])) for i in range(0, len(target), batch)])
+        estimate = torch.cat([probe(_features(student, data["frame"][i:min(i + batch, test.stop)])) for i in range(test.start, test.stop, batch)])
     mse = float(torch.mean((estimate - target) ** 2))
     variance = float(target.var(0, unbiased=False).mean())
     return {"held_out_mse": mse, "held_out_variance": variance, "held_out_r2": 1.0 - mse / variance if variance > 0 else math.nan}

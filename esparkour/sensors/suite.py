@@ -38,6 +38,10 @@ class SensorConfig:
     def enabled(self) -> bool:
         return self.depth or self.events
 
+    def binary(self, group: str) -> bool:
+        """Whether every value of observation group ``group`` is 0 or 1 (time-bin event maps)."""
+        return group == "events" and self.event_bins > 0
+
 
 @dataclass
 class Render:

@@ -1,0 +1,50 @@
+"""Many camera frames held in memory compactly: phase 0's teacher-driven frames (``vision_pretraining``).
+
+Why: the phase-0 fit grows with the frames it sees (held-out R^2 0.09 at 12000 frames, 0.29 at 64000; session 15),
+and as float16 one time-binned event frame (T x 2 x 58 x 87 values) takes 80 kB: 64000 of them held 5.2 GB. Those
+values are 0 or 1 (``sensors.events.time_bins``), so as bits a frame takes 5 kB and 256000 frames fit in 1.3 GB.
+Frames that are not binary (event counts, depth) are kept as float16, which holds them closely enough.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+
+class FrameStore:
+    """``count`` flat frames of ``size`` values; written by slices, read by slices or index tensors as float32.
+
+    ``binary``: every value is 0 or 1, kept 8 to a byte (a write of anything else is refused); otherwise float16.
+    """
+
+    def __init__(self, count: int, size: int, binary: bool):
+        self.size, self.binary = size, binary
+        self.data = torch.zeros((count, -(-size // 8)), dtype=torch.uint8) if binary else torch.zeros((count, size), dtype=torch.float16)
+
+    def __len__(self) -> int:
+        return len(self.data)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return len(self.data), self.size
+
+    @property
+    def nbytes(self) -> int:
+        return self.data.numel() * self.data.element_size()
+
+    def __setitem__(self, index: slice, frames: torch.Tensor) -> None:
+        if frames.shape[1:] != (self.size,):
+            raise ValueError(f"frames of {tuple(frames.shape[1:])} values written to a store of {self.size}-value frames")
+        if not self.binary:
+            self.data[index] = frames.to(torch.float16)
+            return
+        if not bool(((frames == 0) | (frames == 1)).all()):
+            raise ValueError("a binary frame store was given frames with values other than 0 and 1")
+        self.data[index] = torch.from_numpy(np.packbits(frames.numpy().astype(bool), axis=1))
+
+    def __getitem__(self, index: slice | torch.Tensor) -> torch.Tensor:
+        rows = self.data[index]
+        if not self.binary:
+            return rows.float()
+        return torch.from_numpy(np.unpackbits(rows.numpy(), axis=1, count=self.size).astype(np.float32))
