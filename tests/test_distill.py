@@ -30,11 +30,11 @@ class ConstantTeacher(torch.nn.Module):
         return torch.full((obs.batch_size[0], 12), self.value)
 
 
-def _dagger(warmup=1, mixing=1, teacher_action=0.7, teacher=None, scan_ceiling=1.0, frame_stack=1, **distill):
+def _dagger(warmup=1, mixing=1, teacher_action=0.7, teacher=None, scan_ceiling=1.0, frame_stack=1, time_bins=False, **distill):
     env = ParkourEnv(4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1),
-                     sensors=SensorConfig(events=True))
-    student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32], scan_ceiling=scan_ceiling, frame_stack=frame_stack),
-                      NeuronConfig(), timesteps=2)
+                     sensors=SensorConfig(events=True, event_bins=2 if time_bins else 0))
+    student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32], scan_ceiling=scan_ceiling, frame_stack=frame_stack,
+                                    input_coding="time_bins" if time_bins else "counts"), NeuronConfig(), timesteps=2)
     cfg = DistillConfig(warmup_iterations=warmup, mixing_iterations=mixing, num_steps_per_env=3, **distill)
     return env, DAgger(env, teacher or ConstantTeacher(teacher_action), student, cfg)
 
@@ -151,14 +151,17 @@ def test_stacked_time_bins_reach_the_encoder_as_each_steps_frames_side_by_side()
     assert coded[:, 0, :, 0, 0].tolist() == [[100 + 10 * t, 101 + 10 * t, 10 * t, 1 + 10 * t] for t in range(3)]
 
 
-def test_the_vision_replay_keeps_what_a_stacked_encoder_saw():
-    env, dagger = _dagger(actor_updates=0, vision_updates=1, frame_stack=2)
+@pytest.mark.parametrize("time_bins", [False, True])
+def test_the_vision_replay_keeps_what_a_stacked_encoder_saw(time_bins):
+    env, dagger = _dagger(actor_updates=0, vision_updates=1, frame_stack=2, time_bins=time_bins)
     first = dagger.obs
     dagger.step()  # each robot's first frame, then the camera's first render
-    frames, size = dagger.vision_memory.data["frame"], first["events"].shape[1]
-    assert frames.shape[1] == 2 * size
-    assert torch.equal(frames[:4, :size].float(), first["events"].half().float()) and frames[:4, size:].abs().sum() == 0
+    memory, size = dagger.vision_memory.data["frame"], first["events"].shape[1]
+    assert memory.shape[1] == 2 * size
+    frames = memory[0:8].float()  # time bins are kept as bits, exactly; counts as float16
+    assert torch.equal(frames[:4, :size], first["events"].half().float()) and frames[:4, size:].abs().sum() == 0
     assert torch.equal(frames[4:8, size:], frames[:4, :size]), "the second frame is stored with the first behind it"
+    assert frames[4:8, :size].abs().sum() > 0, "the camera's first render holds events"
 
 
 def test_replay_windows_are_one_robots_consecutive_rows_in_the_order_written():
@@ -177,6 +180,19 @@ def test_replay_windows_are_one_robots_consecutive_rows_in_the_order_written():
 
     with pytest.raises(ValueError, match="too few for a window of 5 rows"):
         memory.sample_windows(1, 5, robots)
+
+
+def test_a_bits_column_replays_the_binary_frames_written_as_float32_in_a_sixteenth_of_float16s_memory():
+    from esparkour.algorithms.replay import BITS, ReplayBuffer
+
+    robots, frames = 3, (torch.rand(12, 80, generator=torch.Generator().manual_seed(1)) < 0.3).float()
+    memory = ReplayBuffer(2 * robots, {"frame": ((80,), BITS), "row": ((), torch.int64)}, torch.Generator().manual_seed(0))
+    for t in range(4):  # four writes into room for two
+        memory.add(frame=frames[t * robots:(t + 1) * robots], row=torch.arange(t * robots, (t + 1) * robots))
+    assert memory.data["frame"].nbytes == 2 * robots * 80 // 8
+    window = memory.sample_windows(50, 2, robots)
+    assert window["frame"].shape == (2, 50, 80) and window["frame"].dtype == torch.float32
+    assert torch.equal(window["frame"], frames[window["row"]]) and window["row"].min() >= 2 * robots
 
 
 def test_vision_windows_replay_the_gru_through_time_and_reset_it_where_an_episode_ended():

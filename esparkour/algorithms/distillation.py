@@ -58,7 +58,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from esparkour.algorithms.replay import ReplayBuffer
+from esparkour.algorithms.replay import BITS, ReplayBuffer
 from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, mirror_permutation, pretrain_encoder
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.student import YAW_SLICE, Student, wrap
@@ -284,7 +284,8 @@ class DAgger:
             self.generator) if cfg.actor_updates > 0 else None
         frames_per_iteration = -(-steps // env.sensors.cfg.camera.period_steps) * n
         self.vision_memory = ReplayBuffer(cfg.vision_buffer * frames_per_iteration, {
-            "frame": ((int(self.obs[vision_group(student)].shape[1]) * student.cfg.frame_stack,), torch.float16), "proprio": ((PROPRIO_DIM,), torch.float32),
+            "frame": ((int(self.obs[vision_group(student)].shape[1]) * student.cfg.frame_stack,),
+                      BITS if env.sensors.cfg.binary(vision_group(student)) else torch.float16), "proprio": ((PROPRIO_DIM,), torch.float32),
             "heading": ((1,), torch.float32), "h": ((student.cfg.hidden,), torch.float32),
             "scandots": ((len(env.scan_pattern),), torch.float32), "yaw": ((2,), torch.float32), "reset": ((), torch.bool)},
             self.generator) if cfg.vision_updates > 0 else None

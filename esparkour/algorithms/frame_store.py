@@ -1,4 +1,5 @@
-"""Many camera frames held in memory compactly: phase 0's teacher-driven frames (``vision_pretraining``).
+"""Many camera frames held in memory compactly: phase 0's teacher-driven frames (``vision_pretraining``) and
+distillation's replay of the student's own (``replay.ReplayBuffer``'s ``BITS`` columns).
 
 Why: the phase-0 fit grows with the frames it sees (held-out R^2 0.09 at 12000 frames, 0.29 at 64000; session 15),
 and as float16 one time-binned event frame (T x 2 x 58 x 87 values) takes 80 kB: 64000 of them held 5.2 GB. Those
@@ -12,8 +13,21 @@ import numpy as np
 import torch
 
 
+def pack_bits(frames: torch.Tensor) -> torch.Tensor:
+    """Flat frames (..., size) of 0s and 1s -> uint8 (..., ceil(size / 8)), 8 values to a byte; anything else is refused."""
+    if not bool(((frames == 0) | (frames == 1)).all()):
+        raise ValueError("a binary frame store was given frames with values other than 0 and 1")
+    return torch.from_numpy(np.packbits(frames.detach().cpu().numpy().astype(bool), axis=-1))
+
+
+def unpack_bits(packed: torch.Tensor, size: int) -> torch.Tensor:
+    """``pack_bits``'s inverse, as float32 (..., size)."""
+    return torch.from_numpy(np.unpackbits(packed.numpy(), axis=-1, count=size).astype(np.float32))
+
+
 class FrameStore:
-    """``count`` flat frames of ``size`` values; written by slices, read by slices or index tensors as float32.
+    """``count`` flat frames of ``size`` values; written and read by slices or index tensors (of any shape: the result
+    is (*index shape, size)), read as float32.
 
     ``binary``: every value is 0 or 1, kept 8 to a byte (a write of anything else is refused); otherwise float16.
     """
@@ -33,18 +47,11 @@ class FrameStore:
     def nbytes(self) -> int:
         return self.data.numel() * self.data.element_size()
 
-    def __setitem__(self, index: slice, frames: torch.Tensor) -> None:
-        if frames.shape[1:] != (self.size,):
+    def __setitem__(self, index: slice | torch.Tensor, frames: torch.Tensor) -> None:
+        if frames.shape[-1:] != (self.size,):
             raise ValueError(f"frames of {tuple(frames.shape[1:])} values written to a store of {self.size}-value frames")
-        if not self.binary:
-            self.data[index] = frames.to(torch.float16)
-            return
-        if not bool(((frames == 0) | (frames == 1)).all()):
-            raise ValueError("a binary frame store was given frames with values other than 0 and 1")
-        self.data[index] = torch.from_numpy(np.packbits(frames.numpy().astype(bool), axis=1))
+        self.data[index] = pack_bits(frames) if self.binary else frames.detach().to(torch.float16)
 
     def __getitem__(self, index: slice | torch.Tensor) -> torch.Tensor:
         rows = self.data[index]
-        if not self.binary:
-            return rows.float()
-        return torch.from_numpy(np.unpackbits(rows.numpy(), axis=1, count=self.size).astype(np.float32))
+        return unpack_bits(rows, self.size) if self.binary else rows.float()
