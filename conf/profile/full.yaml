@@ -30,7 +30,7 @@ distill:  # the shipped student's recipe (models/student/event_snn/README.md)
   actor_pretrain_iterations: 200
   vision_updates: 4
   vision_batch: 128
-  # phase 0: 64000 teacher-driven frames (5.2 GB of event frames in memory), 4 passes with half of each batch mirrored,
+  # phase 0: 64000 teacher-driven frames (323 MB of event frames in memory, as bits), 4 passes with half of each batch mirrored,
   # about 32 min on one core. Against 32000 frames, 5 passes, no mirror and no resampling (conf/distill.yaml), the
   # student from the shipped teacher cleared 21.9 % of level-3 gaps, not 3.1 %, and 25.0 % of steps, not 9.4 % (session 14)
   pretrain_frames: 64000
