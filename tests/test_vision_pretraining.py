@@ -92,17 +92,18 @@ def _shapes(n: int, generator: torch.Generator) -> dict[str, FrameStore | torch.
     return {"frame": store, "target": density * 5.0}
 
 
-@pytest.mark.parametrize("spiking", [False, True])
-def test_pretraining_fits_the_encoder_to_what_held_out_frames_show(spiking):
+@pytest.mark.parametrize("spiking,cosine", [(False, False), (True, False), (True, True)])
+def test_pretraining_fits_the_encoder_to_what_held_out_frames_show(spiking, cosine):
     torch.manual_seed(0)
     generator = torch.Generator().manual_seed(0)
     student = Student(StudentConfig(name="event_ann", spiking=spiking, input_coding="counts", hidden=16, actor_hidden=[16]),
                       NeuronConfig(), timesteps=2)
     result = pretrain_encoder(student, _shapes(480, generator), epochs=4, batch=32, learning_rate=3e-3, holdout=0.2,
-                              firing_rate=0.1, generator=generator, log=lambda line: None)
+                              firing_rate=0.1, generator=generator, log=lambda line: None, cosine=cosine)
     assert result["frames"] == 480 and result["held_out_frames"] == 96
     assert result["held_out_r2"] > 0.5, result
     assert len(result["calibrated_rates"]) == (3 if spiking else 0)
+    assert result["final_learning_rate"] == pytest.approx(0.0 if cosine else 3e-3, abs=1e-9), "a cosine ends at 0"
 
 
 def test_mirror_swaps_each_scandot_in_view_with_its_image_across_the_trunks_axis():

@@ -91,6 +91,7 @@ class DistillConfig:
     pretrain_learning_rate: float = 3.0e-3
     pretrain_firing_rate: float = 0.1  # a spiking encoder is first scaled to fire at this rate (snn.calibration; 0: not)
     pretrain_mirror: bool = False  # each batch flips half its frames left to right and swaps their scandots to match
+    pretrain_cosine: bool = False  # the learning rate falls from pretrain_learning_rate to 0 along a cosine over the passes
     # phase A (algorithms.actor_pretraining): the actor alone, DAgger on the true observation of robots without a
     # camera, before phase 0 (0 iterations: off)
     actor_pretrain_iterations: int = 0
@@ -319,7 +320,7 @@ class DAgger:
                                      self.student.cfg.frame_stack)
         log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
         result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
-                                  c.pretrain_firing_rate, self.generator, log, mirror)
+                                  c.pretrain_firing_rate, self.generator, log, mirror, c.pretrain_cosine)
         self.obs = self.env.get_observations()
         return {**result, "env_steps": steps, "seconds": round(time.perf_counter() - started, 1)}
 

@@ -97,10 +97,11 @@ def _features(student: Student, frames: torch.Tensor) -> torch.Tensor:
 
 def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor], epochs: int, batch: int, learning_rate: float,
                      holdout: float, firing_rate: float, generator: torch.Generator, log=print,
-                     mirror: torch.Tensor | None = None) -> dict[str, float]:
+                     mirror: torch.Tensor | None = None, cosine: bool = False) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
     encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not).
-    With ``mirror`` (``mirror_permutation`` of the targets' scandots) half of each batch is flipped left to right."""
+    With ``mirror`` (``mirror_permutation`` of the targets' scandots) half of each batch is flipped left to right.
+    With ``cosine`` the learning rate falls from ``learning_rate`` to 0 along a cosine over all the passes' steps."""
     data = {**data, "target": student.cap_scandots(data["target"])}  # what it is asked to estimate
     n = len(data["frame"])
     n_test = held_out_frames(n, holdout)
@@ -117,6 +118,7 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
     params = list(student.encoder.parameters()) + list(probe.parameters())
     optimizer = torch.optim.Adam(params, lr=learning_rate)
     steps = (n - n_test) // batch
+    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, epochs * steps) if cosine else None
     started = time.perf_counter()
     result: dict[str, float] = {}
     for epoch in range(epochs):
@@ -135,11 +137,13 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
             loss.backward()
             nn.utils.clip_grad_norm_(params, 1.0)
             optimizer.step()
+            if schedule is not None:
+                schedule.step()
             train_loss += loss.item() / steps
         result = {"epoch": epoch, "train_mse": train_loss, **_held_out_fit(student, probe, data, test, batch)}
         log(f"[distill] pretrain epoch {epoch + 1}/{epochs}  train mse {train_loss:.4f}  held-out mse {result['held_out_mse']:.4f}"
             f" (variance {result['held_out_variance']:.4f}, R^2 {result['held_out_r2']:.3f})  {time.perf_counter() - started:.0f} s")
-    return {**result, "calibrated_rates": rates, "frames": n, "held_out_frames": n_test, "seconds": round(time.perf_counter() - started, 1)}
+    return {**result, "final_learning_rate": optimizer.param_groups[0]["lr"], "calibrated_rates": rates, "frames": n, "held_out_frames": n_test, "seconds": round(time.perf_counter() - started, 1)}
 
 
 def _held_out_fit(student: Student, probe: nn.Linear, data: dict[str, torch.Tensor], test: slice, batch: int) -> dict[str, float]:

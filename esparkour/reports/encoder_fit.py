@@ -78,7 +78,7 @@ def main(argv: list[str] | None = None) -> dict:
         fit = pretrain_encoder(student, frames, args.epochs, int(dcfg.vision_batch), float(dcfg.pretrain_learning_rate),
                                PRETRAIN_HOLDOUT, float(dcfg.pretrain_firing_rate), torch.Generator().manual_seed(int(cfg.seed)),
                                log=lambda line, n=name: print(line.replace("[distill] pretrain", f"[encoder-fit] {n}"), flush=True),
-                               mirror=mirror_permutation(points_in_view) if dcfg.pretrain_mirror else None)
+                               mirror=mirror_permutation(points_in_view) if dcfg.pretrain_mirror else None, cosine=bool(dcfg.pretrain_cosine))
         sc = student.cfg
         rows.append({"variant": name, "overrides": overrides, "student": sc.name, "encoder": sc.encoder, "input": sc.input,
                      "spiking": sc.spiking, "neuron": cfg.neuron.kind if sc.spiking else "ELU", "timestep": int(cfg.timestep),
