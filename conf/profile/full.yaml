@@ -30,9 +30,11 @@ distill:  # the shipped student's recipe (models/student/event_snn/README.md)
   actor_pretrain_iterations: 200
   vision_updates: 4
   vision_batch: 128
-  # phase 0: 64000 teacher-driven frames (323 MB of event frames in memory, as bits), 4 passes with half of each batch mirrored,
-  # about 32 min on one core. Against 32000 frames, 5 passes, no mirror and no resampling (conf/distill.yaml), the
-  # student from the shipped teacher cleared 21.9 % of level-3 gaps, not 3.1 %, and 25.0 % of steps, not 9.4 % (session 14)
-  pretrain_frames: 64000
-  pretrain_epochs: 4
+  # phase 0: 192000 teacher-driven frames (970 MB of event frames in memory, as bits), 3 passes with half of each batch
+  # mirrored, about 48 min on two cores; DAgger's vision replay holds the last 300 iterations' frames. Against 64000
+  # frames over 4 passes and 30 iterations, phase 0's held-out R^2 rose from 0.288 to 0.348 and the student cleared
+  # 59.4 % of level-3 gaps, not 21.9 %, and 50.0 % of parkour, not 31.2 % (session 16)
+  pretrain_frames: 192000
+  pretrain_epochs: 3
   pretrain_mirror: true
+  vision_buffer: 300

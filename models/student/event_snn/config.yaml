@@ -4,7 +4,7 @@ seed: 0
 num_envs: 32
 timestep: 4
 threads: 1
-checkpoint: null
+checkpoint: runs/session16/pretrained-192k.pt
 resume: false
 terrain:
   types:
@@ -299,6 +299,7 @@ student:
   encoder: cnn
   input: events
   input_coding: time_bins
+  frame_stack: 1
   spiking: true
   feature_dim: 32
   hidden: 512
@@ -315,6 +316,7 @@ student:
   memory_frames: 20
   memory_radius: 0.05
   memory_prior: 0.1
+  memory_decay: 1.0
   scan_ceiling: 1.0
 neuron:
   kind: if
@@ -338,12 +340,12 @@ distill:
   actor_own_inputs: true
   vision_updates: 4
   vision_batch: 128
-  vision_buffer: 30
+  vision_buffer: 300
   vision_sequence: 1
   end_to_end: false
   save_interval: 20
-  pretrain_frames: 64000
-  pretrain_epochs: 4
+  pretrain_frames: 192000
+  pretrain_epochs: 3
   pretrain_learning_rate: 0.003
   pretrain_firing_rate: 0.1
   pretrain_mirror: true
@@ -374,4 +376,9 @@ evaluate:
   speed: 1.0
   terrain_seed: 1000
   layouts: 4
+  student_memory:
+    memory_frames: null
+    memory_radius: null
+    memory_prior: null
+    memory_decay: null
   student_oracle: none
