@@ -49,7 +49,7 @@ class FrameStore:
 
     def __setitem__(self, index: slice | torch.Tensor, frames: torch.Tensor) -> None:
         if frames.shape[-1:] != (self.size,):
-            raise ValueError(f"frames of {tuple(frames.shape[1:])} values written to a store of {self.size}-value frames")
+            raise ValueError(f"frames of {frames.shape[-1]} values written to a store of {self.size}-value frames")
         self.data[index] = pack_bits(frames) if self.binary else frames.detach().to(torch.float16)
 
     def __getitem__(self, index: slice | torch.Tensor) -> torch.Tensor:

@@ -146,7 +146,7 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
     return {**result, "final_learning_rate": optimizer.param_groups[0]["lr"], "calibrated_rates": rates, "frames": n, "held_out_frames": n_test, "seconds": round(time.perf_counter() - started, 1)}
 
 
-def _held_out_fit(student: Student, probe: nn.Linear, data: dict[str, torch.Tensor], test: slice, batch: int) -> dict[str, float]:
+def _held_out_fit(student: Student, probe: nn.Linear, data: dict[str, FrameStore | torch.Tensor], test: slice, batch: int) -> dict[str, float]:
     student.encoder.eval()
     target = data["target"][test]
     with torch.no_grad():
