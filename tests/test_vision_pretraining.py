@@ -98,9 +98,14 @@ def test_pretraining_fits_the_encoder_to_what_held_out_frames_show(spiking, cosi
     generator = torch.Generator().manual_seed(0)
     student = Student(StudentConfig(name="event_ann", spiking=spiking, input_coding="counts", hidden=16, actor_hidden=[16]),
                       NeuronConfig(), timesteps=2)
+    lines: list[str] = []
     result = pretrain_encoder(student, _shapes(480, generator), epochs=4, batch=32, learning_rate=3e-3, holdout=0.2,
-                              firing_rate=0.1, generator=generator, log=lambda line: None, cosine=cosine)
+                              firing_rate=0.1, generator=generator, log=lines.append, cosine=cosine)
     assert result["frames"] == 480 and result["held_out_frames"] == 96
+    passes = [line for line in lines if "held-out mse" in line]
+    assert len(passes) == 4 and all(f"pretrain epoch {e}/4: step" in "".join(lines) for e in range(1, 5))
+    assert sum("step 12/12" in line for line in lines) == 0, "a pass's end is its own line, with the held-out fit"
+    assert sum("/12 (" in line for line in lines) == 4 * 9, "a progress line at each tenth of the 12 steps but the last"
     assert result["held_out_r2"] > 0.5, result
     assert len(result["calibrated_rates"]) == (3 if spiking else 0)
     assert result["final_learning_rate"] == pytest.approx(0.0 if cosine else 3e-3, abs=1e-9), "a cosine ends at 0"

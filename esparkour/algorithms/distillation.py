@@ -317,7 +317,7 @@ class DAgger:
         in_view = scandots_in_view(self.env)
         mirror = mirror_permutation(self.env.scan_pattern[in_view]) if c.pretrain_mirror else None  # refused before the drive
         data, steps = collect_frames(self.env, self.teacher, vision_group(self.student), in_view, c.pretrain_frames,
-                                     self.student.cfg.frame_stack)
+                                     self.student.cfg.frame_stack, log)
         log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
         result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
                                   c.pretrain_firing_rate, self.generator, log, mirror, c.pretrain_cosine)

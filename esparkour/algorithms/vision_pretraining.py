@@ -35,17 +35,19 @@ from esparkour.algorithms.frame_store import FrameStore
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.encoders import INPUT_SHAPE
 from esparkour.policies.student import Student, stack_frames
+from esparkour.recording.progress import Progress
 from esparkour.snn.calibration import calibrate_firing
 
 PRETRAIN_HOLDOUT = 0.1  # the share of collected frames, the latest, that the fit is reported on
 
 
 def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, frames: int,
-                   stack: int = 1) -> tuple[dict[str, FrameStore | torch.Tensor], int]:
+                   stack: int = 1, log=print) -> tuple[dict[str, FrameStore | torch.Tensor], int]:
     """Roll the teacher out until ``frames`` camera frames of group ``group`` have arrived (all robots together):
     the encoder's inputs (a ``FrameStore``: bits for time-bin event maps, else float16; each frame followed by the
     robot's ``stack - 1`` before it, zeros before its episode's first, as ``Student.stack`` makes them:
-    ``stack_frames``) and the true scandots in view at each (float32), in time order; and the env steps that took."""
+    ``stack_frames``) and the true scandots in view at each (float32), in time order; and the env steps that took.
+    ``log`` gets a progress line at each tenth of the frames."""
     obs = env.get_observations()
     view = torch.from_numpy(in_view)
     size = obs[group].shape[1]
@@ -53,6 +55,7 @@ def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, fra
             "target": torch.empty(frames, int(view.sum()))}
     past = torch.zeros(env.num_envs, size * (stack - 1))
     fresh, held, steps = True, 0, 0
+    progress = Progress("[distill] pretrain: frames", frames, log)
     clip = env.robot_cfg.action_clip
     with torch.no_grad():
         while True:
@@ -62,6 +65,7 @@ def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, fra
                 data["frame"][held:held + take] = stacked[:take]
                 data["target"][held:held + take] = obs["policy"][:take, PROPRIO_DIM:][:, view]
                 held += take
+                progress.update(held)
                 if held >= frames:
                     break
             obs, _, dones, _ = env.step(teacher(obs).clamp(-clip, clip))
@@ -125,6 +129,7 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
         student.encoder.train()
         order = torch.randperm(n - n_test, generator=generator)
         train_loss = 0.0
+        progress = Progress(f"[distill] pretrain epoch {epoch + 1}/{epochs}: step", steps, log)
         for s in range(steps):
             index = order[s * batch:(s + 1) * batch]
             frames, target = data["frame"][index], data["target"][index]
@@ -140,6 +145,7 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
             if schedule is not None:
                 schedule.step()
             train_loss += loss.item() / steps
+            progress.update(s + 1, f"train mse so far {train_loss * steps / (s + 1):.4f}")
         result = {"epoch": epoch, "train_mse": train_loss, **_held_out_fit(student, probe, data, test, batch)}
         log(f"[distill] pretrain epoch {epoch + 1}/{epochs}  train mse {train_loss:.4f}  held-out mse {result['held_out_mse']:.4f}"
             f" (variance {result['held_out_variance']:.4f}, R^2 {result['held_out_r2']:.3f})  {time.perf_counter() - started:.0f} s")
