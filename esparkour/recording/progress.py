@@ -21,11 +21,11 @@ class Progress:
         self.started = time.perf_counter()
 
     def update(self, done: int, detail: str = "") -> None:
-        share = min(self.parts, done * self.parts // self.total)
-        if share <= self.reported or share == self.parts:  # the loop's own line reports the end
+        share = done * self.parts // self.total
+        if share <= self.reported or share >= self.parts:  # the loop's own line reports the end
             return
-        self.reported = share
+        self.reported = share  # > 0, so done > 0
         elapsed = time.perf_counter() - self.started
-        left = elapsed * (self.total - done) / max(done, 1)
+        left = elapsed * (self.total - done) / done
         self.log(f"{self.label} {done}/{self.total} ({100 * done / self.total:.0f} %){'  ' + detail if detail else ''}"
                  f"  {elapsed:.0f} s, about {left:.0f} s left")
