@@ -333,6 +333,43 @@ def test_distill_checkpoint_round_trip(tmp_path):
     assert mismatch.returncode == 2 and "does not match" in mismatch.stderr
 
 
+def test_the_shipped_model_is_the_mean_of_the_last_checkpoints_and_a_resume_keeps_the_configs_learning_rate(tmp_path):
+    from tests.test_recording import _tiny_teacher
+
+    teacher = _tiny_teacher(tmp_path)
+    common = [sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2", "distill.warmup_iterations=1",
+              "distill.num_steps_per_env=5", "distill.pretrain_frames=0", "distill.actor_pretrain_iterations=0", "distill.save_interval=1",
+              "student.hidden=32", "student.actor_hidden=[32]", "record.mcap=false", "record.rerun=false"]
+    run = tmp_path / "averaged"
+    done = subprocess.run(common + ["distill.dagger_iterations=3", "distill.average_fraction=0.75", f"hydra.run.dir={run}"],
+                          capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    saved = [torch.load(run / f"model_{i}.pt", weights_only=False)["student_state_dict"] for i in (1, 2, 3)]
+    shipped = torch.load(run / "model.pt", weights_only=False)
+    assert shipped["iter"] == 3 and "optimizer_state_dict" not in shipped
+    assert shipped["infos"]["averaged_from"] == [str(run / f"model_{i}.pt") for i in (1, 2, 3)]
+    weights = [k for k, v in shipped["student_state_dict"].items() if v.is_floating_point()]
+    assert any(not torch.equal(saved[0][k], saved[2][k]) for k in weights), "training moved the weights"
+    for k in weights:
+        assert torch.allclose(shipped["student_state_dict"][k], sum(s[k] for s in saved) / 3, atol=1e-6), k
+    everything = subprocess.run(common + ["distill.dagger_iterations=3", "distill.average_fraction=1", f"hydra.run.dir={tmp_path / 'all'}"],
+                                capture_output=True, text=True, timeout=300)
+    assert everything.returncode == 2 and "distill.average_fraction=1.0: choose 0" in everything.stderr
+    assert not (tmp_path / "all" / "model_0.pt").exists(), "refused before training"
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    (alone / "model_2.pt").write_bytes((run / "model_2.pt").read_bytes())  # its run's earlier checkpoints are not beside it
+    orphan = subprocess.run(common + ["distill.dagger_iterations=4", "distill.average_fraction=0.8", f"checkpoint={alone / 'model_2.pt'}",
+                                      f"hydra.run.dir={tmp_path / 'orphan'}"], capture_output=True, text=True, timeout=300)
+    assert orphan.returncode == 2 and f"needs {alone / 'model_2.pt'}" not in orphan.stderr and f"needs {alone / 'model_1.pt'}" in orphan.stderr
+    slower = tmp_path / "slower"
+    resumed = subprocess.run(common + ["distill.dagger_iterations=4", "distill.learning_rate=0.0002", f"checkpoint={run / 'model_3.pt'}",
+                                       f"hydra.run.dir={slower}"], capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr
+    groups = torch.load(slower / "latest.pt", weights_only=False)["optimizer_state_dict"]["param_groups"]
+    assert [g["lr"] for g in groups] == [0.0002] * len(groups), "the override holds, not the saved 1e-3"
+
+
 def test_a_checkpoint_from_before_a_student_key_existed_matches_the_student_it_was_built_as():
     built = asdict(StudentConfig(**LEGACY_DEFAULTS))  # the student those checkpoints hold
     saved = {k: v for k, v in built.items() if k not in LEGACY_DEFAULTS}

@@ -30,11 +30,14 @@ distill:  # the shipped student's recipe (models/student/event_snn/README.md)
   actor_pretrain_iterations: 200
   vision_updates: 4
   vision_batch: 128
-  # phase 0: 192000 teacher-driven frames (970 MB of event frames in memory, as bits), 3 passes with half of each batch
-  # mirrored, about 48 min on two cores; DAgger's vision replay holds the last 300 iterations' frames. Against 64000
-  # frames over 4 passes and 30 iterations, phase 0's held-out R^2 rose from 0.288 to 0.348 and the student cleared
-  # 59.4 % of level-3 gaps, not 21.9 %, and 50.0 % of parkour, not 31.2 % (session 16)
-  pretrain_frames: 192000
-  pretrain_epochs: 3
+  # phase 0: 400000 teacher-driven frames (2.0 GB of event frames in memory, as bits), 2 passes with half of each batch
+  # mirrored, about 75 min on two cores; DAgger's vision replay holds the last 300 iterations' frames. Against 192000
+  # frames over 3 passes, phase 0's held-out R^2 rose from 0.348 to 0.410 (session 17); against 64000 frames over 4
+  # passes, 192000 lifted level-3 gaps from 21.9 to 59.4 % and parkour from 31.2 to 50.0 % (session 16)
+  pretrain_frames: 400000
+  pretrain_epochs: 2
   pretrain_mirror: true
   vision_buffer: 300
+  # model.pt: the mean of the checkpoints of the last fifth, 6 of them (iterations 400-499), which cleared 281 and 256 points
+  # of level 3 (the five terrains' success %, summed) on two seeds where their final checkpoints cleared 203 and 181
+  average_fraction: 0.2

@@ -7,8 +7,8 @@ and sensor configs), ``metrics.csv`` / ``.json`` and ``training_curves.png`` to 
 camera (phase A, ``algorithms.actor_pretraining``; ``actor_pretrain.csv`` / ``.json``), and with
 ``distill.pretrain_frames`` > 0 the encoder to teacher-driven frames (phase 0, ``algorithms.vision_pretraining``):
 its held-out fit goes to ``pretrain.json``. ``pretrained.pt`` is the checkpoint after them, which a resume starts
-warm-up from. At the end it
-also writes ``model.pt``, the same without the optimiser (a third of the size): the file to ship.
+warm-up from. At the end it also writes ``model.pt``, the file to ship: the last checkpoint without the optimiser (a
+third of the size), its weights the mean of those saved over the last ``distill.average_fraction`` of the iterations.
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from esparkour.algorithms.actor_pretraining import pretrain_actor
 from esparkour.algorithms.checkpoint import check_match, load_checkpoint, save_atomic
 from esparkour.algorithms.distillation import DAgger
 from esparkour.algorithms.teacher import load_teacher_policy
+from esparkour.algorithms.weight_average import average_checkpoints
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import KIND, RESUME_REQUIRED, Student, with_legacy_defaults
@@ -66,6 +67,28 @@ def as_distilled(cfg: DictConfig, payload: dict) -> DictConfig:
     return student_sensors(cfg)
 
 
+def saved_iterations(dcfg) -> list[int]:
+    """The iterations whose ``model_N.pt`` a run to the end saves: every ``save_interval``, and the last."""
+    last = dcfg.iterations - 1
+    return sorted(set(range(0, last + 1, dcfg.save_interval)) | {last})
+
+
+def averaged_sources(dcfg, out: Path, resume: Path | None, start: int) -> list[Path]:
+    """The checkpoints whose mean ``model.pt`` holds: those saved from iteration ``iterations * (1 - average_fraction)``
+    on. Those saved before a resumed ``start`` lie beside its checkpoint, and must be there now rather than after the run."""
+    if not 0.0 <= dcfg.average_fraction < 1.0:
+        raise UserError(f"distill.average_fraction={dcfg.average_fraction}: choose 0 (the last checkpoint alone) up to, not "
+                        "including, 1 (every checkpoint of the run)")
+    first = dcfg.iterations - round(dcfg.average_fraction * dcfg.iterations, 6)  # 0.2 of 500: from 400, not 400.0000001
+    iterations = [i for i in saved_iterations(dcfg) if i >= first] or saved_iterations(dcfg)[-1:]
+    sources = [out / f"model_{i}.pt" if i >= start or resume is None else resume.parent / f"model_{i}.pt" for i in iterations]
+    missing = [p for i, p in zip(iterations, sources) if i < start and not p.is_file()]
+    if missing:
+        raise UserError(f"distill.average_fraction={dcfg.average_fraction} needs {missing[0]}, saved before the resumed {resume}, "
+                        "and it is not there; resume from that run's folder or lower distill.average_fraction")
+    return sources
+
+
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
     """Distil; returns the path of the final weights-only student (``model.pt``)."""
     dcfg = OmegaConf.to_object(cfg.distill)
@@ -95,10 +118,13 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         check_match(resume, with_legacy_defaults(payload["infos"]), signature)
         student.load_state_dict(payload["student_state_dict"])
         dagger.optimizer.load_state_dict(payload["optimizer_state_dict"])
+        for group in dagger.optimizer.param_groups:  # the config's rate, not the one the checkpoint was saved with
+            group["lr"] = dcfg.learning_rate
         dagger.iteration = int(payload["iter"]) + 1
         env_steps, wall = int(payload["infos"]["env_steps"]), float(payload["infos"]["wall_s"])
         log.copy_from(resume.parent / "metrics.csv", int(payload["iter"]))
         print(f"[distill] resumed from {resume} at iteration {dagger.iteration}", flush=True)
+    sources = averaged_sources(dcfg, out, resume, dagger.iteration)
 
     def save(name: str, env_steps: int, wall: float) -> dict:
         state = {"student_state_dict": student.state_dict(), "optimizer_state_dict": dagger.optimizer.state_dict(),
@@ -126,6 +152,9 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
           flush=True)
     with sampled_recording(cfg, env, out, "distill", dcfg.num_steps_per_env, dagger.iteration):
         final = _loop(dagger, dcfg, env, log, save, env_steps, wall)
+    if len(sources) > 1:
+        final = average_checkpoints(sources)
+        print(f"[distill] model.pt: the mean of the last {len(sources)} checkpoints, {sources[0]} to {sources[-1]}", flush=True)
     save_atomic({k: v for k, v in final.items() if k != "optimizer_state_dict"}, out / "model.pt")
     metrics_json(out / "metrics.csv")
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")

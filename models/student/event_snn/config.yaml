@@ -1,10 +1,10 @@
 stage: distill
 profile: full
-seed: 0
+seed: 1
 num_envs: 32
 timestep: 4
 threads: 1
-checkpoint: runs/session16/pretrained-192k.pt
+checkpoint: runs/session17/pretrained-400k.pt
 resume: false
 terrain:
   types:
@@ -344,11 +344,12 @@ distill:
   vision_sequence: 1
   end_to_end: false
   save_interval: 20
-  pretrain_frames: 192000
-  pretrain_epochs: 3
+  pretrain_frames: 400000
+  pretrain_epochs: 2
   pretrain_learning_rate: 0.003
   pretrain_firing_rate: 0.1
   pretrain_mirror: true
+  pretrain_cosine: false
   actor_pretrain_iterations: 200
   actor_pretrain_envs: 256
   actor_pretrain_mixing: 40
