@@ -23,7 +23,7 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 
 from esparkour.algorithms.actor_pretraining import pretrain_actor
 from esparkour.algorithms.checkpoint import check_match, load_checkpoint, save_atomic
-from esparkour.algorithms.distillation import DAgger
+from esparkour.algorithms.distillation import DAgger, DistillConfig
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.algorithms.weight_average import average_checkpoints
 from esparkour.envs.factory import make_env
@@ -67,13 +67,13 @@ def as_distilled(cfg: DictConfig, payload: dict) -> DictConfig:
     return student_sensors(cfg)
 
 
-def saved_iterations(dcfg) -> list[int]:
+def saved_iterations(dcfg: DistillConfig) -> list[int]:
     """The iterations whose ``model_N.pt`` a run to the end saves: every ``save_interval``, and the last."""
     last = dcfg.iterations - 1
     return sorted(set(range(0, last + 1, dcfg.save_interval)) | {last})
 
 
-def averaged_sources(dcfg, out: Path, resume: Path | None, start: int) -> list[Path]:
+def averaged_sources(dcfg: DistillConfig, out: Path, resume: Path | None, start: int) -> list[Path]:
     """The checkpoints whose mean ``model.pt`` holds: those saved from iteration ``iterations * (1 - average_fraction)``
     on. Those saved before a resumed ``start`` lie beside its checkpoint, and must be there now rather than after the run."""
     if not 0.0 <= dcfg.average_fraction < 1.0:
