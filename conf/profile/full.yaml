@@ -38,6 +38,7 @@ distill:  # the shipped student's recipe (models/student/event_snn/README.md)
   pretrain_epochs: 2
   pretrain_mirror: true
   vision_buffer: 300
-  # model.pt: the mean of the checkpoints of the last fifth, 6 of them (iterations 400-499), which cleared 281 and 256 points
-  # of level 3 (the five terrains' success %, summed) on two seeds where their final checkpoints cleared 203 and 181
+  # model.pt: the mean of the checkpoints of the last fifth, 6 of them (iterations 400-499), which cleared 281, 256 and 228
+  # points of level 3 (the five terrains' success %, summed) on three seeds where their final checkpoints cleared 203, 181
+  # and 159 (sessions 17-18)
   average_fraction: 0.2
