@@ -80,7 +80,8 @@ def averaged_sources(dcfg: DistillConfig, out: Path, resume: Path | None, start:
         raise UserError(f"distill.average_fraction={dcfg.average_fraction}: choose 0 (the last checkpoint alone) up to, not "
                         "including, 1 (every checkpoint of the run)")
     first = dcfg.iterations - round(dcfg.average_fraction * dcfg.iterations, 6)  # 0.2 of 500: from 400, not 400.0000001
-    iterations = [i for i in saved_iterations(dcfg) if i >= first] or saved_iterations(dcfg)[-1:]
+    saved = saved_iterations(dcfg)
+    iterations = [i for i in saved if i >= first] or saved[-1:]
     sources = [out / f"model_{i}.pt" if i >= start or resume is None else resume.parent / f"model_{i}.pt" for i in iterations]
     missing = [p for i, p in zip(iterations, sources) if i < start and not p.is_file()]
     if missing:
