@@ -1,4 +1,6 @@
-"""Reports a user reads: the per-row scandot diagnostics."""
+"""Reports a user reads: the per-row scandot diagnostics, the per-terrain scandot variance."""
+
+import json
 
 import numpy as np
 import pytest
@@ -31,3 +33,15 @@ def test_training_success_curves_are_rolling_means_that_skip_iterations_without_
     nan = float("nan")
     smoothed = _rolling_mean([1.0, nan, 0.0, 1.0, nan, nan], 2)
     assert smoothed[:5] == [1.0, 1.0, 0.0, 0.5, 1.0] and math.isnan(smoothed[5]), "no episode ended in the whole window: no value"
+
+
+def test_type_variance_reports_that_flat_ground_barely_varies_and_weighs_at_the_cap(tmp_path):
+    from esparkour.reports.type_variance import main
+
+    result = main(["--steps", "60", "--robots", "16", "--out", str(tmp_path), "terrain.types=[flat,gap]"])
+    assert json.loads((tmp_path / "type_variance.json").read_text()) == result
+    assert "| flat |" in (tmp_path / "type_variance.md").read_text()
+    flat, gap = result["types"]["flat"], result["types"]["gap"]
+    assert flat["share"] + gap["share"] == pytest.approx(1.0) and min(flat["share"], gap["share"]) > 0.2
+    assert gap["variance_in_view"] > 10 * flat["variance_in_view"], "60 steps in, the pits are in view"
+    assert flat["weight_all"] == flat["weight_in_view"] == 10.0 and gap["weight_all"] < 1.0 and gap["weight_in_view"] < 1.0

@@ -57,6 +57,7 @@ def test_collected_frames_are_the_frames_the_camera_made_with_their_true_scandot
     assert data["frame"].nbytes == 12 * (-(-size // 8) if event_bins else 2 * size)
     assert torch.equal(data["frame"][:4], first["events"].half().float()), "the first frame of each robot is the one it starts with"
     assert torch.equal(data["target"][:4], first["policy"][:, 53:][:, torch.from_numpy(in_view)])
+    assert torch.equal(data["type"][8:12], torch.from_numpy(env.track_types())), "each frame's robot's terrain, the last ones now"
     period = env.sensors.cfg.camera.period_steps
     assert steps % 4 == 0 and period < steps // 4 <= 2 * period and env.sensors.new_frame, \
         "3 frames a robot: the first, the camera's first render, one camera period later the last"

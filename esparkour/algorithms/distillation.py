@@ -43,6 +43,10 @@ the in-view estimates stayed weak and the spiking encoder barely fired. Fitting 
 teacher-driven frames before warm-up cut the early on-policy scan loss by a third (same teacher and seed), and
 gave the first student that clears obstacles (session 8).
 
+Why ``scan_balance_cap``: the scandot MSE is mostly the pits', since gap and parkour scandots vary 10-20 times more than
+hurdle scandots, so the encoder learned pits and barely hurdles. With a cap, each frame's scan error (phase 0's, the
+on-policy step's and the replay's) weighs by how little its robot's terrain type varies (``algorithms.type_balance``).
+
 Why ``end_to_end`` is off by default: with a scandot latent the estimates have their own targets,
 and letting the action loss reach the encoder and GRU through them only pulls them off those targets
 (depth_ann's on-policy scan loss over its first 60 iterations: 0.020-0.027 without, 0.024-0.032
@@ -59,6 +63,7 @@ import torch
 from torch import nn
 
 from esparkour.algorithms.replay import BITS, ReplayBuffer
+from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
 from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, mirror_permutation, pretrain_encoder
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.student import YAW_SLICE, Student, wrap
@@ -83,6 +88,10 @@ class DistillConfig:
     # True: the action loss also trains the encoder and GRU through the estimated yaw and scandots (the
     # paper's, whose latent is free); False: the estimates learn from their own losses alone
     end_to_end: bool = False
+    # > 0: every scan loss (phase 0, on-policy, replay) weighs a frame of terrain type t by V / max(V_t, V / cap), the
+    # scandots' variance over all frames against over that type's (algorithms.type_balance), so hurdles count as much as
+    # pits; 0: every frame alike (the plain MSE)
+    scan_balance_cap: float = 0.0
     save_interval: int = 20
     # model.pt is the mean of the checkpoints saved over this last fraction of the iterations (algorithms.weight_average;
     # 0: the last alone). On three 500-iteration runs the 6 of the last fifth (iterations 400-499) cleared 281, 256 and 228
@@ -139,11 +148,12 @@ def estimate_errors(student: Student, state: dict, heading: torch.Tensor, yaw: t
     return errors
 
 
-def estimate_loss(student: Student, errors: dict[str, torch.Tensor]) -> torch.Tensor:
-    """yaw_weight * L_yaw (+ scan_weight * L_scan where the errors hold the scandots): the estimates' share of the loss."""
+def estimate_loss(student: Student, errors: dict[str, torch.Tensor], scan_weights: torch.Tensor | None = None) -> torch.Tensor:
+    """yaw_weight * L_yaw (+ scan_weight * L_scan where the errors hold the scandots, its mean over robots weighted by
+    ``scan_weights`` where given: ``type_balance``): the estimates' share of the loss."""
     loss = student.cfg.yaw_weight * errors["yaw_mse"].mean()
     if "scandot_mse" in errors:
-        loss = loss + student.cfg.scan_weight * errors["scandot_mse"].mean()
+        loss = loss + student.cfg.scan_weight * weighted_mean(errors["scandot_mse"], scan_weights)
     return loss
 
 
@@ -279,6 +289,7 @@ class DAgger:
             raise ValueError(f"the student sees {vision_group(student)!r} frames but the env makes none (sensors.{vision_group(student)}=false)")
         self.iteration = 0
         self.action_clip = env.robot_cfg.action_clip
+        self.balance = TypeBalance(len(env.type_names), len(env.scan_pattern), cfg.scan_balance_cap)
         if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and not latent_holds_scandots(student, env):
             raise ValueError(f"student.latent_dim={student.cfg.latent_dim} but the teacher sees {len(env.scan_pattern)} scandots: "
                              f"scan_weight > 0 or distill.actor_updates > 0 need them equal")
@@ -292,7 +303,8 @@ class DAgger:
             "frame": ((int(self.obs[vision_group(student)].shape[1]) * student.cfg.frame_stack,),
                       BITS if env.sensors.cfg.binary(vision_group(student)) else torch.float16), "proprio": ((PROPRIO_DIM,), torch.float32),
             "heading": ((1,), torch.float32), "h": ((student.cfg.hidden,), torch.float32),
-            "scandots": ((len(env.scan_pattern),), torch.float32), "yaw": ((2,), torch.float32), "reset": ((), torch.bool)},
+            "scandots": ((len(env.scan_pattern),), torch.float32), "yaw": ((2,), torch.float32), "reset": ((), torch.bool),
+            "type": ((), torch.long)},
             self.generator) if cfg.vision_updates > 0 else None
         if cfg.vision_updates > 0 and not 1 <= cfg.vision_sequence <= cfg.vision_batch:
             raise ValueError(f"distill.vision_sequence={cfg.vision_sequence}: choose 1..vision_batch ({cfg.vision_batch}) frames")
@@ -324,7 +336,8 @@ class DAgger:
                                      self.student.cfg.frame_stack, log)
         log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
         result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
-                                  c.pretrain_firing_rate, self.generator, log, mirror, c.pretrain_cosine)
+                                  c.pretrain_firing_rate, self.generator, log, mirror, c.pretrain_cosine,
+                                  self.env.type_names, c.scan_balance_cap)
         self.obs = self.env.get_observations()
         return {**result, "env_steps": steps, "seconds": round(time.perf_counter() - started, 1)}
 
@@ -344,6 +357,8 @@ class DAgger:
         for _ in range(self.cfg.num_steps_per_env):
             obs = self.obs
             teacher_obs = self.student.privileged_target(obs["policy"])  # what the student learns to see; the teacher acts on the truth
+            scandots, types = teacher_obs[:, PROPRIO_DIM:], torch.from_numpy(self.env.track_types())
+            self.balance.update(scandots, types)
             with torch.no_grad():
                 target = self.teacher(obs).clamp(-self.action_clip, self.action_clip)
             student_action = self.policy(obs)
@@ -352,14 +367,13 @@ class DAgger:
             if self.vision_memory is not None and self.policy.state_before_frame is not None:
                 self.vision_memory.add(frame=self.policy.encoder_input, proprio=teacher_obs[:, :PROPRIO_DIM], heading=obs["heading"],
                                        h=self.policy.state_before_frame, scandots=teacher_obs[:, PROPRIO_DIM:], yaw=teacher_obs[:, YAW_SLICE],
-                                       reset=self.ended_since_frame)
+                                       reset=self.ended_since_frame, type=types)
                 self.ended_since_frame = torch.zeros(n, dtype=torch.bool)
             state = self.policy.state
             l_act = torch.mean((student_action - target) ** 2)
-            scandots = teacher_obs[:, PROPRIO_DIM:]
             errors = estimate_errors(self.student, state, obs["heading"], teacher_obs[:, YAW_SLICE],
                                      scandots if weights.scan_weight > 0 else None)
-            loss = loss + l_act + estimate_loss(self.student, errors)
+            loss = loss + l_act + estimate_loss(self.student, errors, self.balance.frame_weights(types))
             action_loss += l_act.item()
             yaw_loss += errors["yaw_mse"].mean().item()
             scan_loss += errors["scandot_mse"].mean().item() if "scandot_mse" in errors else 0.0
@@ -406,7 +420,7 @@ class DAgger:
             seen = self.student.see(window["frame"][t], window["proprio"][t], window["heading"][t], {"h": h})
             errors = estimate_errors(self.student, seen, window["heading"][t], window["yaw"][t],
                                      window["scandots"][t] if weights.scan_weight > 0 else None)
-            loss = loss + estimate_loss(self.student, errors)
+            loss = loss + estimate_loss(self.student, errors, self.balance.frame_weights(window["type"][t]))
             h = seen["h"]
         self._optimise(loss / length)
         return loss.item() / length

@@ -26,12 +26,14 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Sequence
 
 import numpy as np
 import torch
 from torch import nn
 
 from esparkour.algorithms.frame_store import FrameStore
+from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.encoders import INPUT_SHAPE
 from esparkour.policies.student import Student, stack_frames
@@ -46,13 +48,14 @@ def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, fra
     """Roll the teacher out until ``frames`` camera frames of group ``group`` have arrived (all robots together):
     the encoder's inputs (a ``FrameStore``: bits for time-bin event maps, else float16; each frame followed by the
     robot's ``stack - 1`` before it, zeros before its episode's first, as ``Student.stack`` makes them:
-    ``stack_frames``) and the true scandots in view at each (float32), in time order; and the env steps that took.
+    ``stack_frames``), the true scandots in view at each (float32) and its robot's terrain type (``track_types``), in
+    time order; and the env steps that took.
     ``log`` gets a progress line at each tenth of the frames."""
     obs = env.get_observations()
     view = torch.from_numpy(in_view)
     size = obs[group].shape[1]
     data = {"frame": FrameStore(frames, size * stack, env.sensors.cfg.binary(group)),  # 64000 time-binned event frames: 323 MB
-            "target": torch.empty(frames, int(view.sum()))}
+            "target": torch.empty(frames, int(view.sum())), "type": torch.empty(frames, dtype=torch.long)}
     past = torch.zeros(env.num_envs, size * (stack - 1))
     fresh, held, steps = True, 0, 0
     progress = Progress("[distill] pretrain: frames", frames, log)
@@ -64,6 +67,7 @@ def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, fra
                 stacked, past = stack_frames(obs[group], past)
                 data["frame"][held:held + take] = stacked[:take]
                 data["target"][held:held + take] = obs["policy"][:take, PROPRIO_DIM:][:, view]
+                data["type"][held:held + take] = torch.from_numpy(env.track_types()[:take])
                 held += take
                 progress.update(held)
                 if held >= frames:
@@ -101,15 +105,24 @@ def _features(student: Student, frames: torch.Tensor) -> torch.Tensor:
 
 def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor], epochs: int, batch: int, learning_rate: float,
                      holdout: float, firing_rate: float, generator: torch.Generator, log=print,
-                     mirror: torch.Tensor | None = None, cosine: bool = False) -> dict[str, float]:
+                     mirror: torch.Tensor | None = None, cosine: bool = False, type_names: Sequence[str] = (),
+                     balance_cap: float = 0.0) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
     encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not).
     With ``mirror`` (``mirror_permutation`` of the targets' scandots) half of each batch is flipped left to right.
-    With ``cosine`` the learning rate falls from ``learning_rate`` to 0 along a cosine over all the passes' steps."""
+    With ``cosine`` the learning rate falls from ``learning_rate`` to 0 along a cosine over all the passes' steps.
+    Where ``data`` holds each frame's terrain type, of ``type_names``, the held-out fit is also reported per type, and a
+    ``balance_cap`` > 0 weighs each frame's error by its type (``type_balance``, statistics of the training frames)."""
     data = {**data, "target": student.cap_scandots(data["target"])}  # what it is asked to estimate
     n = len(data["frame"])
     n_test = held_out_frames(n, holdout)
     train, test = slice(0, n - n_test), slice(n - n_test, n)
+    if (balance_cap > 0 or type_names) and ("type" not in data or not type_names):
+        raise ValueError("a type-balanced or per-type fit needs each frame's terrain type (collect_frames' 'type') and the types' names")
+    balance = TypeBalance(len(type_names), data["target"].shape[1], balance_cap)
+    if balance.enabled:
+        balance.update(data["target"][train], data["type"][train])
+        log("[distill] pretrain: type weights " + " ".join(f"{k} {w:.2f}" for k, w in zip(type_names, balance.type_weights().tolist())))
     rates: list[float] = []
     if student.cfg.spiking and firing_rate > 0:
         rates = calibrate_firing(student.encoder.net, student.code_frames(data["frame"][:batch]), firing_rate)
@@ -137,7 +150,8 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
                 flip = torch.rand(len(index), generator=generator) < 0.5
                 frames = torch.where(flip[:, None], mirror_frames(frames), frames)
                 target = torch.where(flip[:, None], target[:, mirror], target)
-            loss = torch.mean((probe(_features(student, frames)) - target) ** 2)
+            weights = balance.frame_weights(data["type"][index]) if balance.enabled else None
+            loss = weighted_mean(((probe(_features(student, frames)) - target) ** 2).mean(1), weights)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             nn.utils.clip_grad_norm_(params, 1.0)
@@ -146,18 +160,31 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
                 schedule.step()
             train_loss += loss.item() / steps
             progress.update(s + 1, f"train mse so far {train_loss * steps / (s + 1):.4f}")
-        result = {"epoch": epoch, "train_mse": train_loss, **_held_out_fit(student, probe, data, test, batch)}
+        result = {"epoch": epoch, "train_mse": train_loss, **_held_out_fit(student, probe, data, test, batch, type_names)}
         log(f"[distill] pretrain epoch {epoch + 1}/{epochs}  train mse {train_loss:.4f}  held-out mse {result['held_out_mse']:.4f}"
-            f" (variance {result['held_out_variance']:.4f}, R^2 {result['held_out_r2']:.3f})  {time.perf_counter() - started:.0f} s")
+            f" (variance {result['held_out_variance']:.4f}, R^2 {result['held_out_r2']:.3f}"
+            + "".join(f", {k} {result[f'held_out_{k}_r2']:.3f}" for k in type_names if f"held_out_{k}_r2" in result)
+            + f")  {time.perf_counter() - started:.0f} s")
     return {**result, "final_learning_rate": optimizer.param_groups[0]["lr"], "calibrated_rates": rates, "frames": n, "held_out_frames": n_test, "seconds": round(time.perf_counter() - started, 1)}
 
 
-def _held_out_fit(student: Student, probe: nn.Linear, data: dict[str, FrameStore | torch.Tensor], test: slice, batch: int) -> dict[str, float]:
+def _held_out_fit(student: Student, probe: nn.Linear, data: dict[str, FrameStore | torch.Tensor], test: slice, batch: int,
+                  type_names: Sequence[str] = ()) -> dict[str, float]:
+    """MSE, variance and R^2 over the held-out frames, and per terrain type (``held_out_<type>_r2``...) where named."""
     student.encoder.eval()
     target = data["target"][test]
     with torch.no_grad():
         estimate = torch.cat([probe(_features(student, data["frame"][i:min(i + batch, test.stop)])) for i in range(test.start, test.stop, batch)])
+    fit = _fit(estimate, target, "held_out")
+    for t, name in enumerate(type_names):
+        of_type = data["type"][test] == t
+        if of_type.any():
+            fit.update(_fit(estimate[of_type], target[of_type], f"held_out_{name}"))
+    return fit
+
+
+def _fit(estimate: torch.Tensor, target: torch.Tensor, prefix: str) -> dict[str, float]:
     mse = float(torch.mean((estimate - target) ** 2))
     variance = float(target.var(0, unbiased=False).mean())
-    return {"held_out_mse": mse, "held_out_variance": variance, "held_out_r2": 1.0 - mse / variance if variance > 0 else math.nan}
+    return {f"{prefix}_mse": mse, f"{prefix}_variance": variance, f"{prefix}_r2": 1.0 - mse / variance if variance > 0 else math.nan}
 

@@ -223,6 +223,10 @@ class ParkourEnv(VecEnv):
         self.stall_anchor[check] = self.state.base_pos[check, :2]
         return stalled
 
+    def track_types(self) -> np.ndarray:
+        """(N,) each robot's terrain type now, as an index into ``type_names``."""
+        return self._type_of_col[self.curriculum.col]
+
     def course_length(self, ids: np.ndarray) -> np.ndarray:
         """Straight-line distance from each robot's origin to its last goal."""
         return np.linalg.norm(self.goals.goals[ids, -1, :2] - self.origin[ids, :2], axis=1)
@@ -248,7 +252,7 @@ class ParkourEnv(VecEnv):
         log["Episode/success"] = float(np.mean(success[ids]))
         log["Episode/fall"] = float(np.mean(fell[ids]))
         log["Episode/goals_reached"] = float(np.mean(np.minimum(self.goals.index[ids], self.goals.num_goals)))
-        types = self._type_of_col[self.curriculum.col[ids]]
+        types = self.track_types()[ids]
         for key, flag in (("episodes", np.ones(len(ids), bool)), ("success", success[ids]), ("fall", fell[ids])):
             np.add.at(self.finished[key], types, flag)
         np.add.at(self.finished["time_out"], types, ~success[ids] & ~fell[ids])
@@ -261,7 +265,7 @@ class ParkourEnv(VecEnv):
     def drain_episode_stats(self) -> dict[str, dict[str, float]]:
         """Per terrain type: episodes finished since the last call, their success and fall rates, mean level."""
         stats = {}
-        level_col = self._type_of_col[self.curriculum.col]
+        level_col = self.track_types()
         for t, kind in enumerate(self.type_names):
             n = self.finished["episodes"][t]
             stats[kind] = {"episodes": float(n), "level": float(np.mean(self.curriculum.level[level_col == t])),
