@@ -10,6 +10,7 @@ from esparkour.algorithms.vision_pretraining import pretrain_encoder
 from esparkour.policies.student import StudentConfig
 from esparkour.snn.neurons import NeuronConfig
 from tests.test_distill import WatchingTeacher, _dagger
+from tests.test_vision_pretraining import fit_small_encoder
 
 
 def _two_types(cap: float) -> TypeBalance:
@@ -79,14 +80,9 @@ def _conflicting_terrains(n: int, generator: torch.Generator) -> dict[str, Frame
 
 def test_phase_0_reports_the_fit_per_terrain_and_balancing_fits_the_type_that_barely_varies():
     def fit(cap: float) -> tuple[dict, list[str]]:
-        torch.manual_seed(0)
-        generator = torch.Generator().manual_seed(0)
-        student = Student(StudentConfig(name="event_ann", spiking=False, input_coding="counts", hidden=16, actor_hidden=[16]),
-                          NeuronConfig(), timesteps=1)
         lines: list[str] = []
-        result = pretrain_encoder(student, _conflicting_terrains(480, generator), epochs=2, batch=32, learning_rate=3e-3, holdout=0.2,
-                                  firing_rate=0.0, generator=generator, log=lines.append, type_names=["narrow", "wide"],
-                                  balance_cap=cap)
+        result = fit_small_encoder(_conflicting_terrains, epochs=2, firing_rate=0.0, log=lines.append, type_names=["narrow", "wide"],
+                                   balance_cap=cap)
         return result, lines
 
     plain, _ = fit(0.0)

@@ -93,15 +93,20 @@ def _shapes(n: int, generator: torch.Generator) -> dict[str, FrameStore | torch.
     return {"frame": store, "target": density * 5.0}
 
 
-@pytest.mark.parametrize("spiking,cosine", [(False, False), (True, False), (True, True)])
-def test_pretraining_fits_the_encoder_to_what_held_out_frames_show(spiking, cosine):
+def fit_small_encoder(make_data, spiking: bool = False, timesteps: int = 1, **pretrain) -> dict:
+    """Phase 0 (``pretrain_encoder``, batches of 32 at lr 3e-3, 20 % held out) of a small student, seeded, on
+    ``make_data(480, generator)``: its result."""
     torch.manual_seed(0)
     generator = torch.Generator().manual_seed(0)
     student = Student(StudentConfig(name="event_ann", spiking=spiking, input_coding="counts", hidden=16, actor_hidden=[16]),
-                      NeuronConfig(), timesteps=2)
+                      NeuronConfig(), timesteps=timesteps)
+    return pretrain_encoder(student, make_data(480, generator), batch=32, learning_rate=3e-3, holdout=0.2, generator=generator, **pretrain)
+
+
+@pytest.mark.parametrize("spiking,cosine", [(False, False), (True, False), (True, True)])
+def test_pretraining_fits_the_encoder_to_what_held_out_frames_show(spiking, cosine):
     lines: list[str] = []
-    result = pretrain_encoder(student, _shapes(480, generator), epochs=4, batch=32, learning_rate=3e-3, holdout=0.2,
-                              firing_rate=0.1, generator=generator, log=lines.append, cosine=cosine)
+    result = fit_small_encoder(_shapes, spiking, timesteps=2, epochs=4, firing_rate=0.1, log=lines.append, cosine=cosine)
     assert result["frames"] == 480 and result["held_out_frames"] == 96
     passes = [line for line in lines if "held-out mse" in line]
     assert len(passes) == 4 and all(f"pretrain epoch {e}/4: step" in "".join(lines) for e in range(1, 5))
@@ -138,13 +143,7 @@ def test_pretraining_on_mirrored_frames_fits_only_with_their_targets_swapped():
     """Left and right event densities as targets: a flipped frame shows them swapped, so the fit holds with the
     permutation that swaps them and fails with one that does not."""
     def fit(perm: list[int]) -> float:
-        torch.manual_seed(0)
-        generator = torch.Generator().manual_seed(0)
-        student = Student(StudentConfig(name="event_ann", spiking=False, input_coding="counts", hidden=16, actor_hidden=[16]),
-                          NeuronConfig(), timesteps=1)
-        return pretrain_encoder(student, _shapes(480, generator), epochs=4, batch=32, learning_rate=3e-3, holdout=0.2,
-                                firing_rate=0.0, generator=generator, log=lambda line: None,
-                                mirror=torch.tensor(perm))["held_out_r2"]
+        return fit_small_encoder(_shapes, epochs=4, firing_rate=0.0, log=lambda line: None, mirror=torch.tensor(perm))["held_out_r2"]
 
     swapped, unswapped = fit([1, 0]), fit([0, 1])
     assert swapped > 0.8 and unswapped < 0.6, (swapped, unswapped)  # measured: 0.99 and 0.41
@@ -192,14 +191,14 @@ def test_encoder_fit_scores_variants_on_shared_frames_and_names_a_malformed_vari
     common = ["num_envs=2", "distill.vision_batch=8", "student.hidden=32", "student.actor_hidden=[32]"]
     result = main(["--frames", "40", "--epochs", "1", "--teacher", str(_tiny_teacher(tmp_path)), "--out", str(tmp_path / "fit"),
                    "--variant", "snn=", "--variant", "narrow=student.feature_dim=8", "--variant", "ann=student=event_ann",
-                   "--variant", "capped=student.scan_ceiling=0.0",
+                   "--variant", "capped=student.scan_ceiling=-0.5",
                    *[arg for c in common for arg in ("--common", c)]])
     snn, narrow, ann, capped = result["variants"]
     assert capsys.readouterr().out.count("frames collected") == 2, "the narrow SNN reuses the SNN's rollout; the ANN's counts need their own"
     assert narrow["held_out_variance"] == snn["held_out_variance"] and narrow["feature_dim"] == 8
     assert narrow["encoder_parameters"] < snn["encoder_parameters"]
-    assert capped["held_out_variance"] < snn["held_out_variance"], "scored on the scandots capped at the ground's reading"
+    assert capped["held_out_variance"] == 0.0 < snn["held_out_variance"], "scored on the scandots capped below the ground's reading"
     assert snn["spiking"] and snn["neuron"] == "if" and not ann["spiking"] and ann["neuron"] == "ELU"
     assert all(r["frames"] == 40 and r["held_out_frames"] == 4 for r in result["variants"])
-    assert json.loads((tmp_path / "fit" / "encoder_fit.json").read_text()) == result
+    assert json.dumps(json.loads((tmp_path / "fit" / "encoder_fit.json").read_text())) == json.dumps(result), "capped's R^2 is NaN"
     assert (tmp_path / "fit" / "encoder_fit.md").read_text().count("| cnn |") == 4
