@@ -46,6 +46,7 @@ gave the first student that clears obstacles (session 8).
 Why ``scan_balance_cap``: the scandot MSE is mostly the pits', since gap and parkour scandots vary 10-20 times more than
 hurdle scandots, so the encoder learned pits and barely hurdles. With a cap, each frame's scan error (phase 0's, the
 on-policy step's and the replay's) weighs by how little its robot's terrain type varies (``algorithms.type_balance``).
+Measured, it moved success from gaps to hurdles without raising the sum, so it is off by default.
 
 Why ``end_to_end`` is off by default: with a scandot latent the estimates have their own targets,
 and letting the action loss reach the encoder and GRU through them only pulls them off those targets
@@ -90,7 +91,7 @@ class DistillConfig:
     end_to_end: bool = False
     # > 0: every scan loss (phase 0, on-policy, replay) weighs a frame of terrain type t by V / max(V_t, V / cap), the
     # scandots' variance over all frames against over that type's (algorithms.type_balance), so hurdles count as much as
-    # pits; 0: every frame alike (the plain MSE)
+    # pits; 0: every frame alike (the plain MSE). At caps 2 and 10 it traded gaps for hurdles and lost overall (session 19)
     scan_balance_cap: float = 0.0
     save_interval: int = 20
     # model.pt is the mean of the checkpoints saved over this last fraction of the iterations (algorithms.weight_average;

@@ -10,6 +10,12 @@ With a ``cap`` > 0, a frame of type t weighs V / max(V_t, V / cap), V_t being th
 the frames of that type seen so far and V that over all of them: every type's error then counts as its share of what a
 constant guess would err there (1 - R^2), and a type that barely varies (flat) weighs at most ``cap``. The loss is the
 weighted mean over the batch, so with all weights equal it is the plain MSE.
+
+Measured (session 19; DAgger alone from the same phase-0 encoder, seeds 1 and 2, level 3): the balance trades pits
+for hurdles. At cap 10 hurdles rose from 12.5 and 0 % to 21.9 % and gaps fell from 69-72 % to 6-12 %; at cap 2,
+hurdles 9-16 % and gaps 41-56 %. Neither beat the plain loss over the five types, so ``distill.scan_balance_cap``
+is 0 (off) by default. Hurdle frames are mostly flat ground too, so weighing whole frames also lifts the flat prior:
+the gap estimate read 0.06-0.09 m too shallow at cap 10.
 """
 
 from __future__ import annotations
