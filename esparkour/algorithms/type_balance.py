@@ -49,17 +49,14 @@ class TypeBalance:
 
     def type_variances(self) -> torch.Tensor:
         """(types,) the mean over scandots of each type's variance so far (0 where a type has under two frames)."""
-        n = self.count[:, None].clamp(min=1)
-        variance = (self.sum_squares / n - (self.sum / n) ** 2).clamp(min=0).mean(1)
+        variance = _mean_variance(self.count, self.sum, self.sum_squares)
         return torch.where(self.count >= 2, variance, torch.zeros_like(variance))
 
     def type_weights(self) -> torch.Tensor:
         """(types,) V / max(V_t, V / cap); 1 for every type before two frames of one have been seen, or when off."""
         if not self.enabled or self.count.sum() < 2:
             return torch.ones(len(self.count))
-        total = self.count.sum()
-        mean = self.sum.sum(0) / total
-        overall = (self.sum_squares.sum(0) / total - mean ** 2).clamp(min=0).mean()
+        overall = _mean_variance(self.count.sum(), self.sum.sum(0), self.sum_squares.sum(0))
         if overall <= 0:
             return torch.ones(len(self.count))
         weights = overall / torch.maximum(self.type_variances(), overall / self.cap)
@@ -68,6 +65,13 @@ class TypeBalance:
     def frame_weights(self, types: torch.Tensor) -> torch.Tensor | None:
         """(B,) the weight of each frame of ``types``; None when off (every frame weighs alike)."""
         return self.type_weights()[types] if self.enabled else None
+
+
+def _mean_variance(count: torch.Tensor, total: torch.Tensor, total_squares: torch.Tensor) -> torch.Tensor:
+    """The mean over scandots (the last axis) of the variance that ``count`` frames with these sums and sums of squares
+    hold: per type for (types,) counts, overall for a scalar one."""
+    n = count.clamp(min=1)[..., None]
+    return (total_squares / n - (total / n) ** 2).clamp(min=0).mean(-1)
 
 
 def weighted_mean(errors: torch.Tensor, weights: torch.Tensor | None) -> torch.Tensor:

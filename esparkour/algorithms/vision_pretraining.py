@@ -120,9 +120,11 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
     if (balance_cap > 0 or type_names) and ("type" not in data or not type_names):
         raise ValueError("a type-balanced or per-type fit needs each frame's terrain type (collect_frames' 'type') and the types' names")
     balance = TypeBalance(len(type_names), data["target"].shape[1], balance_cap)
+    type_weights = None  # fixed by the training frames, so computed once
     if balance.enabled:
         balance.update(data["target"][train], data["type"][train])
-        log("[distill] pretrain: type weights " + " ".join(f"{k} {w:.2f}" for k, w in zip(type_names, balance.type_weights().tolist())))
+        type_weights = balance.type_weights()
+        log("[distill] pretrain: type weights " + " ".join(f"{k} {w:.2f}" for k, w in zip(type_names, type_weights.tolist())))
     rates: list[float] = []
     if student.cfg.spiking and firing_rate > 0:
         rates = calibrate_firing(student.encoder.net, student.code_frames(data["frame"][:batch]), firing_rate)
@@ -150,7 +152,7 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
                 flip = torch.rand(len(index), generator=generator) < 0.5
                 frames = torch.where(flip[:, None], mirror_frames(frames), frames)
                 target = torch.where(flip[:, None], target[:, mirror], target)
-            weights = balance.frame_weights(data["type"][index]) if balance.enabled else None
+            weights = type_weights[data["type"][index]] if type_weights is not None else None
             loss = weighted_mean(((probe(_features(student, frames)) - target) ** 2).mean(1), weights)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
@@ -176,8 +178,9 @@ def _held_out_fit(student: Student, probe: nn.Linear, data: dict[str, FrameStore
     with torch.no_grad():
         estimate = torch.cat([probe(_features(student, data["frame"][i:min(i + batch, test.stop)])) for i in range(test.start, test.stop, batch)])
     fit = _fit(estimate, target, "held_out")
+    types = data["type"][test] if type_names else None
     for t, name in enumerate(type_names):
-        of_type = data["type"][test] == t
+        of_type = types == t
         if of_type.any():
             fit.update(_fit(estimate[of_type], target[of_type], f"held_out_{name}"))
     return fit

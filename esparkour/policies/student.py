@@ -81,6 +81,11 @@ def stack_frames(frame: torch.Tensor, past: torch.Tensor) -> tuple[torch.Tensor,
     return stacked, stacked[:, :past.shape[1]]
 
 
+def cap_scandots(scandots: torch.Tensor, ceiling: float) -> torch.Tensor:
+    """Scandots capped at ``ceiling`` (as they are at 1.0, where scandots already stop)."""
+    return scandots if ceiling >= 1.0 else scandots.clamp(max=ceiling)
+
+
 def wrap(angle: torch.Tensor) -> torch.Tensor:
     """Angles to (-pi, pi], differentiably."""
     return torch.atan2(torch.sin(angle), torch.cos(angle))
@@ -152,8 +157,8 @@ class Student(nn.Module):
         return state
 
     def cap_scandots(self, scandots: torch.Tensor) -> torch.Tensor:
-        """True scandots as the student is asked to estimate them: capped at ``scan_ceiling`` (as they are at 1.0)."""
-        return scandots if self.cfg.scan_ceiling >= 1.0 else scandots.clamp(max=self.cfg.scan_ceiling)
+        """True scandots as the student is asked to estimate them: ``cap_scandots`` at its ``scan_ceiling``."""
+        return cap_scandots(scandots, self.cfg.scan_ceiling)
 
     def privileged_target(self, teacher_obs: torch.Tensor) -> torch.Tensor:
         """The teacher's observation (B, 53 + K) with its scandots capped (``cap_scandots``): every scandot truth the

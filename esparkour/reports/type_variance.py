@@ -14,7 +14,6 @@ import argparse
 from pathlib import Path
 
 import torch
-from omegaconf import OmegaConf
 
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.reports.tables import write_report
@@ -26,7 +25,7 @@ def main(argv: list[str] | None = None) -> dict:
     from esparkour.algorithms.type_balance import TypeBalance
     from esparkour.config import compose_stage
     from esparkour.envs.factory import make_env
-    from esparkour.policies.student import Student
+    from esparkour.policies.student import cap_scandots
     from esparkour.stages.common import DEFAULT_TEACHER
     from esparkour.stages.distill import student_sensors, without_sensors
 
@@ -46,13 +45,13 @@ def main(argv: list[str] | None = None) -> dict:
     env = make_env(without_sensors(cfg), num_envs=args.robots)  # which driving needs no camera for
     obs = env.get_observations()
     teacher, _ = load_teacher_policy(args.teacher, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
-    student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep), env.num_actions)  # its cap
+    ceiling = float(cfg.student.scan_ceiling)  # the student's cap on what it is asked to estimate
     balances = {"all": TypeBalance(len(env.type_names), len(in_view), args.cap),
                 "in_view": TypeBalance(len(env.type_names), int(in_view.sum()), args.cap)}
     clip = env.robot_cfg.action_clip
     with torch.no_grad():
         for _ in range(args.steps):
-            scandots, types = student.cap_scandots(obs["policy"][:, PROPRIO_DIM:]), torch.from_numpy(env.track_types())
+            scandots, types = cap_scandots(obs["policy"][:, PROPRIO_DIM:], ceiling), torch.from_numpy(env.track_types())
             balances["all"].update(scandots, types)
             balances["in_view"].update(scandots[:, in_view], types)
             obs = env.step(teacher(obs).clamp(-clip, clip))[0]
