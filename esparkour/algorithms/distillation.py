@@ -47,6 +47,8 @@ Why ``scan_balance_cap``: the scandot MSE is mostly the pits', since gap and par
 hurdle scandots, so the encoder learned pits and barely hurdles. With a cap, each frame's scan error (phase 0's, the
 on-policy step's and the replay's) weighs by how little its robot's terrain type varies (``algorithms.type_balance``).
 Measured, it moved success from gaps to hurdles without raising the sum, so it is off by default.
+``scan_raised_weight`` weighs instead, within each frame, the scandots of raised ground (``algorithms.raised_weight``),
+so that hurdle bars count without lifting the flat ground around them.
 
 Why ``end_to_end`` is off by default: with a scandot latent the estimates have their own targets,
 and letting the action loss reach the encoder and GRU through them only pulls them off those targets
@@ -63,6 +65,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from esparkour.algorithms.raised_weight import check_raised_weight, raised_weighted_mse
 from esparkour.algorithms.replay import BITS, ReplayBuffer
 from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
 from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, mirror_permutation, pretrain_encoder
@@ -93,6 +96,10 @@ class DistillConfig:
     # scandots' variance over all frames against over that type's (algorithms.type_balance), so hurdles count as much as
     # pits; 0: every frame alike (the plain MSE). At caps 2 and 10 it traded gaps for hurdles and lost overall (session 19)
     scan_balance_cap: float = 0.0
+    # > 1: within each frame, a scandot whose truth lies scan_raised_height (m) or more above the nominal ground (a hurdle's
+    # bar, a step up) weighs this much against 1 for the rest, in every scan loss (algorithms.raised_weight); 1: off
+    scan_raised_weight: float = 1.0
+    scan_raised_height: float = 0.08
     save_interval: int = 20
     # model.pt is the mean of the checkpoints saved over this last fraction of the iterations (algorithms.weight_average;
     # 0: the last alone). On three 500-iteration runs the 6 of the last fifth (iterations 400-499) cleared 281, 256 and 228
@@ -133,10 +140,12 @@ ESTIMATE_ERRORS = ("yaw_mse", "scandot_mse", "scandot_mse_unseen")  # the names 
 
 
 def estimate_errors(student: Student, state: dict, heading: torch.Tensor, yaw: torch.Tensor,
-                    scandots: torch.Tensor | None, unseen: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+                    scandots: torch.Tensor | None, unseen: torch.Tensor | None = None, raised_weight: float = 1.0,
+                    raised_height: float = 0.08) -> dict[str, torch.Tensor]:
     """Per robot, the mean squared error of the yaw estimate against ``yaw`` (and of the scandot estimate against
     ``scandots``, unless None; and over the scandots out of the camera's view, where ``unseen`` marks them) over its
-    entries: the distillation losses and evaluate's error columns."""
+    entries: the distillation losses and evaluate's error columns. With a ``raised_weight`` other than 1 the scandots'
+    loss, ``scandot_loss``, weighs raised ground so (``algorithms.raised_weight``); ``scandot_mse`` stays plain."""
     error = student.yaw(state, heading) - yaw
     if student.cfg.goal_bearing:  # both angles lie in (-pi, pi]: 3.1 and -3.1 are 0.08 apart, not 6.2
         error = wrap(error)
@@ -144,17 +153,20 @@ def estimate_errors(student: Student, state: dict, heading: torch.Tensor, yaw: t
     if scandots is not None:
         squared = (student.scan(state) - scandots) ** 2
         errors["scandot_mse"] = squared.mean(1)
+        if raised_weight != 1.0:
+            errors["scandot_loss"] = raised_weighted_mse(squared, scandots, raised_weight, raised_height)
         if unseen is not None:
             errors["scandot_mse_unseen"] = squared[:, unseen].mean(1)
     return errors
 
 
 def estimate_loss(student: Student, errors: dict[str, torch.Tensor], scan_weights: torch.Tensor | None = None) -> torch.Tensor:
-    """yaw_weight * L_yaw (+ scan_weight * L_scan where the errors hold the scandots, its mean over robots weighted by
-    ``scan_weights`` where given: ``type_balance``): the estimates' share of the loss."""
+    """yaw_weight * L_yaw (+ scan_weight * L_scan where the errors hold the scandots: ``scandot_loss`` where there is one,
+    else ``scandot_mse``, its mean over robots weighted by ``scan_weights`` where given: ``type_balance``): the
+    estimates' share of the loss."""
     loss = student.cfg.yaw_weight * errors["yaw_mse"].mean()
     if "scandot_mse" in errors:
-        loss = loss + student.cfg.scan_weight * weighted_mean(errors["scandot_mse"], scan_weights)
+        loss = loss + student.cfg.scan_weight * weighted_mean(errors.get("scandot_loss", errors["scandot_mse"]), scan_weights)
     return loss
 
 
@@ -291,6 +303,8 @@ class DAgger:
         self.iteration = 0
         self.action_clip = env.robot_cfg.action_clip
         self.balance = TypeBalance(len(env.type_names), len(env.scan_pattern), cfg.scan_balance_cap)
+        check_raised_weight(cfg.scan_raised_weight, cfg.scan_raised_height)
+        self.raised = (cfg.scan_raised_weight, cfg.scan_raised_height)  # estimate_errors' raised_weight, raised_height
         if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and not latent_holds_scandots(student, env):
             raise ValueError(f"student.latent_dim={student.cfg.latent_dim} but the teacher sees {len(env.scan_pattern)} scandots: "
                              f"scan_weight > 0 or distill.actor_updates > 0 need them equal")
@@ -338,7 +352,7 @@ class DAgger:
         log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
         result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
                                   c.pretrain_firing_rate, self.generator, log, mirror, c.pretrain_cosine,
-                                  self.env.type_names, c.scan_balance_cap)
+                                  self.env.type_names, c.scan_balance_cap, *self.raised)
         self.obs = self.env.get_observations()
         return {**result, "env_steps": steps, "seconds": round(time.perf_counter() - started, 1)}
 
@@ -373,7 +387,7 @@ class DAgger:
             state = self.policy.state
             l_act = torch.mean((student_action - target) ** 2)
             errors = estimate_errors(self.student, state, obs["heading"], teacher_obs[:, YAW_SLICE],
-                                     scandots if weights.scan_weight > 0 else None)
+                                     scandots if weights.scan_weight > 0 else None, None, *self.raised)
             loss = loss + l_act + estimate_loss(self.student, errors, self.balance.frame_weights(types))
             action_loss += l_act.item()
             yaw_loss += errors["yaw_mse"].mean().item()
@@ -420,7 +434,7 @@ class DAgger:
                 h = Student.reset_state({"h": h}, window["reset"][t])["h"]
             seen = self.student.see(window["frame"][t], window["proprio"][t], window["heading"][t], {"h": h})
             errors = estimate_errors(self.student, seen, window["heading"][t], window["yaw"][t],
-                                     window["scandots"][t] if weights.scan_weight > 0 else None)
+                                     window["scandots"][t] if weights.scan_weight > 0 else None, None, *self.raised)
             loss = loss + estimate_loss(self.student, errors, self.balance.frame_weights(window["type"][t]))
             h = seen["h"]
         self._optimise(loss / length)

@@ -33,6 +33,7 @@ import torch
 from torch import nn
 
 from esparkour.algorithms.frame_store import FrameStore
+from esparkour.algorithms.raised_weight import check_raised_weight, raised_weighted_mse
 from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.encoders import INPUT_SHAPE
@@ -106,13 +107,15 @@ def _features(student: Student, frames: torch.Tensor) -> torch.Tensor:
 def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor], epochs: int, batch: int, learning_rate: float,
                      holdout: float, firing_rate: float, generator: torch.Generator, log=print,
                      mirror: torch.Tensor | None = None, cosine: bool = False, type_names: Sequence[str] = (),
-                     balance_cap: float = 0.0) -> dict[str, float]:
+                     balance_cap: float = 0.0, raised_weight: float = 1.0, raised_height: float = 0.08) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
     encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not).
     With ``mirror`` (``mirror_permutation`` of the targets' scandots) half of each batch is flipped left to right.
     With ``cosine`` the learning rate falls from ``learning_rate`` to 0 along a cosine over all the passes' steps.
     Where ``data`` holds each frame's terrain type, of ``type_names``, the held-out fit is also reported per type, and a
-    ``balance_cap`` > 0 weighs each frame's error by its type (``type_balance``, statistics of the training frames)."""
+    ``balance_cap`` > 0 weighs each frame's error by its type (``type_balance``, statistics of the training frames). A
+    ``raised_weight`` other than 1 weighs, within each frame, its scandots of raised ground so (``raised_weight``)."""
+    check_raised_weight(raised_weight, raised_height)
     data = {**data, "target": student.cap_scandots(data["target"])}  # what it is asked to estimate
     n = len(data["frame"])
     n_test = held_out_frames(n, holdout)
@@ -153,7 +156,8 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
                 frames = torch.where(flip[:, None], mirror_frames(frames), frames)
                 target = torch.where(flip[:, None], target[:, mirror], target)
             weights = type_weights[data["type"][index]] if type_weights is not None else None
-            loss = weighted_mean(((probe(_features(student, frames)) - target) ** 2).mean(1), weights)
+            squared = (probe(_features(student, frames)) - target) ** 2
+            loss = weighted_mean(raised_weighted_mse(squared, target, raised_weight, raised_height), weights)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             nn.utils.clip_grad_norm_(params, 1.0)

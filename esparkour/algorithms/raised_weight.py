@@ -1,0 +1,35 @@
+"""Scandot errors weighted, within each frame, towards raised ground: hurdle bars and the risers of steps up.
+
+Why: on a level-3 hurdle track the bar fills one or two of the 12 scandot rows, and the rest of the frame is flat
+ground, so the plain MSE lets the estimate guess the bar away for little loss. The shipped student's in-view rows
+correlated 0.20-0.38 with the truth on hurdles (0.51-0.72 on gaps), and it cleared 12.5 % of level-3 hurdles
+against 96.9 % when handed the true scandots in view (session 18). Weighing whole hurdle frames up
+(``algorithms.type_balance``, session 19) raised hurdles to 21.9 % but also lifted the flat ground those frames mostly
+hold, and the gap estimate read pits 0.06-0.09 m too shallow: gaps fell from 69-72 % to 6-12 %.
+
+Here a scandot whose truth lies ``height`` or more above the nominal ground (reads ``-height`` or less: scandots read
+``z_base - offset - h``) weighs ``weight`` against 1 for the rest, and the weights are normalised within each frame.
+So a frame's share of the loss does not change, and a gap frame, with nothing raised, counts exactly as before; inside
+a hurdle frame the bar takes weight from the flat ground around it. A frame whose whole view reads raised (the
+robot crouching) keeps the plain mean.
+"""
+
+from __future__ import annotations
+
+import torch
+
+
+def check_raised_weight(weight: float, height: float) -> None:
+    """Refuse a weight or height that would make the loss meaningless (``ValueError`` naming the keys)."""
+    if weight <= 0 or height <= 0:
+        raise ValueError(f"distill.scan_raised_weight={weight}, scan_raised_height={height}: choose a weight above 0 "
+                         "(1: every scandot alike) and a height above 0 m")
+
+
+def raised_weighted_mse(squared: torch.Tensor, truth: torch.Tensor, weight: float, height: float) -> torch.Tensor:
+    """(B,) each frame's mean of ``squared`` (B, K), a scandot whose ``truth`` (B, K) reads ``-height`` or less weighing
+    ``weight`` against 1 for the rest, normalised within the frame; the plain mean for ``weight`` 1."""
+    if weight == 1.0:
+        return squared.mean(1)
+    weights = 1.0 + (weight - 1.0) * (truth <= -height).to(squared.dtype)
+    return (squared * weights).sum(1) / weights.sum(1)
