@@ -27,6 +27,7 @@ def test_help_lists_every_stage():
     (["train-teacher", "num_envs=1,2"], "add -m"),
     (["evaluate", "threads=0"], "threads=0"),
     (["evaluate", "evaluate.episodes=6"], "evaluate.layouts=4"),
+    (["distill", "profile=quick", "num_envs=2", "threads=1", "distill.scan_raised_weight=0"], "distill.scan_raised_weight=0.0"),
 ])
 def test_bad_input_prints_one_line_and_exits_2(args, needle):
     out = esparkour(*args)

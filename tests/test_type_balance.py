@@ -67,14 +67,20 @@ def test_the_estimate_loss_weighs_each_robots_scan_error():
     assert float(plain) == pytest.approx((0.01 + 0.09) / 2) and float(weighted) == pytest.approx((3 * 0.01 + 0.09) / 4)
 
 
-def _conflicting_terrains(n: int, generator: torch.Generator) -> dict[str, FrameStore | torch.Tensor]:
-    """Event frames of density d (0-0.4) that mean one thing on type 0, a target 0.5 d that barely varies, and another on
-    type 1, 2 - 5 d: one encoder cannot fit both, and the loss's weights decide which it fits."""
-    kind = torch.arange(n) % 2
+def density_frames(n: int, generator: torch.Generator) -> tuple[FrameStore, torch.Tensor, torch.Tensor]:
+    """``n`` event frames, each of a uniform density d (0-0.4), as phase 0 keeps them; their densities and terrain
+    types (0 and 1 alternating), which the frames do not show."""
     density = torch.rand(n, generator=generator) * 0.4
     frames = (torch.rand(n, 2, 58, 87, generator=generator) < density[:, None, None, None]).float()
     store = FrameStore(n, frames[0].numel(), binary=True)
     store[0:n] = frames.flatten(1)
+    return store, density, torch.arange(n) % 2
+
+
+def _conflicting_terrains(n: int, generator: torch.Generator) -> dict[str, FrameStore | torch.Tensor]:
+    """Event frames of density d that mean one thing on type 0, a target 0.5 d that barely varies, and another on
+    type 1, 2 - 5 d: one encoder cannot fit both, and the loss's weights decide which it fits."""
+    store, density, kind = density_frames(n, generator)
     return {"frame": store, "target": torch.where(kind == 0, 0.5 * density, 2.0 - 5.0 * density)[:, None], "type": kind}
 
 

@@ -1,0 +1,66 @@
+"""Scan losses weighted towards raised ground (``distill.scan_raised_weight``): by hand, and where distillation uses them."""
+
+import pytest
+import torch
+
+from esparkour.algorithms.distillation import Student, estimate_errors, estimate_loss
+from esparkour.algorithms.frame_store import FrameStore
+from esparkour.algorithms.raised_weight import raised_weighted_mse
+from esparkour.policies.student import StudentConfig
+from esparkour.snn.neurons import NeuronConfig
+from tests.test_distill import _dagger
+from tests.test_type_balance import density_frames
+from tests.test_vision_pretraining import fit_small_encoder
+
+
+def test_raised_scandots_weigh_more_within_their_frame_and_a_frame_without_or_all_raised_keeps_the_plain_mean():
+    squared = torch.tensor([[0.01, 0.04, 0.01, 0.01], [0.01, 0.04, 0.01, 0.01], [0.01, 0.04, 0.01, 0.01]])
+    truth = torch.tensor([[0.0, -0.1, 0.0, 0.02],  # one scandot 0.1 m above the nominal ground
+                          [0.3, 0.0, -0.05, 0.0],  # a pit and a bump lower than 0.08 m: nothing raised
+                          [-0.2, -0.2, -0.2, -0.2]])  # all raised (a crouch)
+    # by hand, weight 3: (0.01 + 3 * 0.04 + 0.01 + 0.01) / (1 + 3 + 1 + 1) = 0.025
+    assert raised_weighted_mse(squared, truth, 3.0, 0.08).tolist() == pytest.approx([0.025, 0.0175, 0.0175])
+    assert raised_weighted_mse(squared, truth, 1.0, 0.08).tolist() == pytest.approx([0.0175] * 3)
+    assert raised_weighted_mse(squared, truth, 3.0, 0.2).tolist() == pytest.approx([0.0175] * 3), "-0.1 is under 0.2 m up"
+
+
+def test_the_estimate_loss_takes_the_weighted_scan_error_and_the_logged_one_stays_plain():
+    student = Student(StudentConfig(hidden=8, actor_hidden=[8], scan_memory=False), NeuronConfig(), timesteps=1)
+    k = student.cfg.latent_dim
+    state = {"latent": torch.zeros(1, k), "yaw": torch.zeros(1, 2)}  # estimates of 0
+    scandots = torch.zeros(1, k)
+    scandots[0, 0] = -0.3  # one raised scandot, erring 0.09; the rest err 0
+    args = (student, state, torch.zeros(1, 1), torch.zeros(1, 2), scandots)
+    plain, weighted = estimate_errors(*args), estimate_errors(*args, raised_weight=4.0)
+    assert "scandot_loss" not in plain and float(weighted["scandot_mse"][0]) == pytest.approx(0.09 / k)
+    scan_share = estimate_loss(student, weighted) - student.cfg.yaw_weight * weighted["yaw_mse"].mean()
+    assert float(scan_share) == pytest.approx(4 * 0.09 / (k + 3))
+
+
+def test_distillation_steps_with_the_weight_and_refuses_a_weight_or_height_of_zero():
+    _, dagger = _dagger(scan_raised_weight=5.0, vision_updates=1, vision_batch=4)
+    metrics = dagger.step()
+    assert metrics["scan_loss"] > 0 and metrics["vision_loss"] > 0
+    for bad in ({"scan_raised_weight": 0.0}, {"scan_raised_height": 0.0}):
+        with pytest.raises(ValueError, match="scan_raised_weight"):
+            _dagger(**bad)
+
+
+def _bar_or_pit(n: int, generator: torch.Generator) -> dict[str, FrameStore | torch.Tensor]:
+    """Event frames of density d whose first of 4 scandots is a bar 0.2 + 0.5 d m up on type 0 (the rest flat)
+    and a pit 0.5 + d m deep on type 1: one encoder cannot fit both, and the weight decides which it fits."""
+    store, density, kind = density_frames(n, generator)
+    target = torch.zeros(n, 4)
+    target[:, 0] = torch.where(kind == 0, -0.2 - 0.5 * density, 0.5 + density)
+    return {"frame": store, "target": target, "type": kind}
+
+
+def test_phase_0_with_the_weight_fits_the_raised_ground_better():
+    def fit(weight: float) -> dict:
+        return fit_small_encoder(_bar_or_pit, epochs=2, firing_rate=0.0, type_names=["bar", "pit"], raised_weight=weight)
+
+    plain, weighted = fit(1.0), fit(30.0)
+    # at the optimum the bar's scandot weighs 30 / 33 in its frame and the pit's 1 / 4, and the bar's error falls to
+    # (0.25 / 1.16)^2 / 0.5^2 = 0.19 of the plain fit's; measured (seeds 0 and 1): 0.12 and 0.18
+    assert weighted["held_out_bar_mse"] < plain["held_out_bar_mse"] / 2, (plain, weighted)
+    assert weighted["held_out_pit_mse"] > plain["held_out_pit_mse"], "the pit pays for it"
