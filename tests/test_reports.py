@@ -38,10 +38,14 @@ def test_training_success_curves_are_rolling_means_that_skip_iterations_without_
 def test_type_variance_reports_that_flat_ground_barely_varies_and_weighs_at_the_cap(tmp_path):
     from esparkour.reports.type_variance import main
 
-    result = main(["--steps", "60", "--robots", "16", "--out", str(tmp_path), "terrain.types=[flat,gap]"])
+    result = main(["--steps", "150", "--robots", "16", "--out", str(tmp_path), "terrain.types=[flat,gap,hurdle]"])
     assert json.loads((tmp_path / "type_variance.json").read_text()) == result
     assert "| flat |" in (tmp_path / "type_variance.md").read_text()
     flat, gap = result["types"]["flat"], result["types"]["gap"]
-    assert flat["share"] + gap["share"] == pytest.approx(1.0) and min(flat["share"], gap["share"]) > 0.2
-    assert gap["variance_in_view"] > 10 * flat["variance_in_view"], "60 steps in, the pits are in view"
+    shares = [row["share"] for row in result["types"].values()]
+    assert sum(shares) == pytest.approx(1.0) and min(shares) > 0.2
+    assert gap["variance_in_view"] > 10 * flat["variance_in_view"], "150 steps in, the pits are in view"
     assert flat["weight_all"] == flat["weight_in_view"] == 10.0 and gap["weight_all"] < 1.0 and gap["weight_in_view"] < 1.0
+    hurdle = result["types"]["hurdle"]
+    assert max(flat["raised_in_view"], gap["raised_in_view"]) < 0.01 < hurdle["raised_in_view"], "only the bars stand up"
+    assert hurdle["raised_in_view"] < hurdle["raised_weight_share"] < 5 * hurdle["raised_in_view"], "weight 5, normalised"
