@@ -201,4 +201,6 @@ def test_encoder_fit_scores_variants_on_shared_frames_and_names_a_malformed_vari
     assert snn["spiking"] and snn["neuron"] == "if" and not ann["spiking"] and ann["neuron"] == "ELU"
     assert all(r["frames"] == 40 and r["held_out_frames"] == 4 for r in result["variants"])
     assert json.dumps(json.loads((tmp_path / "fit" / "encoder_fit.json").read_text())) == json.dumps(result), "capped's R^2 is NaN"
-    assert (tmp_path / "fit" / "encoder_fit.md").read_text().count("| cnn |") == 4
+    report = (tmp_path / "fit" / "encoder_fit.md").read_text()
+    assert report.count("| cnn |") == 4 and "per terrain type" in report
+    assert all(any(k.startswith("held_out_") and k.endswith("_r2") and k != "held_out_r2" for k in r) for r in result["variants"])

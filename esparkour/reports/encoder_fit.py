@@ -9,7 +9,9 @@ distill config, each given as ``NAME=OVERRIDE[,OVERRIDE...]`` (``snn=`` is the c
     python -m esparkour.reports.encoder_fit --frames 12000 --epochs 3 --variant snn= \
         --variant ann=student=event_ann --variant wide=student.feature_dim=128 [--common lighting=randomized]
 
-Writes ``encoder_fit.md`` and ``encoder_fit.json`` to ``--out``; the last line printed is the JSON.
+Each variant's ``distill.scan_balance_cap`` and ``distill.scan_raised_weight`` weigh its fit's loss as in distill, and
+the held-out fit is also reported per terrain type. Writes ``encoder_fit.md`` and ``encoder_fit.json`` to ``--out``;
+the last line printed is the JSON.
 """
 
 from __future__ import annotations
@@ -70,27 +72,35 @@ def main(argv: list[str] | None = None) -> dict:
             started = time.perf_counter()
             in_view = scandots_in_view(env)
             frames = collect_frames(env, teacher, cfg.student.input, in_view, args.frames, int(cfg.student.frame_stack))[0]
-            frames_by_sensors[key] = frames, env.num_actions, env.scan_pattern[in_view]
+            frames_by_sensors[key] = frames, env.num_actions, env.scan_pattern[in_view], env.type_names
             print(f"[encoder-fit] {name}: {args.frames} frames collected in {time.perf_counter() - started:.0f} s", flush=True)
-        frames, num_actions, points_in_view = frames_by_sensors[key]
+        frames, num_actions, points_in_view, type_names = frames_by_sensors[key]
         student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep), num_actions)
         dcfg = cfg.distill
         fit = pretrain_encoder(student, frames, args.epochs, int(dcfg.vision_batch), float(dcfg.pretrain_learning_rate),
                                PRETRAIN_HOLDOUT, float(dcfg.pretrain_firing_rate), torch.Generator().manual_seed(int(cfg.seed)),
                                log=lambda line, n=name: print(line.replace("[distill] pretrain", f"[encoder-fit] {n}"), flush=True),
-                               mirror=mirror_permutation(points_in_view) if dcfg.pretrain_mirror else None, cosine=bool(dcfg.pretrain_cosine))
+                               mirror=mirror_permutation(points_in_view) if dcfg.pretrain_mirror else None, cosine=bool(dcfg.pretrain_cosine),
+                               type_names=type_names, balance_cap=float(dcfg.scan_balance_cap),
+                               raised_weight=float(dcfg.scan_raised_weight), raised_height=float(dcfg.scan_raised_height))
         sc = student.cfg
         rows.append({"variant": name, "overrides": overrides, "student": sc.name, "encoder": sc.encoder, "input": sc.input,
                      "spiking": sc.spiking, "neuron": cfg.neuron.kind if sc.spiking else "ELU", "timestep": int(cfg.timestep),
                      "feature_dim": sc.feature_dim, "frame_stack": sc.frame_stack,
                      "encoder_parameters": sum(q.numel() for q in student.encoder.parameters()), **fit})
     result = {"teacher": args.teacher, "frames": args.frames, "epochs": args.epochs, "common": args.common, "variants": rows}
+    types = list(dict.fromkeys(t for _, _, _, names in frames_by_sensors.values() for t in names))
     lines = [f"# Encoder fit: {args.frames} teacher-driven frames, {args.epochs} epochs, held-out last {PRETRAIN_HOLDOUT:.0%}", "",
              "| variant | student | encoder | neuron | T | features | frames stacked | parameters | held-out MSE | R^2 | fit s |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in rows:
         lines.append(f"| {r['variant']} | {r['student']} | {r['encoder']} | {r['neuron']} | {r['timestep']} | {r['feature_dim']} | {r['frame_stack']} | "
                      f"{r['encoder_parameters']:,} | {r['held_out_mse']:.4f} | {r['held_out_r2']:.3f} | {r['seconds']:.0f} |")
+    lines += ["", "Held-out MSE per terrain type (over its frames' variance):", "",
+              "| variant | " + " | ".join(types) + " |", "|---|" + "---|" * len(types)]
+    for r in rows:
+        lines.append(f"| {r['variant']} | " + " | ".join(
+            f"{r[f'held_out_{t}_mse']:.4f} ({r[f'held_out_{t}_variance']:.4f})" if f"held_out_{t}_mse" in r else "-" for t in types) + " |")
     return write_report(Path(args.out), "encoder_fit", lines, result)
 
 
