@@ -65,7 +65,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from esparkour.algorithms.raised_weight import check_raised_weight, raised_weighted_mse
+from esparkour.algorithms.raised_weight import RAISED_HEIGHT, check_raised_weight, raised_weighted_mse
 from esparkour.algorithms.replay import BITS, ReplayBuffer
 from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
 from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, mirror_permutation, pretrain_encoder
@@ -99,7 +99,7 @@ class DistillConfig:
     # > 1: within each frame, a scandot whose truth lies scan_raised_height (m) or more above the nominal ground (a hurdle's
     # bar, a step up) weighs this much against 1 for the rest, in every scan loss (algorithms.raised_weight); 1: off
     scan_raised_weight: float = 1.0
-    scan_raised_height: float = 0.08
+    scan_raised_height: float = RAISED_HEIGHT
     save_interval: int = 20
     # model.pt is the mean of the checkpoints saved over this last fraction of the iterations (algorithms.weight_average;
     # 0: the last alone). On three 500-iteration runs the 6 of the last fifth (iterations 400-499) cleared 281, 256 and 228
@@ -141,7 +141,7 @@ ESTIMATE_ERRORS = ("yaw_mse", "scandot_mse", "scandot_mse_unseen")  # the names 
 
 def estimate_errors(student: Student, state: dict, heading: torch.Tensor, yaw: torch.Tensor,
                     scandots: torch.Tensor | None, unseen: torch.Tensor | None = None, raised_weight: float = 1.0,
-                    raised_height: float = 0.08) -> dict[str, torch.Tensor]:
+                    raised_height: float = RAISED_HEIGHT) -> dict[str, torch.Tensor]:
     """Per robot, the mean squared error of the yaw estimate against ``yaw`` (and of the scandot estimate against
     ``scandots``, unless None; and over the scandots out of the camera's view, where ``unseen`` marks them) over its
     entries: the distillation losses and evaluate's error columns. With a ``raised_weight`` other than 1 the scandots'
@@ -304,7 +304,7 @@ class DAgger:
         self.action_clip = env.robot_cfg.action_clip
         self.balance = TypeBalance(len(env.type_names), len(env.scan_pattern), cfg.scan_balance_cap)
         check_raised_weight(cfg.scan_raised_weight, cfg.scan_raised_height)
-        self.raised = (cfg.scan_raised_weight, cfg.scan_raised_height)  # estimate_errors' raised_weight, raised_height
+        self.raised = {"raised_weight": cfg.scan_raised_weight, "raised_height": cfg.scan_raised_height}  # for every scan loss
         if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and not latent_holds_scandots(student, env):
             raise ValueError(f"student.latent_dim={student.cfg.latent_dim} but the teacher sees {len(env.scan_pattern)} scandots: "
                              f"scan_weight > 0 or distill.actor_updates > 0 need them equal")
@@ -352,7 +352,7 @@ class DAgger:
         log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
         result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
                                   c.pretrain_firing_rate, self.generator, log, mirror, c.pretrain_cosine,
-                                  self.env.type_names, c.scan_balance_cap, *self.raised)
+                                  self.env.type_names, c.scan_balance_cap, **self.raised)
         self.obs = self.env.get_observations()
         return {**result, "env_steps": steps, "seconds": round(time.perf_counter() - started, 1)}
 
@@ -387,7 +387,7 @@ class DAgger:
             state = self.policy.state
             l_act = torch.mean((student_action - target) ** 2)
             errors = estimate_errors(self.student, state, obs["heading"], teacher_obs[:, YAW_SLICE],
-                                     scandots if weights.scan_weight > 0 else None, None, *self.raised)
+                                     scandots if weights.scan_weight > 0 else None, **self.raised)
             loss = loss + l_act + estimate_loss(self.student, errors, self.balance.frame_weights(types))
             action_loss += l_act.item()
             yaw_loss += errors["yaw_mse"].mean().item()
@@ -434,7 +434,7 @@ class DAgger:
                 h = Student.reset_state({"h": h}, window["reset"][t])["h"]
             seen = self.student.see(window["frame"][t], window["proprio"][t], window["heading"][t], {"h": h})
             errors = estimate_errors(self.student, seen, window["heading"][t], window["yaw"][t],
-                                     window["scandots"][t] if weights.scan_weight > 0 else None, None, *self.raised)
+                                     window["scandots"][t] if weights.scan_weight > 0 else None, **self.raised)
             loss = loss + estimate_loss(self.student, errors, self.balance.frame_weights(window["type"][t]))
             h = seen["h"]
         self._optimise(loss / length)

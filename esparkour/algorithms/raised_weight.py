@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import torch
 
+RAISED_HEIGHT = 0.08  # m: above level-3 roughness (at most 0.035 m) and the base's bob, below the lowest hurdle and step (0.1 m)
+
 
 def check_raised_weight(weight: float, height: float) -> None:
     """Refuse a weight or height that would make the loss meaningless (``ValueError`` naming the keys)."""
@@ -26,10 +28,15 @@ def check_raised_weight(weight: float, height: float) -> None:
                          "(1: every scandot alike) and a height above 0 m")
 
 
+def raised(truth: torch.Tensor, height: float) -> torch.Tensor:
+    """Which scandots of ``truth`` read raised ground: ``height`` or more above the nominal ground."""
+    return truth <= -height
+
+
 def raised_weighted_mse(squared: torch.Tensor, truth: torch.Tensor, weight: float, height: float) -> torch.Tensor:
     """(B,) each frame's mean of ``squared`` (B, K), a scandot whose ``truth`` (B, K) reads ``-height`` or less weighing
     ``weight`` against 1 for the rest, normalised within the frame; the plain mean for ``weight`` 1."""
     if weight == 1.0:
         return squared.mean(1)
-    weights = 1.0 + (weight - 1.0) * (truth <= -height).to(squared.dtype)
+    weights = 1.0 + (weight - 1.0) * raised(truth, height).to(squared.dtype)
     return (squared * weights).sum(1) / weights.sum(1)

@@ -33,7 +33,7 @@ import torch
 from torch import nn
 
 from esparkour.algorithms.frame_store import FrameStore
-from esparkour.algorithms.raised_weight import check_raised_weight, raised_weighted_mse
+from esparkour.algorithms.raised_weight import RAISED_HEIGHT, check_raised_weight, raised_weighted_mse
 from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.encoders import INPUT_SHAPE
@@ -107,7 +107,7 @@ def _features(student: Student, frames: torch.Tensor) -> torch.Tensor:
 def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor], epochs: int, batch: int, learning_rate: float,
                      holdout: float, firing_rate: float, generator: torch.Generator, log=print,
                      mirror: torch.Tensor | None = None, cosine: bool = False, type_names: Sequence[str] = (),
-                     balance_cap: float = 0.0, raised_weight: float = 1.0, raised_height: float = 0.08) -> dict[str, float]:
+                     balance_cap: float = 0.0, raised_weight: float = 1.0, raised_height: float = RAISED_HEIGHT) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
     encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not).
     With ``mirror`` (``mirror_permutation`` of the targets' scandots) half of each batch is flipped left to right.

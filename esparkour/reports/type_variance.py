@@ -24,6 +24,7 @@ from esparkour.reports.tables import write_report
 
 def main(argv: list[str] | None = None) -> dict:
     from esparkour.algorithms.distillation import scandots_in_view
+    from esparkour.algorithms.raised_weight import raised, raised_weighted_mse
     from esparkour.algorithms.teacher import load_teacher_policy
     from esparkour.algorithms.type_balance import TypeBalance
     from esparkour.config import compose_stage
@@ -60,9 +61,9 @@ def main(argv: list[str] | None = None) -> dict:
             scandots, types = cap_scandots(obs["policy"][:, PROPRIO_DIM:], ceiling), torch.from_numpy(env.track_types())
             balances["all"].update(scandots, types)
             balances["in_view"].update(scandots[:, in_view], types)
-            raised = (scandots[:, in_view] <= -raised_height).double().mean(1)
-            weight_share = args.raised_weight * raised / (args.raised_weight * raised + 1 - raised)
-            raised_share.index_add_(1, types, torch.stack([raised, weight_share]))
+            view = scandots[:, in_view].double()
+            is_raised = raised(view, raised_height).double()  # its weighted mean is the raised scandots' share of the frame's weight
+            raised_share.index_add_(1, types, torch.stack([is_raised.mean(1), raised_weighted_mse(is_raised, view, args.raised_weight, raised_height)]))
             obs = env.step(teacher(obs).clamp(-clip, clip))[0]
     shares = balances["all"].count / balances["all"].count.sum()
     raised_share /= balances["all"].count.clamp(min=1)
