@@ -2,7 +2,7 @@
 
 Why: the actor's input is [proprio with yaw | scandots], the teacher's observation, so it can learn to act before
 the student sees anything. Handed the true yaw and scandots (``evaluate.student_oracle=yaw_scandots``), the
-shipped student's actor cleared 44 % of level-3 hurdles where its teacher cleared 97 %: DAgger's 8 actor steps per
+actor of the student shipped in sessions 8-10 cleared 44 % of level-3 hurdles where its teacher cleared 97 %: DAgger's 8 actor steps per
 iteration, on what 32 camera-carrying robots saw, left it far from its teacher. Robots without sensors step several
 times faster, so here ``actor_pretrain_envs`` of them run DAgger for the actor alone:
 

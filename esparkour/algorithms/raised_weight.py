@@ -1,7 +1,7 @@
 """Scandot errors weighted, within each frame, towards raised ground: hurdle bars and the risers of steps up.
 
 Why: on a level-3 hurdle track the bar fills one or two of the 12 scandot rows, and the rest of the frame is flat
-ground, so the plain MSE lets the estimate guess the bar away for little loss. The shipped student's in-view rows
+ground, so the plain MSE lets the estimate guess the bar away for little loss. The student shipped in sessions 18-20: its in-view rows
 correlated 0.20-0.38 with the truth on hurdles (0.51-0.72 on gaps), and it cleared 12.5 % of level-3 hurdles
 against 96.9 % when handed the true scandots in view (session 18). Weighing whole hurdle frames up
 (``algorithms.type_balance``, session 19) raised hurdles to 21.9 % but also lifted the flat ground those frames mostly

@@ -2,8 +2,8 @@
 
 Why: with PyTorch's default initialisation and thresholds of 1, the ``cnn`` encoder's second and third neuron
 layers do not fire at all on event frames (rate 0.0000 on 256 teacher-driven frames), so the surrogate
-gradient reaching the first layers is tiny and the encoder learns slowly. The shipped student, after 800
-iterations, fired at 3-12 %. Scaling a layer's weight and bias by s scales its output by s, and so does any
+gradient reaching the first layers is tiny and the encoder learns slowly. The first student shipped, without phase 0,
+fired at 3-12 % after 800 iterations. Scaling a layer's weight and bias by s scales its output by s, and so does any
 linear layer (pooling, flattening) between it and its neurons. So each layer's s is found by bisection on
 the measured rate, layer by layer from the input, the same idea as LSUV initialisation (Mishkin & Matas, 2016)
 for firing rates.

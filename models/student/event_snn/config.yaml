@@ -3,8 +3,8 @@ profile: full
 seed: 1
 num_envs: 32
 timestep: 4
-threads: 1
-checkpoint: runs/session17/pretrained-400k.pt
+threads: 2
+checkpoint: null
 resume: false
 terrain:
   types:
@@ -116,7 +116,7 @@ sim:
   dt: 0.005
   decimation: 4
   episode_length_s: 20.0
-  nthread: 1
+  nthread: 2
   unstable_velocity: 500.0
   exact_motor_energy: false
 env:
@@ -343,7 +343,11 @@ distill:
   vision_buffer: 300
   vision_sequence: 1
   end_to_end: false
+  scan_balance_cap: 0.0
+  scan_raised_weight: 5.0
+  scan_raised_height: 0.08
   save_interval: 20
+  average_fraction: 0.2
   pretrain_frames: 400000
   pretrain_epochs: 2
   pretrain_learning_rate: 0.003
