@@ -43,6 +43,6 @@ distill:  # the shipped student's recipe (models/student/event_snn/README.md)
   # and 159 (sessions 17-18)
   average_fraction: 0.2
   # every scan loss weighs the scandots on raised ground (a hurdle's bar, a step up) 5 against 1 in their frame: on
-  # two seeds level-3 hurdles rose to 34.4 and 43.8 %, against 0-12.5 % for three unweighted seeds, and the five types
-  # summed to 312 and 316 points against 228-281 (sessions 20-21); at weight 10, 272 points
+  # three seeds level-3 hurdles rose to 21.9-43.8 %, against 0-12.5 % for three unweighted seeds, and the five types
+  # summed to 272-316 points (mean 300) against 228-281 (mean 255) (sessions 20-21); at weight 10, 272 points
   scan_raised_weight: 5
