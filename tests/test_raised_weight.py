@@ -24,6 +24,16 @@ def test_raised_scandots_weigh_more_within_their_frame_and_a_frame_without_or_al
     assert raised_weighted_mse(squared, truth, 3.0, 0.2).tolist() == pytest.approx([0.0175] * 3), "-0.1 is under 0.2 m up"
 
 
+def test_with_the_estimate_a_bar_guessed_on_flat_ground_weighs_as_much_as_one_missed():
+    squared = torch.tensor([[0.01, 0.04, 0.01, 0.01], [0.01, 0.04, 0.01, 0.01]])
+    truth = torch.tensor([[0.0, -0.1, 0.0, 0.0],  # a bar at scandot 1, read 0.2 m too low
+                          [0.0, 0.0, 0.0, 0.0]])  # flat ground, a bar guessed at scandot 1
+    estimate = truth + torch.tensor([[0.0, 0.2, 0.0, 0.0], [0.0, -0.2, 0.0, 0.0]])
+    # by hand, weight 3: both frames (0.01 + 3 * 0.04 + 0.01 + 0.01) / 6 = 0.025; the truth alone leaves the guess at 0.0175
+    assert raised_weighted_mse(squared, truth, 3.0, 0.08, estimate).tolist() == pytest.approx([0.025, 0.025])
+    assert raised_weighted_mse(squared, truth, 3.0, 0.08).tolist() == pytest.approx([0.025, 0.0175])
+
+
 def test_the_estimate_loss_takes_the_weighted_scan_error_and_the_logged_one_stays_plain():
     student = Student(StudentConfig(hidden=8, actor_hidden=[8], scan_memory=False), NeuronConfig(), timesteps=1)
     k = student.cfg.latent_dim
@@ -38,9 +48,10 @@ def test_the_estimate_loss_takes_the_weighted_scan_error_and_the_logged_one_stay
 
 
 def test_distillation_steps_with_the_weight_and_refuses_a_weight_or_height_of_zero():
-    _, dagger = _dagger(scan_raised_weight=5.0, vision_updates=1, vision_batch=4)
-    metrics = dagger.step()
-    assert metrics["scan_loss"] > 0 and metrics["vision_loss"] > 0
+    for on_estimate in (False, True):
+        _, dagger = _dagger(scan_raised_weight=5.0, scan_raised_on_estimate=on_estimate, vision_updates=1, vision_batch=4)
+        metrics = dagger.step()
+        assert metrics["scan_loss"] > 0 and metrics["vision_loss"] > 0
     for bad in ({"scan_raised_weight": 0.0}, {"scan_raised_height": 0.0}):
         with pytest.raises(ValueError, match="scan_raised_weight"):
             _dagger(**bad)

@@ -100,6 +100,9 @@ class DistillConfig:
     # bar, a step up) weighs this much against 1 for the rest, in every scan loss (algorithms.raised_weight); 1: off
     scan_raised_weight: float = 1.0
     scan_raised_height: float = RAISED_HEIGHT
+    # with scan_raised_weight > 1: a scandot the estimate reads raised weighs as much, though its truth is flat, so a
+    # bar guessed where there is none costs as much as one missed (algorithms.raised_weight)
+    scan_raised_on_estimate: bool = False
     save_interval: int = 20
     # model.pt is the mean of the checkpoints saved over this last fraction of the iterations (algorithms.weight_average;
     # 0: the last alone). On three 500-iteration runs the 6 of the last fifth (iterations 400-499) cleared 281, 256 and 228
@@ -141,20 +144,23 @@ ESTIMATE_ERRORS = ("yaw_mse", "scandot_mse", "scandot_mse_unseen")  # the names 
 
 def estimate_errors(student: Student, state: dict, heading: torch.Tensor, yaw: torch.Tensor,
                     scandots: torch.Tensor | None, unseen: torch.Tensor | None = None, raised_weight: float = 1.0,
-                    raised_height: float = RAISED_HEIGHT) -> dict[str, torch.Tensor]:
+                    raised_height: float = RAISED_HEIGHT, raised_on_estimate: bool = False) -> dict[str, torch.Tensor]:
     """Per robot, the mean squared error of the yaw estimate against ``yaw`` (and of the scandot estimate against
     ``scandots``, unless None; and over the scandots out of the camera's view, where ``unseen`` marks them) over its
     entries: the distillation losses and evaluate's error columns. With a ``raised_weight`` other than 1 the scandots'
-    loss, ``scandot_loss``, weighs raised ground so (``algorithms.raised_weight``); ``scandot_mse`` stays plain."""
+    loss, ``scandot_loss``, weighs raised ground so (``algorithms.raised_weight``; with ``raised_on_estimate`` also where
+    the estimate reads raised); ``scandot_mse`` stays plain."""
     error = student.yaw(state, heading) - yaw
     if student.cfg.goal_bearing:  # both angles lie in (-pi, pi]: 3.1 and -3.1 are 0.08 apart, not 6.2
         error = wrap(error)
     errors = {"yaw_mse": (error ** 2).mean(1)}
     if scandots is not None:
-        squared = (student.scan(state) - scandots) ** 2
+        estimate = student.scan(state)
+        squared = (estimate - scandots) ** 2
         errors["scandot_mse"] = squared.mean(1)
         if raised_weight != 1.0:
-            errors["scandot_loss"] = raised_weighted_mse(squared, scandots, raised_weight, raised_height)
+            errors["scandot_loss"] = raised_weighted_mse(squared, scandots, raised_weight, raised_height,
+                                                         estimate if raised_on_estimate else None)
         if unseen is not None:
             errors["scandot_mse_unseen"] = squared[:, unseen].mean(1)
     return errors
@@ -304,7 +310,8 @@ class DAgger:
         self.action_clip = env.robot_cfg.action_clip
         self.balance = TypeBalance(len(env.type_names), len(env.scan_pattern), cfg.scan_balance_cap)
         check_raised_weight(cfg.scan_raised_weight, cfg.scan_raised_height)
-        self.raised = {"raised_weight": cfg.scan_raised_weight, "raised_height": cfg.scan_raised_height}  # for every scan loss
+        self.raised = {"raised_weight": cfg.scan_raised_weight, "raised_height": cfg.scan_raised_height,
+                       "raised_on_estimate": cfg.scan_raised_on_estimate}  # for every scan loss
         if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and not latent_holds_scandots(student, env):
             raise ValueError(f"student.latent_dim={student.cfg.latent_dim} but the teacher sees {len(env.scan_pattern)} scandots: "
                              f"scan_weight > 0 or distill.actor_updates > 0 need them equal")

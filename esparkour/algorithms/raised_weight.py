@@ -12,6 +12,11 @@ Here a scandot whose truth lies ``height`` or more above the nominal ground (rea
 So a frame's share of the loss does not change, and a gap frame, with nothing raised, counts exactly as before; inside
 a hurdle frame the bar takes weight from the flat ground around it. A frame whose whole view reads raised (the
 robot crouching) keeps the plain mean.
+
+With ``estimate`` given (``distill.scan_raised_on_estimate``), a scandot the estimate reads raised weighs ``weight``
+too, though its truth is flat: a bar guessed where there is none then costs as much as a bar missed. Why: weighing the
+truth's bars alone makes guessing one cheap, and the session-20 student's estimate read hurdle tracks 0.024-0.037 m
+too high on every row (the unweighted student's 0.004-0.014 m; ``reports.scan_rows``, session 22).
 """
 
 from __future__ import annotations
@@ -33,10 +38,13 @@ def raised(truth: torch.Tensor, height: float) -> torch.Tensor:
     return truth <= -height
 
 
-def raised_weighted_mse(squared: torch.Tensor, truth: torch.Tensor, weight: float, height: float) -> torch.Tensor:
-    """(B,) each frame's mean of ``squared`` (B, K), a scandot whose ``truth`` (B, K) reads ``-height`` or less weighing
-    ``weight`` against 1 for the rest, normalised within the frame; the plain mean for ``weight`` 1."""
+def raised_weighted_mse(squared: torch.Tensor, truth: torch.Tensor, weight: float, height: float,
+                        estimate: torch.Tensor | None = None) -> torch.Tensor:
+    """(B,) each frame's mean of ``squared`` (B, K), a scandot whose ``truth`` (B, K), or ``estimate`` where given,
+    reads ``-height`` or less weighing ``weight`` against 1 for the rest, normalised within the frame; the plain mean
+    for ``weight`` 1."""
     if weight == 1.0:
         return squared.mean(1)
-    weights = 1.0 + (weight - 1.0) * raised(truth, height).to(squared.dtype)
+    heavy = raised(truth, height) if estimate is None else raised(truth, height) | raised(estimate.detach(), height)
+    weights = 1.0 + (weight - 1.0) * heavy.to(squared.dtype)
     return (squared * weights).sum(1) / weights.sum(1)

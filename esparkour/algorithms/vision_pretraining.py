@@ -107,14 +107,16 @@ def _features(student: Student, frames: torch.Tensor) -> torch.Tensor:
 def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor], epochs: int, batch: int, learning_rate: float,
                      holdout: float, firing_rate: float, generator: torch.Generator, log=print,
                      mirror: torch.Tensor | None = None, cosine: bool = False, type_names: Sequence[str] = (),
-                     balance_cap: float = 0.0, raised_weight: float = 1.0, raised_height: float = RAISED_HEIGHT) -> dict[str, float]:
+                     balance_cap: float = 0.0, raised_weight: float = 1.0, raised_height: float = RAISED_HEIGHT,
+                     raised_on_estimate: bool = False) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
     encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not).
     With ``mirror`` (``mirror_permutation`` of the targets' scandots) half of each batch is flipped left to right.
     With ``cosine`` the learning rate falls from ``learning_rate`` to 0 along a cosine over all the passes' steps.
     Where ``data`` holds each frame's terrain type, of ``type_names``, the held-out fit is also reported per type, and a
     ``balance_cap`` > 0 weighs each frame's error by its type (``type_balance``, statistics of the training frames). A
-    ``raised_weight`` other than 1 weighs, within each frame, its scandots of raised ground so (``raised_weight``)."""
+    ``raised_weight`` other than 1 weighs, within each frame, its scandots of raised ground so (``raised_weight``; with
+    ``raised_on_estimate`` also those the probe reads raised)."""
     check_raised_weight(raised_weight, raised_height)
     data = {**data, "target": student.cap_scandots(data["target"])}  # what it is asked to estimate
     n = len(data["frame"])
@@ -156,8 +158,10 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
                 frames = torch.where(flip[:, None], mirror_frames(frames), frames)
                 target = torch.where(flip[:, None], target[:, mirror], target)
             weights = type_weights[data["type"][index]] if type_weights is not None else None
-            squared = (probe(_features(student, frames)) - target) ** 2
-            loss = weighted_mean(raised_weighted_mse(squared, target, raised_weight, raised_height), weights)
+            estimate = probe(_features(student, frames))
+            squared = (estimate - target) ** 2
+            loss = weighted_mean(raised_weighted_mse(squared, target, raised_weight, raised_height,
+                                                     estimate if raised_on_estimate else None), weights)
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             nn.utils.clip_grad_norm_(params, 1.0)

@@ -4,7 +4,8 @@ Why: the teacher's deterministic behaviour at level-6 gaps swings from one saved
 episodes over 16 tracks, fine-tune checkpoints 100 iterations apart scored 21 to 56 %), while the mean of a run's
 recent checkpoints (the uniform version of stochastic weight averaging) scored at the top of that range. The
 checkpoints must come from one run, so that they lie in one basin: the tool refuses files of different kinds, or
-whose networks differ in any name or shape, naming the file.
+whose networks differ in any name or shape, naming the file. Runs that share a start are not one basin: three
+students' DAgger seeds from one phase-0 checkpoint, 272-316 points of level 3 alone, scored 275 averaged (session 22).
 
 Every floating-point tensor of every ``*_state_dict`` except the optimizer's is averaged (for a teacher: actor,
 critic and their observation normalisers); integer entries, the optimizer state, the iteration and the config

@@ -82,7 +82,8 @@ def main(argv: list[str] | None = None) -> dict:
                                log=lambda line, n=name: print(line.replace("[distill] pretrain", f"[encoder-fit] {n}"), flush=True),
                                mirror=mirror_permutation(points_in_view) if dcfg.pretrain_mirror else None, cosine=bool(dcfg.pretrain_cosine),
                                type_names=type_names, balance_cap=float(dcfg.scan_balance_cap),
-                               raised_weight=float(dcfg.scan_raised_weight), raised_height=float(dcfg.scan_raised_height))
+                               raised_weight=float(dcfg.scan_raised_weight), raised_height=float(dcfg.scan_raised_height),
+                               raised_on_estimate=bool(dcfg.scan_raised_on_estimate))
         sc = student.cfg
         rows.append({"variant": name, "overrides": overrides, "student": sc.name, "encoder": sc.encoder, "input": sc.input,
                      "spiking": sc.spiking, "neuron": cfg.neuron.kind if sc.spiking else "ELU", "timestep": int(cfg.timestep),
