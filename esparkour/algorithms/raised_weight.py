@@ -15,7 +15,7 @@ robot crouching) keeps the plain mean.
 
 With ``estimate`` given (``distill.scan_raised_on_estimate``), a scandot the estimate reads raised weighs ``weight``
 too, though its truth is flat: a bar guessed where there is none then costs as much as a bar missed. Why: weighing the
-truth's bars alone makes guessing one cheap, and the session-20 student's estimate read hurdle tracks 0.024-0.037 m
+truth's bars alone makes guessing one cheap, and the session-20 student's estimate read hurdle tracks 0.016-0.037 m
 too high on every row (the unweighted student's 0.004-0.014 m; ``reports.scan_rows``, session 22).
 """
 
@@ -45,6 +45,8 @@ def raised_weighted_mse(squared: torch.Tensor, truth: torch.Tensor, weight: floa
     for ``weight`` 1."""
     if weight == 1.0:
         return squared.mean(1)
-    heavy = raised(truth, height) if estimate is None else raised(truth, height) | raised(estimate.detach(), height)
+    heavy = raised(truth, height)
+    if estimate is not None:
+        heavy = heavy | raised(estimate.detach(), height)
     weights = 1.0 + (weight - 1.0) * heavy.to(squared.dtype)
     return (squared * weights).sum(1) / weights.sum(1)
