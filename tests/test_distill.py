@@ -100,6 +100,30 @@ def test_labels_are_clipped_and_actor_updates_train_the_actor_alone_on_buffered_
     assert any(not torch.equal(actor[k], v) for k, v in dagger.student.actor.state_dict().items())
 
 
+@pytest.mark.parametrize("teacher_inputs, own_inputs", [(True, True), (True, False), (False, True)])
+def test_actor_updates_fit_the_labels_from_the_inputs_chosen(teacher_inputs, own_inputs):
+    env, dagger = _dagger(actor_updates=1, vision_updates=0, actor_teacher_inputs=teacher_inputs, actor_own_inputs=own_inputs)
+    dagger.step()
+    fitted = []
+    actor_on = dagger.student.actor_on
+    dagger.student.actor_on = lambda inputs: fitted.append(inputs) or actor_on(inputs)
+    dagger._actor_update()
+    batch, memory = fitted[0], dagger.actor_memory.data
+    rows = 3 * 4  # one window: the whole buffer, drawn with replacement
+    assert len(batch) == rows * (teacher_inputs + own_inputs)
+    scandots = batch[:, 53:]
+    in_teacher = (scandots[:, None] == memory["obs"][None, :rows, 53:]).all(-1).any(1)
+    in_own = (scandots[:, None] == memory["own"][None, :rows, 53:]).all(-1).any(1)
+    assert torch.equal(in_teacher, torch.tensor([True] * (rows * teacher_inputs) + [False] * (rows * own_inputs)))
+    assert torch.equal(in_own, torch.tensor([False] * (rows * teacher_inputs) + [True] * (rows * own_inputs)))
+
+
+def test_actor_updates_refuse_to_fit_no_input():
+    with pytest.raises(ValueError, match="actor_teacher_inputs or distill.actor_own_inputs"):
+        _dagger(actor_updates=1, actor_teacher_inputs=False, actor_own_inputs=False)
+    _dagger(actor_updates=0, actor_teacher_inputs=False, actor_own_inputs=False)  # no actor steps: nothing to fit
+
+
 def test_vision_updates_fit_buffered_frames_to_scandots_and_yaw_leaving_the_actor_alone():
     env, dagger = _dagger(actor_updates=0, vision_updates=1, learning_rate=3e-3)
     first = dagger.obs

@@ -68,6 +68,20 @@ def test_with_a_decay_a_point_k_frames_old_weighs_decay_to_the_k_in_the_mean():
     assert math.isclose(float(estimate[0, 0]), (1.0 * 0.6 + 0.5 * 0.0 + 0.25 * 0.3) / 1.75, rel_tol=1e-5)
 
 
+def test_a_gain_scales_each_frames_estimates_about_their_median_before_the_memory_stores_them():
+    values = torch.tensor([[0.0, 0.1, -0.2], [0.5, 0.4, 0.45]])  # a bar, read low; a pit's edge
+    assert torch.allclose(scan_memory.amplify(values, 2.0), torch.tensor([[0.0, 0.2, -0.4], [0.55, 0.35, 0.45]]))
+    assert scan_memory.amplify(values, 1.0) is values
+    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, memory_gain=2.0)
+    student = Student(cfg, NeuronConfig(), 1)
+    student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([True, True, True]))
+    with torch.no_grad():
+        state = student.see(torch.rand(2, 58 * 87), torch.zeros(2, 53), torch.zeros(2, 1), student.initial_state(2))
+    assert torch.allclose(state["memory_values"][:, :3], scan_memory.amplify(state["latent"], 2.0))
+    with pytest.raises(ValueError, match="memory_gain=0"):
+        Student(StudentConfig(memory_gain=0.0), NeuronConfig(), 1)
+
+
 def test_an_evaluation_may_change_a_students_memory_keys_but_not_past_their_range(tmp_path):
     cfg = StudentConfig(hidden=16, actor_hidden=[16], memory_frames=4)
     student = Student(cfg, NeuronConfig(), 4)

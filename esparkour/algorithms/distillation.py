@@ -17,6 +17,7 @@ end-to-end step the actor takes ``actor_updates`` cheap steps on teacher observa
 from the last ``actor_buffer`` iterations (dataset aggregation, as DAgger's name says). With
 ``actor_own_inputs`` each step also fits the same labels from what the student itself saw then, its
 estimated yaw and scandots: the actor learns to act on the estimates it will be given, errors and all.
+``actor_teacher_inputs=false`` drops the teacher's observation from those steps, so they fit the estimates alone.
 Phase A (``algorithms.actor_pretraining``, run by the stage) gives the actor most of its steps before this, on
 robots without a camera.
 
@@ -85,6 +86,7 @@ class DistillConfig:
     actor_updates: int = 8  # actor-only steps per iteration on buffered teacher observations (0: off)
     actor_buffer: int = 100  # iterations of teacher observations and labels those steps draw from
     actor_own_inputs: bool = True  # those steps also fit the labels from the student's own estimates
+    actor_teacher_inputs: bool = True  # those steps fit the labels from the teacher's observation (false: own estimates alone)
     vision_updates: int = 2  # encoder + GRU steps per iteration on buffered camera frames (0: off)
     vision_batch: int = 64  # frames per such step, in vision_batch / vision_sequence windows
     vision_buffer: int = 30  # iterations of camera frames they draw from
@@ -315,6 +317,9 @@ class DAgger:
         if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and not latent_holds_scandots(student, env):
             raise ValueError(f"student.latent_dim={student.cfg.latent_dim} but the teacher sees {len(env.scan_pattern)} scandots: "
                              f"scan_weight > 0 or distill.actor_updates > 0 need them equal")
+        if cfg.actor_updates > 0 and not (cfg.actor_teacher_inputs or cfg.actor_own_inputs):
+            raise ValueError("distill.actor_updates > 0 needs distill.actor_teacher_inputs or distill.actor_own_inputs true: "
+                             "the actor's steps fit the labels from one of them")
         n, steps = env.num_envs, cfg.num_steps_per_env
         self.actor_memory = ReplayBuffer(cfg.actor_buffer * steps * n, {
             "obs": ((int(self.obs["policy"].shape[1]),), torch.float32), "own": ((PROPRIO_DIM + student.cfg.latent_dim,), torch.float32),
@@ -420,9 +425,10 @@ class DAgger:
 
     def _actor_update(self) -> float:
         """One actor-only step on a window-sized batch of buffered teacher observations (teacher yaw and scandots)
-        and, with ``actor_own_inputs``, the student's own estimates at those steps, against the teacher's labels."""
+        (``actor_teacher_inputs``) and, with ``actor_own_inputs``, the student's own estimates at those steps, against the
+        teacher's labels."""
         batch = self.actor_memory.sample(self.cfg.num_steps_per_env * self.env.num_envs)
-        inputs = [batch["obs"], batch["own"]] if self.cfg.actor_own_inputs else [batch["obs"]]
+        inputs = [batch["obs"]] * self.cfg.actor_teacher_inputs + [batch["own"]] * self.cfg.actor_own_inputs
         actions = self.student.actor_on(torch.cat(inputs)).reshape(len(inputs), *batch["label"].shape)
         loss = torch.mean((actions - batch["label"]) ** 2)
         self._optimise(loss)

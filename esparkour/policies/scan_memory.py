@@ -72,6 +72,16 @@ def write(memory: dict, points: torch.Tensor, values: torch.Tensor, decay: float
             "memory_weight": torch.cat([torch.ones(b, v), decay * memory["memory_weight"][:, :-v]], 1)}
 
 
+def amplify(values: torch.Tensor, gain: float) -> torch.Tensor:
+    """Estimates (B, V) of one frame with their deviation from the frame's median scaled by ``gain`` (1: as they are).
+    Why: where a bar's place is uncertain, the MSE-best estimate spreads it over rows at a fraction of its height, and
+    scaling it back up tells whether the actor fails for want of a taller bar (``student.memory_gain``)."""
+    if gain == 1.0:
+        return values
+    median = values.median(1, keepdim=True).values
+    return median + gain * (values - median)
+
+
 def move(memory: dict, displacement: torch.Tensor, turn: torch.Tensor) -> dict:
     """The robot moved by ``displacement`` (B, 3: forward, left, up, in its yaw-aligned frame) and turned by ``turn``
     (B,) radians: every stored point moves the other way, and its scandot value grows by the rise."""

@@ -68,6 +68,9 @@ class StudentConfig:
     memory_radius: float = 0.05  # m, its Gaussian kernel
     memory_prior: float = 0.1  # the network's own estimate's weight against one stored point on the spot
     memory_decay: float = 1.0  # a stored point keeps this share of its weight at each new frame (1: all frames alike)
+    # a diagnostic (1: off): the memory stores the in-view estimates with their deviation from the frame's median scaled by
+    # this (``scan_memory.amplify``), to tell whether the actor under-reacts to the shrunken bars an MSE estimate draws
+    memory_gain: float = 1.0
     # the deepest scandot reading the student is asked for (m below the nominal ground; 1.0: the teacher's own clip):
     # its camera never sees a gap's floor, and deeper truths, 84 % of the in-view scandots' variance, were what its
     # estimate could not fit (``algorithms.vision_pretraining``)
@@ -113,6 +116,8 @@ class Student(nn.Module):
             raise ValueError("student.goal_bearing=true needs student.heading=true: the yaw is the bearing less the heading")
         if not 0.0 < cfg.memory_decay <= 1.0:
             raise ValueError(f"student.memory_decay={cfg.memory_decay}: choose a share in (0, 1]")
+        if cfg.memory_gain <= 0:
+            raise ValueError(f"student.memory_gain={cfg.memory_gain}: choose a scale above 0 (1: the estimates as they are)")
         if cfg.memory_frames < 1 or cfg.memory_radius <= 0 or cfg.memory_prior <= 0:  # the prior fills cells never seen
             raise ValueError(f"student.memory_frames={cfg.memory_frames}, memory_radius={cfg.memory_radius}, memory_prior="
                              f"{cfg.memory_prior}: choose at least one frame and a radius and prior above 0")
@@ -203,8 +208,10 @@ class Student(nn.Module):
         if "past_frames" in state:  # ``stack`` has already moved them on
             seen["past_frames"] = state["past_frames"]
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
-            memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view],
-                                       (seen["latent"] if stored is None else stored)[:, self.scan_in_view], self.cfg.memory_decay)
+            values = stored[:, self.scan_in_view] if stored is not None else \
+                scan_memory.amplify(seen["latent"][:, self.scan_in_view], self.cfg.memory_gain)
+            memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view], values,
+                                       self.cfg.memory_decay)
             seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
         return seen
 
