@@ -401,6 +401,15 @@ def test_a_checkpoint_from_before_a_student_key_existed_matches_the_student_it_w
     assert set(LEGACY_DEFAULTS) <= set(built) and "memory_decay" in LEGACY_DEFAULTS
 
 
+@pytest.mark.parametrize("name", ["model.pt", "pretrained.pt"])
+def test_the_shipped_student_checkpoints_name_every_student_key_once_legacy_defaults_fill_the_newer(name):
+    from pathlib import Path
+
+    infos = torch.load(Path(__file__).parents[1] / "models/student/event_snn" / name, map_location="cpu", weights_only=False)["infos"]
+    assert set(with_legacy_defaults(infos)["student"]) == set(asdict(StudentConfig())), \
+        "a student key added since needs its LEGACY_DEFAULTS entry, or resuming from this checkpoint is refused"
+
+
 def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
     import pytest
 

@@ -1,10 +1,10 @@
 stage: distill
 profile: full
-seed: 1
+seed: 2
 num_envs: 32
 timestep: 4
-threads: 2
-checkpoint: null
+threads: 1
+checkpoint: models/student/event_snn/pretrained.pt
 resume: false
 terrain:
   types:
@@ -116,7 +116,7 @@ sim:
   dt: 0.005
   decimation: 4
   episode_length_s: 20.0
-  nthread: 2
+  nthread: 1
   unstable_velocity: 500.0
   exact_motor_energy: false
 env:
@@ -338,6 +338,7 @@ distill:
   actor_updates: 8
   actor_buffer: 100
   actor_own_inputs: true
+  actor_teacher_inputs: false
   vision_updates: 4
   vision_batch: 128
   vision_buffer: 300
@@ -346,6 +347,7 @@ distill:
   scan_balance_cap: 0.0
   scan_raised_weight: 5.0
   scan_raised_height: 0.08
+  scan_raised_on_estimate: false
   save_interval: 20
   average_fraction: 0.2
   pretrain_frames: 400000
