@@ -9,11 +9,13 @@ import numpy as np
 import pytest
 import torch
 
+from esparkour.algorithms.checkpoint import load_checkpoint
 from esparkour.algorithms.distillation import DAgger, DistillConfig
 from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.policies.student import LEGACY_DEFAULTS, Student, StudentConfig, load_student, with_legacy_defaults
+from esparkour.policies.student import KIND, LEGACY_DEFAULTS, REQUIRED, Student, StudentConfig, load_student, with_legacy_defaults
 from esparkour.sensors.suite import SensorConfig
 from esparkour.snn.neurons import NeuronConfig
+from esparkour.stages.common import DEFAULT_STUDENT
 from esparkour.world.physics import SimConfig
 from esparkour.world.robot import RobotConfig
 from esparkour.world.terrain import TerrainConfig
@@ -403,9 +405,7 @@ def test_a_checkpoint_from_before_a_student_key_existed_matches_the_student_it_w
 
 @pytest.mark.parametrize("name", ["model.pt", "pretrained.pt"])
 def test_the_shipped_student_checkpoints_name_every_student_key_once_legacy_defaults_fill_the_newer(name):
-    from pathlib import Path
-
-    infos = torch.load(Path(__file__).parents[1] / "models/student/event_snn" / name, map_location="cpu", weights_only=False)["infos"]
+    infos = load_checkpoint(DEFAULT_STUDENT.parent / name, KIND, REQUIRED)["infos"]
     assert set(with_legacy_defaults(infos)["student"]) == set(asdict(StudentConfig())), \
         "a student key added since needs its LEGACY_DEFAULTS entry, or resuming from this checkpoint is refused"
 
