@@ -72,6 +72,8 @@ def test_a_gain_scales_each_frames_estimates_about_their_median_before_the_memor
     values = torch.tensor([[0.0, 0.1, -0.2], [0.5, 0.4, 0.45]])  # a bar, read low; a pit's edge
     assert torch.allclose(scan_memory.amplify(values, 2.0), torch.tensor([[0.0, 0.2, -0.4], [0.55, 0.35, 0.45]]))
     assert scan_memory.amplify(values, 1.0) is values
+    raised = torch.tensor([[0.0, 0.1, -0.4], [0.5, 0.35, 0.45]])  # the bar taller; the deeper side of the pit as read
+    assert torch.allclose(scan_memory.amplify(values, 2.0, raised_only=True), raised)
     cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, memory_gain=2.0)
     student = Student(cfg, NeuronConfig(), 1)
     student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([True, True, True]))

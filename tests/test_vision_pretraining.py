@@ -154,7 +154,7 @@ def test_pretraining_needs_a_batch_of_frames_to_train_on():
         _dagger(pretrain_frames=10, vision_batch=64)
 
 
-def test_distill_pretrains_the_actor_and_the_encoder_once_and_a_resume_from_its_checkpoint_starts_warm_up(tmp_path):
+def test_distill_pretrains_the_actor_and_the_encoder_once_a_resume_starts_warm_up_and_a_continued_phase_0_refits_the_encoder(tmp_path):
     from tests.test_recording import _tiny_teacher
 
     teacher = _tiny_teacher(tmp_path)
@@ -178,6 +178,24 @@ def test_distill_pretrains_the_actor_and_the_encoder_once_and_a_resume_from_its_
                               f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
     assert "pretrain:" not in resumed.stdout and "iterations 0..0" in resumed.stdout
+    more = tmp_path / "more"  # phase 0 again from the pretrained.pt: new frames, the encoder's firing scale kept, no phase A
+    continued = subprocess.run([*common, *phases, "distill.pretrain_epochs=1", "distill.pretrain_continue=true",
+                                f"checkpoint={run / 'pretrained.pt'}", f"hydra.run.dir={more}"], capture_output=True, text=True, timeout=300)
+    assert continued.returncode == 0, continued.stderr
+    assert "pretrain epoch 1/1" in continued.stdout and "scaled to fire" not in continued.stdout
+    assert "actor pretrain" not in continued.stdout and "iterations 0..0" in continued.stdout
+    _, again = load_student(more / "pretrained.pt")
+    assert again["iter"] == -1 and again["infos"]["env_steps"] > pretrained["infos"]["env_steps"]
+    encoder = [k for k in pretrained["student_state_dict"] if k.startswith("encoder.") and pretrained["student_state_dict"][k].is_floating_point()]
+    assert any(not torch.equal(again["student_state_dict"][k], pretrained["student_state_dict"][k]) for k in encoder), "refitted"
+    actor = [k for k in pretrained["student_state_dict"] if k.startswith("actor.")]
+    assert actor and all(torch.equal(again["student_state_dict"][k], pretrained["student_state_dict"][k]) for k in actor)
+    for args, needle in [([], "pass checkpoint=PATH"), ([f"checkpoint={tmp_path / 'resumed' / 'latest.pt'}"], "saved at iteration 0"),
+                         ([f"checkpoint={run / 'pretrained.pt'}", "distill.pretrain_frames=0"], "distill.pretrain_frames > 0")]:
+        refused = subprocess.run([*common, *phases, "distill.pretrain_continue=true", *args, f"hydra.run.dir={tmp_path / 'refused'}"],
+                                 capture_output=True, text=True, timeout=300)
+        assert refused.returncode == 2 and needle in refused.stderr, (needle, refused.stderr)
+    assert not list((tmp_path / "refused").glob("*.pt")) and not (tmp_path / "refused" / "metrics.csv").exists(), "refused before it ran"
 
 
 def test_encoder_fit_scores_variants_on_shared_frames_and_names_a_malformed_variant(tmp_path, capsys):

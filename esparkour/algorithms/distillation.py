@@ -118,6 +118,10 @@ class DistillConfig:
     pretrain_firing_rate: float = 0.1  # a spiking encoder is first scaled to fire at this rate (snn.calibration; 0: not)
     pretrain_mirror: bool = False  # each batch flips half its frames left to right and swaps their scandots to match
     pretrain_cosine: bool = False  # the learning rate falls from pretrain_learning_rate to 0 along a cosine over the passes
+    # with checkpoint= a pretrained.pt (saved before warm-up): phase 0 again, on frames the teacher drives anew, before
+    # warm-up; the encoder keeps its firing scale. Why: the fit grows with frames, and a new drive adds them in the
+    # time of one pass rather than a whole recipe
+    pretrain_continue: bool = False
     # phase A (algorithms.actor_pretraining): the actor alone, DAgger on the true observation of robots without a
     # camera, before phase 0 (0 iterations: off)
     actor_pretrain_iterations: int = 0
@@ -352,8 +356,9 @@ class DAgger:
             raise ValueError(f"distill.pretrain_frames={cfg.pretrain_frames}, pretrain_epochs={cfg.pretrain_epochs}: choose 0 (off) or enough "
                              f"frames for one batch of distill.vision_batch={cfg.vision_batch} after the {PRETRAIN_HOLDOUT:.0%} held out, and epochs >= 1")
 
-    def pretrain(self, log=print) -> dict[str, float]:
-        """Phase 0: collect ``pretrain_frames`` teacher-driven frames and fit the encoder to the scandots in view."""
+    def pretrain(self, log=print, calibrate: bool = True) -> dict[str, float]:
+        """Phase 0: collect ``pretrain_frames`` teacher-driven frames and fit the encoder to the scandots in view; a spiking
+        encoder is first scaled to fire at ``pretrain_firing_rate`` unless ``calibrate`` is false (an encoder fitted before)."""
         c = self.cfg
         log(f"[distill] pretrain: the teacher drives for {c.pretrain_frames} camera frames")
         started = time.perf_counter()
@@ -363,7 +368,7 @@ class DAgger:
                                      self.student.cfg.frame_stack, log)
         log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
         result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
-                                  c.pretrain_firing_rate, self.generator, log, mirror, c.pretrain_cosine,
+                                  c.pretrain_firing_rate if calibrate else 0.0, self.generator, log, mirror, c.pretrain_cosine,
                                   self.env.type_names, c.scan_balance_cap, **self.raised)
         self.obs = self.env.get_observations()
         return {**result, "env_steps": steps, "seconds": round(time.perf_counter() - started, 1)}

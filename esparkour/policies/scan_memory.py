@@ -72,14 +72,18 @@ def write(memory: dict, points: torch.Tensor, values: torch.Tensor, decay: float
             "memory_weight": torch.cat([torch.ones(b, v), decay * memory["memory_weight"][:, :-v]], 1)}
 
 
-def amplify(values: torch.Tensor, gain: float) -> torch.Tensor:
-    """Estimates (B, V) of one frame with their deviation from the frame's median scaled by ``gain`` (1: as they are).
-    Why: where a bar's place is uncertain, the MSE-best estimate spreads it over rows at a fraction of its height, and
-    scaling it back up tells whether the actor fails for want of a taller bar (``student.memory_gain``)."""
+def amplify(values: torch.Tensor, gain: float, raised_only: bool = False) -> torch.Tensor:
+    """Estimates (B, V) of one frame with their deviation from the frame's median scaled by ``gain`` (1: as they are);
+    with ``raised_only``, only the deviations that read ground higher than the median (lower values: a scandot reads
+    ``z_base - offset - ground``). Why: where a bar's place is uncertain, the MSE-best estimate spreads it over rows at
+    a fraction of its height, and scaling it back up tells whether the actor fails for want of a taller bar
+    (``student.memory_gain``); scaling the raised side alone leaves the pits as estimated."""
     if gain == 1.0:
         return values
     median = values.median(1, keepdim=True).values
-    return median + gain * (values - median)
+    deviation = values - median
+    scaled = gain * deviation
+    return median + (torch.where(deviation < 0, scaled, deviation) if raised_only else scaled)
 
 
 def move(memory: dict, displacement: torch.Tensor, turn: torch.Tensor) -> dict:

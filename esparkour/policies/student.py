@@ -71,6 +71,7 @@ class StudentConfig:
     # a diagnostic (1: off): the memory stores the in-view estimates with their deviation from the frame's median scaled by
     # this (``scan_memory.amplify``), to tell whether the actor under-reacts to the shrunken bars an MSE estimate draws
     memory_gain: float = 1.0
+    memory_gain_raised_only: bool = False  # the gain scales only the deviations that read raised ground (bars, steps up)
     # the deepest scandot reading the student is asked for (m below the nominal ground; 1.0: the teacher's own clip):
     # its camera never sees a gap's floor, and deeper truths, 84 % of the in-view scandots' variance, were what its
     # estimate could not fit (``algorithms.vision_pretraining``)
@@ -209,7 +210,7 @@ class Student(nn.Module):
             seen["past_frames"] = state["past_frames"]
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
             values = stored[:, self.scan_in_view] if stored is not None else \
-                scan_memory.amplify(seen["latent"][:, self.scan_in_view], self.cfg.memory_gain)
+                scan_memory.amplify(seen["latent"][:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
             memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view], values,
                                        self.cfg.memory_decay)
             seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
@@ -273,7 +274,8 @@ RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume n
 
 # the value of each student key for students distilled before the key existed
 LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0, "memory_decay": 1.0,
-                   "frame_stack": 1, "memory_gain": 1.0}
+                   "frame_stack": 1, "memory_gain": 1.0,
+                   "memory_gain_raised_only": False}
 
 
 def with_legacy_defaults(infos: dict) -> dict:

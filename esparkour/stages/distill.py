@@ -90,6 +90,18 @@ def averaged_sources(dcfg: DistillConfig, out: Path, resume: Path | None, start:
     return sources
 
 
+def check_continuable(dcfg: DistillConfig, resume: Path | None, payload: dict | None) -> None:
+    """``distill.pretrain_continue`` needs phase 0 on and a checkpoint saved before warm-up: after it, the GRU and head
+    have learned to read the encoder's features, and a new fit of the encoder would pull them from under them."""
+    if dcfg.pretrain_frames <= 0:
+        raise UserError("distill.pretrain_continue=true runs phase 0 again: set distill.pretrain_frames > 0 (the frames to drive)")
+    if payload is None:
+        raise UserError("distill.pretrain_continue=true continues a phase 0: pass checkpoint=PATH, a run's pretrained.pt")
+    if int(payload["iter"]) >= 0:
+        raise UserError(f"distill.pretrain_continue=true needs a checkpoint saved before warm-up (a pretrained.pt); {resume} was "
+                        f"saved at iteration {payload['iter']}, after its GRU and head learned the encoder's features")
+
+
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
     """Distil; returns the path of the final weights-only student (``model.pt``)."""
     dcfg = OmegaConf.to_object(cfg.distill)
@@ -100,6 +112,8 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         raise UserError(f"teacher checkpoint not found: {teacher_path} (pass teacher=PATH, e.g. a train-teacher run's latest.pt)")
     resume = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint("distill") if cfg.resume else None)
     payload = load_checkpoint(resume, KIND, RESUME_REQUIRED) if resume is not None else None
+    if dcfg.pretrain_continue:
+        check_continuable(dcfg, resume, payload)
     cfg = student_sensors(cfg)
     env = make_env(cfg)
     obs = env.get_observations()
@@ -136,17 +150,18 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         save_atomic(state, out / "latest.pt")
         return state
 
-    if payload is None and (dcfg.actor_pretrain_iterations > 0 or dcfg.pretrain_frames > 0):  # a resume never repeats them
-        if dcfg.actor_pretrain_iterations > 0:  # phase A
-            actor_log = CsvLog(out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names])
-            pretrained = pretrain_actor(make_env(without_sensors(cfg), dcfg.actor_pretrain_envs), teacher, student, dcfg,
-                                        dagger.rng, dagger.generator, lambda row: actor_log.append([row]))
-            (out / "actor_pretrain.json").write_text(json.dumps(pretrained, indent=1))
-            env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
-        if dcfg.pretrain_frames > 0:  # phase 0
-            pretrained = dagger.pretrain()
-            (out / "pretrain.json").write_text(json.dumps(pretrained, indent=1))
-            env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
+    first = payload is None  # a resume never repeats phase A, nor phase 0 unless told to continue it
+    if first and dcfg.actor_pretrain_iterations > 0:  # phase A
+        actor_log = CsvLog(out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names])
+        pretrained = pretrain_actor(make_env(without_sensors(cfg), dcfg.actor_pretrain_envs), teacher, student, dcfg,
+                                    dagger.rng, dagger.generator, lambda row: actor_log.append([row]))
+        (out / "actor_pretrain.json").write_text(json.dumps(pretrained, indent=1))
+        env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
+    if dcfg.pretrain_frames > 0 and (first or dcfg.pretrain_continue):  # phase 0
+        pretrained = dagger.pretrain(calibrate=first)
+        (out / "pretrain.json").write_text(json.dumps(pretrained, indent=1))
+        env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
+    if (first and (dcfg.actor_pretrain_iterations > 0 or dcfg.pretrain_frames > 0)) or dcfg.pretrain_continue:
         save("pretrained.pt", env_steps, wall)
     print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
           f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
