@@ -274,8 +274,7 @@ RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume n
 
 # the value of each student key for students distilled before the key existed
 LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0, "memory_decay": 1.0,
-                   "frame_stack": 1, "memory_gain": 1.0,
-                   "memory_gain_raised_only": False}
+                   "frame_stack": 1, "memory_gain": 1.0, "memory_gain_raised_only": False}
 
 
 def with_legacy_defaults(infos: dict) -> dict:

@@ -151,17 +151,19 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         return state
 
     first = payload is None  # a resume never repeats phase A, nor phase 0 unless told to continue it
-    if first and dcfg.actor_pretrain_iterations > 0:  # phase A
+    phase_a = first and dcfg.actor_pretrain_iterations > 0
+    phase_0 = dcfg.pretrain_frames > 0 and (first or dcfg.pretrain_continue)
+    if phase_a:
         actor_log = CsvLog(out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names])
         pretrained = pretrain_actor(make_env(without_sensors(cfg), dcfg.actor_pretrain_envs), teacher, student, dcfg,
                                     dagger.rng, dagger.generator, lambda row: actor_log.append([row]))
         (out / "actor_pretrain.json").write_text(json.dumps(pretrained, indent=1))
         env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
-    if dcfg.pretrain_frames > 0 and (first or dcfg.pretrain_continue):  # phase 0
-        pretrained = dagger.pretrain(calibrate=first)
+    if phase_0:
+        pretrained = dagger.pretrain(calibrate=first)  # a continued encoder keeps the firing scale it was fitted at
         (out / "pretrain.json").write_text(json.dumps(pretrained, indent=1))
         env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
-    if (first and (dcfg.actor_pretrain_iterations > 0 or dcfg.pretrain_frames > 0)) or dcfg.pretrain_continue:
+    if phase_a or phase_0:
         save("pretrained.pt", env_steps, wall)
     print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
           f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
