@@ -83,6 +83,8 @@ class EvaluateConfig:
     # change without retraining (e.g. evaluate.student_memory.memory_decay=0.8)
     student_memory: StudentMemoryConfig = field(default_factory=StudentMemoryConfig)
     student_oracle: str = "none"  # diagnostic: yaw | yaw_scandots give a student the privileged yaw (and scandots); yaw_view_scandots the yaw and a scan memory fed the true scandots in view; track_axis the yaw down the track
+    # diagnostic: teacher has the teacher's actor (``teacher=``, default the shipped one) act on the student's estimates
+    student_actor: str = "student"
 
 
 CONDITIONS = ["normal", "overexposed", "underexposed", "high_speed"]

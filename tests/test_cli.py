@@ -27,6 +27,10 @@ def test_help_lists_every_stage():
     (["train-teacher", "num_envs=1,2"], "add -m"),
     (["evaluate", "threads=0"], "threads=0"),
     (["evaluate", "evaluate.episodes=6"], "evaluate.layouts=4"),
+    (["evaluate", "evaluate.policy=student", "evaluate.student_actor=pilot"], "evaluate.student_actor='pilot'"),
+    (["evaluate", "evaluate.student_actor=teacher"], "needs evaluate.policy=student"),
+    (["train-teacher", "num_envs=2", "env.scan_noise.episode_fraction=2"], "env.scan_noise.episode_fraction=2"),
+    (["distill", "env.scan_noise.episode_fraction=0.5"], "env.scan_noise degrades the teacher actor's scandots"),
     (["distill", "profile=quick", "num_envs=2", "threads=1", "distill.scan_raised_weight=0"], "distill.scan_raised_weight=0.0"),
 ])
 def test_bad_input_prints_one_line_and_exits_2(args, needle):

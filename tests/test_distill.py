@@ -443,6 +443,21 @@ def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
         StudentPolicy(student, env, "scandots")
 
 
+def test_a_stand_in_actor_acts_on_the_student_actors_own_input():
+    from esparkour.algorithms.distillation import StudentPolicy
+
+    env, dagger = _dagger()
+    student, obs = dagger.student.eval(), env.get_observations()
+    seen = []
+    stand_in = lambda x: seen.append(x.clone()) or x[:, :12] * 0 + 0.7  # noqa: E731
+    with torch.no_grad():
+        actions = StudentPolicy(student, env, actor=stand_in)(obs)
+        own = StudentPolicy(student, env)
+        own_actions = own(obs)
+    assert torch.equal(seen[0], own.actor_input), "the stand-in reads the student's estimated yaw and scandots"
+    assert torch.all(actions == 0.7) and not torch.allclose(own_actions, actions), "its actions are the ones executed"
+
+
 def test_evaluation_reports_each_episodes_mean_estimate_errors():
     from esparkour.algorithms.distillation import StudentPolicy
 

@@ -60,6 +60,7 @@ with). The paper's free latent (``student.scan_weight=0``) needs ``end_to_end=tr
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,6 +72,7 @@ from esparkour.algorithms.replay import BITS, ReplayBuffer
 from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
 from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, mirror_permutation, pretrain_encoder
 from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.envs.scan_noise import STUDENT_REFUSAL
 from esparkour.policies.student import YAW_SLICE, Student, wrap
 from esparkour.sensors.camera import ground_in_view
 
@@ -232,16 +234,24 @@ class StudentPolicy:
 
     ``detach_estimates`` hands the actor its estimated yaw and latent without their graph, so a loss on
     the actions trains the actor alone (DAgger with ``end_to_end=false``).
+
+    ``actor`` (a diagnostic, ``evaluate.student_actor=teacher``) acts in the student's actor's place on the same
+    input, [proprio with yaw | latent], the teacher's layout: handed the teacher's actor, it tells whether the
+    student's estimates or its actor's copy of the teacher loses an obstacle.
     """
 
-    def __init__(self, student: Student, env, oracle: str = "none", track_errors: bool = False, detach_estimates: bool = False):
+    def __init__(self, student: Student, env, oracle: str = "none", track_errors: bool = False, detach_estimates: bool = False,
+                 actor: Callable[[torch.Tensor], torch.Tensor] | None = None):
         if oracle not in ORACLES:
             raise ValueError(f"evaluate.student_oracle={oracle!r}; choose from {ORACLES}")
+        if env.scan_noise.cfg.enabled:
+            raise ValueError(STUDENT_REFUSAL)
         if oracle in ("yaw_scandots", "yaw_view_scandots") and not latent_holds_scandots(student, env):
             raise ValueError(f"evaluate.student_oracle={oracle} needs a student whose latent estimates the scandots")
         if oracle == "yaw_view_scandots" and not student.cfg.scan_memory:
             raise ValueError("evaluate.student_oracle=yaw_view_scandots needs a student with a scan memory (student.scan_memory=true)")
         self.student, self.env, self.oracle, self.detach_estimates = student, env, oracle, detach_estimates
+        self.actor = actor or student.actor_on
         in_view = scandots_in_view(env)
         if student.cfg.scan_memory:
             student.set_scan_geometry(env.scan_pattern, in_view)
@@ -270,12 +280,12 @@ class StudentPolicy:
             self.actor_input = self.student.actor_input(proprio, heading, self.state)
             if self.detach_estimates:
                 self.actor_input = self.actor_input.detach()
-            return self.student.actor_on(self.actor_input)
+            return self.actor(self.actor_input)
         latent = self.student.privileged_target(obs["policy"])[:, PROPRIO_DIM:] if self.oracle == "yaw_scandots" else self.student.scan(self.state)
         if self.oracle == "track_axis":
             proprio = proprio.clone()
             proprio[:, YAW_SLICE] = wrap(-heading)
-        return self.student.actor_on(torch.cat([proprio, latent], 1))  # otherwise proprio still holds the privileged yaw
+        return self.actor(torch.cat([proprio, latent], 1))  # otherwise proprio still holds the privileged yaw
 
     def _track_errors(self, obs) -> None:
         with torch.no_grad():

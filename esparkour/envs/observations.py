@@ -35,8 +35,11 @@ def scandot_pattern(cfg: ObservationConfig) -> np.ndarray:
     return np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
 
 
-def scandots(cfg: ObservationConfig, pattern: np.ndarray, heightmap: HeightMap, state: RobotState) -> np.ndarray:
-    h = heightmap.height_around(state.base_pos[:, :2], state.yaw, pattern)
+def scandots(cfg: ObservationConfig, pattern: np.ndarray, heightmap: HeightMap, state: RobotState,
+             xy_offset: np.ndarray | None = None) -> np.ndarray:
+    """(N, K) scandot values; ``xy_offset`` (N, 2) reads each robot's grid that far away in the world (``ScanNoise``)."""
+    xy = state.base_pos[:, :2] if xy_offset is None else state.base_pos[:, :2] + xy_offset
+    h = heightmap.height_around(xy, state.yaw, pattern)
     return np.clip(state.base_pos[:, 2:3] - cfg.scandot_offset - h, -1.0, cfg.scandot_ceiling)
 
 

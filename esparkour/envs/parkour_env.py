@@ -20,6 +20,7 @@ from esparkour.envs.curriculum import CurriculumConfig, TerrainCurriculum
 from esparkour.envs.goals import CommandConfig, GoalTracker
 from esparkour.envs.randomization import DomainRandomizer, RandomizationConfig
 from esparkour.envs.rewards import RewardConfig, StepData, compute_rewards
+from esparkour.envs.scan_noise import ScanNoise, ScanNoiseConfig
 from esparkour.envs.rotations import yaw_quat
 from esparkour.envs.state import RobotState
 from esparkour.sensors.lighting import LightingConfig
@@ -53,6 +54,7 @@ class EnvConfig:
     observations: obs_terms.ObservationConfig = field(default_factory=obs_terms.ObservationConfig)
     termination: TerminationConfig = field(default_factory=TerminationConfig)
     odometry: OdometryConfig = field(default_factory=OdometryConfig)
+    scan_noise: ScanNoiseConfig = field(default_factory=ScanNoiseConfig)  # the teacher actor's scandots, degraded
     spawn_xy_noise: float = 0.2  # m
     spawn_yaw_noise: float = 0.3  # rad
 
@@ -88,6 +90,7 @@ class ParkourEnv(VecEnv):
         self.randomizer = DomainRandomizer(env.randomization, self.physics, self.foot_geoms, self.trunk_body, robot.kp, robot.kd)
         self.scan_pattern = obs_terms.scandot_pattern(env.observations)
         self.odometry = Odometry(env.odometry, num_envs, seed)
+        self.scan_noise = ScanNoise(env.scan_noise, num_envs, int(env.observations.scandot_x[2]), seed)
         self.flat_column = np.array([t == "flat" for t in self.layout.types])
         sensors = sensors or SensorConfig()
         self.sensors = SensorSuite(sensors, lighting or LightingConfig(), self.layout, num_envs, seed) if sensors.enabled else None
@@ -293,6 +296,7 @@ class ParkourEnv(VecEnv):
         self.physics.reset(ids, qpos, np.zeros((k, self.model.nv)), np.broadcast_to(self.default_pose, (k, 12)))
         self.goals.reset(ids, self.layout.goals[level, col], self.rng)
         self.odometry.reset(ids)
+        self.scan_noise.reset(ids)
         if self.sensors is not None:
             self.sensors.reset(ids)
         for buf in (self.actions, self.last_actions, self.delayed_actions, self.last_dof_vel, self.torques, self.last_torques):
@@ -314,7 +318,11 @@ class ParkourEnv(VecEnv):
         critic[:, p:p + k] = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s)
         obs_terms.privileged(o, s, self.randomizer.friction, self.randomizer.added_mass, self.randomizer.motor_strength, critic[:, p + k:])
         np.clip(critic, -o.clip, o.clip, out=critic)
-        groups = {"policy": torch.from_numpy(critic[:, :p + k].copy()), "critic": torch.from_numpy(critic),
+        policy = critic[:, :p + k].copy()
+        if self.scan_noise.cfg.enabled:
+            seen = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s, self.scan_noise.offsets(s.yaw))
+            policy[:, p:] = np.clip(self.scan_noise.apply(seen), -1.0, o.scandot_ceiling)
+        groups = {"policy": torch.from_numpy(policy), "critic": torch.from_numpy(critic),
                   "heading": torch.from_numpy(obs_terms.heading(s)[:, None]), "odometry": torch.from_numpy(self.odometry.reading.copy())}
         if self.sensors is not None:
             groups.update({name: torch.from_numpy(v) for name, v in self.sensors.observations().items()})

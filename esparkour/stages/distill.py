@@ -27,6 +27,7 @@ from esparkour.algorithms.distillation import DAgger, DistillConfig
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.algorithms.weight_average import average_checkpoints
 from esparkour.envs.factory import make_env
+from esparkour.envs.scan_noise import STUDENT_REFUSAL
 from esparkour.errors import UserError
 from esparkour.policies.student import KIND, RESUME_REQUIRED, Student, with_legacy_defaults
 from esparkour.recording.recorder import sampled_recording
@@ -107,6 +108,8 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     dcfg = OmegaConf.to_object(cfg.distill)
     use_threads(int(cfg.threads))
     torch.manual_seed(cfg.seed)
+    if cfg.env.scan_noise.episode_fraction > 0:
+        raise UserError(STUDENT_REFUSAL)
     teacher_path = Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
     if not teacher_path.is_file():
         raise UserError(f"teacher checkpoint not found: {teacher_path} (pass teacher=PATH, e.g. a train-teacher run's latest.pt)")

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf, open_dict
+from tensordict import TensorDict
 
 from esparkour.algorithms.distillation import ESTIMATE_ERRORS, StudentPolicy
 from esparkour.algorithms.teacher import load_teacher_policy
@@ -100,6 +101,14 @@ def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
     return table
 
 
+def teacher_actor(checkpoint: Path, obs_dims: dict[str, int], num_actions: int):
+    """The teacher's actor as a function of [proprio with yaw | scandots], the student's actor's input."""
+    if not checkpoint.is_file():
+        raise UserError(f"evaluate.student_actor=teacher: teacher checkpoint not found: {checkpoint} (pass teacher=PATH)")
+    actor, _ = load_teacher_policy(checkpoint, obs_dims, num_actions)
+    return lambda x: actor(TensorDict({"policy": x}, batch_size=[len(x)]))
+
+
 def run(cfg: DictConfig, out: Path | None = None) -> dict:
     """Evaluate; returns the results (also written as results.json / .md / .csv)."""
     use_threads(int(cfg.threads))
@@ -110,6 +119,10 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     if not checkpoint.is_file():
         stage = "train-teacher" if ev.policy == "teacher" else "distill"
         raise UserError(f"checkpoint not found: {checkpoint} (make one with `esparkour {stage}` or pass checkpoint=PATH)")
+    if ev.student_actor not in ("student", "teacher"):
+        raise UserError(f"evaluate.student_actor={ev.student_actor!r}; choose student or teacher")
+    if ev.student_actor == "teacher" and ev.policy != "student":
+        raise UserError("evaluate.student_actor=teacher hands the teacher a student's estimates: it needs evaluate.policy=student")
     memory = {k: v for k, v in OmegaConf.to_container(ev.student_memory).items() if v is not None}
     if memory and ev.policy != "student":
         raise UserError(f"evaluate.student_memory sets {', '.join(memory)}, but evaluate.policy={ev.policy} has no scan memory")
@@ -123,17 +136,19 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     cfg = evaluation_config(cfg)
     num_types = len(cfg.terrain.types)
     env = make_env(cfg, num_envs=ev.episodes * num_types)
-    obs = env.get_observations()
+    obs_dims = {k: int(v.shape[1]) for k, v in env.get_observations().items()}
     if student is None:
-        policy, _ = load_teacher_policy(checkpoint, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
+        policy, _ = load_teacher_policy(checkpoint, obs_dims, env.num_actions)
         name = "teacher"
     else:
+        actor = teacher_actor(Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER, obs_dims, env.num_actions) if ev.student_actor == "teacher" else None
         try:
-            policy = StudentPolicy(student, env, str(ev.student_oracle), track_errors=True)
+            policy = StudentPolicy(student, env, str(ev.student_oracle), track_errors=True, actor=actor)
         except ValueError as err:
             raise UserError(str(err)) from err
         env.step_hooks.append(policy.after_step)
         name = student.cfg.name if ev.student_oracle == "none" else f"{student.cfg.name}+oracle_{ev.student_oracle}"
+        name += "+teacher_actor" if actor is not None else ""
     print(f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types "
           f"on {cfg.terrain.columns_per_type} tracks each at "
           f"{ev.speed * cfg.lighting.speed_scale} m/s, lighting {cfg.lighting.name}", flush=True)

@@ -1,0 +1,92 @@
+"""Scandots as a student estimates them, for the teacher's actor: shifted, blurred, flattened and noisy.
+
+Why: handed the shipped student's own estimates of the yaw and scandots, the shipped teacher's actor cleared 15.6 % of
+level-3 hurdles and 28.1 % of gaps (``evaluate.student_actor=teacher``), where it clears all of them on the truth. A
+student copies a teacher that needs sharp, well-placed bars. PPO on degraded scandots (``env.scan_noise``, in
+train-teacher) can teach the teacher to act on what a camera-made estimate gives. The critic's scandots stay true.
+
+Each degraded episode draws, per robot, a shift of the grid along its heading (the estimate's misplaced rows), a blur
+along the rows (a bar spread over several), and a gain on each frame's deviations from its median (a bar drawn at a
+fraction of its height); every step adds white noise. The draws hold for the episode, as a student's errors persist.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List
+
+import numpy as np
+
+
+@dataclass
+class ScanNoiseConfig:
+    episode_fraction: float = 0.0  # share of episodes whose actor scandots are degraded; 0: off
+    shift_m: List[float] = field(default_factory=lambda: [-0.1, 0.1])  # the grid read this far ahead (+) along the heading
+    blur_cells: List[float] = field(default_factory=lambda: [0.0, 1.0])  # Gaussian sigma along the rows, in rows
+    gain: List[float] = field(default_factory=lambda: [0.5, 1.0])  # deviations from the frame's median scaled by this
+    std: float = 0.03  # m, white noise on every scandot every step
+
+    @property
+    def enabled(self) -> bool:
+        return self.episode_fraction > 0
+
+    def check(self) -> None:
+        """Refuse ranges the draws cannot use, naming the key."""
+        if not 0.0 <= self.episode_fraction <= 1.0:
+            raise ValueError(f"env.scan_noise.episode_fraction={self.episode_fraction}: a share of episodes, 0 to 1")
+        for name in ("shift_m", "blur_cells", "gain"):
+            lo_hi = list(getattr(self, name))
+            if len(lo_hi) != 2 or lo_hi[0] > lo_hi[1]:
+                raise ValueError(f"env.scan_noise.{name}={lo_hi}: give [low, high] with low <= high")
+        if self.blur_cells[0] < 0 or self.gain[0] < 0 or self.std < 0:
+            raise ValueError("env.scan_noise: blur_cells, gain and std cannot be negative")
+
+
+STUDENT_REFUSAL = ("env.scan_noise degrades the teacher actor's scandots, which a student learns and is scored on as the "
+                   "truth: set env.scan_noise.episode_fraction=0 for students (it is for train-teacher and a teacher's evaluation)")
+
+
+class ScanNoise:
+    """Per-robot degradation of a (N, rows * cols) scandot grid, drawn at each episode start."""
+
+    def __init__(self, cfg: ScanNoiseConfig, num_envs: int, rows: int, seed: int):
+        cfg.check()
+        self.cfg, self.rows = cfg, rows
+        self.rng = np.random.default_rng([seed, 0x5CA7])  # its own stream: the env's draws stay as without it
+        self.shift = np.zeros(num_envs)
+        self.gain = np.ones(num_envs)
+        self.noisy = np.zeros(num_envs, dtype=bool)
+        self.blur = np.broadcast_to(np.eye(rows), (num_envs, rows, rows)).copy()  # row-mixing matrices
+
+    def reset(self, ids: np.ndarray) -> None:
+        if not self.cfg.enabled or len(ids) == 0:
+            return
+        c, k = self.cfg, len(ids)
+        degraded = self.rng.random(k) < c.episode_fraction
+        self.noisy[ids] = degraded
+        self.shift[ids] = np.where(degraded, self.rng.uniform(*c.shift_m, k), 0.0)
+        self.gain[ids] = np.where(degraded, self.rng.uniform(*c.gain, k), 1.0)
+        sigma = np.where(degraded, self.rng.uniform(*c.blur_cells, k), 0.0)
+        self.blur[ids] = blur_matrices(sigma, self.rows)
+
+    def offsets(self, yaw: np.ndarray) -> np.ndarray:
+        """(N, 2) world-frame offsets that move each robot's scan grid by its shift along its heading."""
+        return self.shift[:, None] * np.stack([np.cos(yaw), np.sin(yaw)], 1)
+
+    def apply(self, values: np.ndarray) -> np.ndarray:
+        """Blur, flatten and add noise to scandots (N, rows * cols) read at the shifted grid; clean robots pass as
+        they are."""
+        n = len(values)
+        grid = np.einsum("nij,njc->nic", self.blur, values.reshape(n, self.rows, -1)).reshape(n, -1)
+        median = np.median(grid, axis=1, keepdims=True)
+        grid = median + self.gain[:, None] * (grid - median)
+        noise = self.rng.normal(0.0, self.cfg.std, grid.shape) * self.noisy[:, None]
+        return np.where(self.noisy[:, None], grid + noise, values).astype(values.dtype)
+
+
+def blur_matrices(sigma: np.ndarray, rows: int) -> np.ndarray:
+    """(N, rows, rows) Gaussian smoothing along the rows, each row's weights summing to 1 (sigma 0: the identity)."""
+    d = np.arange(rows)[:, None] - np.arange(rows)[None, :]
+    s = np.maximum(sigma, 1e-6)[:, None, None]
+    w = np.exp(-0.5 * (d[None] / s) ** 2)
+    return w / w.sum(2, keepdims=True)
