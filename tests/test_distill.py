@@ -484,3 +484,33 @@ def test_evaluation_reports_each_episodes_mean_estimate_errors():
     assert np.allclose(end["scandot_mse_unseen"], expected_unseen[[1, 3]])
     assert expected_scan.min() > 0 and policy.error_steps.tolist() == [3, 0, 3, 0], "their sums restart with their next episode"
     assert policy.error_sums["yaw_mse"][[1, 3]].sum() == 0 and policy.error_sums["yaw_mse"][[0, 2]].min() > 0
+
+
+class ScanSumTeacher(torch.nn.Module):
+    """A teacher whose every action is the sum of its scandots: it reacts to the terrain and to nothing else."""
+
+    def forward(self, obs):
+        return obs["policy"][:, 53:].sum(1, keepdim=True).expand(-1, 12)
+
+
+def test_obstacle_sway_and_its_weights_against_hand_computed_values():
+    from tensordict import TensorDict
+
+    from esparkour.algorithms.distillation import obstacle_sway, sway_weights
+
+    policy = torch.zeros(2, 53 + 132)
+    policy[1, 53:56] = -0.2  # robot 1: three scandots on a bar, the rest flat at 0
+    obs = TensorDict({"policy": policy}, batch_size=[2])
+    teacher = ScanSumTeacher()
+    sway = obstacle_sway(teacher, obs, teacher(obs), clip=4.8)
+    assert torch.allclose(sway, torch.tensor([0.0, 0.36])), "flattened to the median 0, robot 1's actions move by 0.6"
+    assert torch.allclose(sway_weights(torch.tensor([0.0, 1.0, 3.0]), 2.0), torch.tensor([1 / 3, 5 / 6, 11 / 6]))
+    assert torch.allclose(sway_weights(torch.zeros(3), 2.0), torch.ones(3)), "no sway anywhere: every step alike"
+
+
+def test_dagger_buffers_each_steps_sway_for_the_weighted_actor_steps():
+    env, dagger = _dagger(actor_obstacle_weight=2.0, actor_updates=2)
+    metrics = dagger.step()
+    assert "sway" in dagger.actor_memory.data and np.isfinite(metrics["actor_loss"])
+    with pytest.raises(ValueError, match="actor_obstacle_weight"):
+        _dagger(actor_obstacle_weight=-1.0)

@@ -65,6 +65,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
+from tensordict import TensorDict
 from torch import nn
 
 from esparkour.algorithms.raised_weight import RAISED_HEIGHT, check_raised_weight, raised_weighted_mse
@@ -89,6 +90,10 @@ class DistillConfig:
     actor_buffer: int = 100  # iterations of teacher observations and labels those steps draw from
     actor_own_inputs: bool = True  # those steps also fit the labels from the student's own estimates
     actor_teacher_inputs: bool = True  # those steps fit the labels from the teacher's observation (false: own estimates alone)
+    # > 0: in those steps a buffered step's error weighs 1 + this x its obstacle sway (``obstacle_sway``) over the batch's
+    # mean sway, the weights then scaled to a mean of 1; 0: every step alike. Why: a bar shapes the teacher's actions on
+    # a few steps of its approach, and the plain MSE over all steps let the actor under-react to the bars it estimates
+    actor_obstacle_weight: float = 0.0
     vision_updates: int = 2  # encoder + GRU steps per iteration on buffered camera frames (0: off)
     vision_batch: int = 64  # frames per such step, in vision_batch / vision_sequence windows
     vision_buffer: int = 30  # iterations of camera frames they draw from
@@ -197,6 +202,21 @@ def teacher_share(iteration: int, warmup: int, mixing: int) -> float:
     if iteration < warmup:
         return 1.0
     return max(0.0, 1.0 - (iteration - warmup) / max(1, mixing))
+
+
+def obstacle_sway(teacher: nn.Module, obs, actions: torch.Tensor, clip: float) -> torch.Tensor:
+    """(B,) the mean squared change of the teacher's ``actions`` on ``obs`` when its scandots are flattened to each
+    robot's median: how much the terrain ahead decides this step's action (large on a jump, about 0 on open ground)."""
+    flat = obs["policy"].clone()
+    flat[:, PROPRIO_DIM:] = flat[:, PROPRIO_DIM:].median(1, keepdim=True).values
+    flattened = teacher(TensorDict({"policy": flat}, batch_size=[len(flat)])).clamp(-clip, clip)
+    return ((flattened - actions) ** 2).mean(1)
+
+
+def sway_weights(sway: torch.Tensor, weight: float) -> torch.Tensor:
+    """(B,) 1 + ``weight`` x sway / its mean, scaled to a mean of 1, so the loss keeps its size."""
+    raw = 1.0 + weight * sway / sway.mean().clamp_min(1e-12)
+    return raw / raw.mean()
 
 
 def mix_actions(rng: np.random.Generator, beta: float, teacher: torch.Tensor, student: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -334,10 +354,12 @@ class DAgger:
         if cfg.actor_updates > 0 and not (cfg.actor_teacher_inputs or cfg.actor_own_inputs):
             raise ValueError("distill.actor_updates > 0 needs distill.actor_teacher_inputs or distill.actor_own_inputs true: "
                              "the actor's steps fit the labels from one of them")
+        if cfg.actor_obstacle_weight < 0:
+            raise ValueError(f"distill.actor_obstacle_weight={cfg.actor_obstacle_weight}: choose 0 (off) or more")
         n, steps = env.num_envs, cfg.num_steps_per_env
         self.actor_memory = ReplayBuffer(cfg.actor_buffer * steps * n, {
             "obs": ((int(self.obs["policy"].shape[1]),), torch.float32), "own": ((PROPRIO_DIM + student.cfg.latent_dim,), torch.float32),
-            "label": ((env.num_actions,), torch.float32)},
+            "label": ((env.num_actions,), torch.float32), **({"sway": ((), torch.float32)} if cfg.actor_obstacle_weight > 0 else {})},
             self.generator) if cfg.actor_updates > 0 else None
         frames_per_iteration = -(-steps // env.sensors.cfg.camera.period_steps) * n
         self.vision_memory = ReplayBuffer(cfg.vision_buffer * frames_per_iteration, {
@@ -405,7 +427,9 @@ class DAgger:
                 target = self.teacher(obs).clamp(-self.action_clip, self.action_clip)
             student_action = self.policy(obs)
             if self.actor_memory is not None:
-                self.actor_memory.add(obs=teacher_obs, own=self.policy.actor_input, label=target)
+                with torch.no_grad():
+                    sway = {"sway": obstacle_sway(self.teacher, obs, target, self.action_clip)} if self.cfg.actor_obstacle_weight > 0 else {}
+                self.actor_memory.add(obs=teacher_obs, own=self.policy.actor_input, label=target, **sway)
             if self.vision_memory is not None and self.policy.state_before_frame is not None:
                 self.vision_memory.add(frame=self.policy.encoder_input, proprio=teacher_obs[:, :PROPRIO_DIM], heading=obs["heading"],
                                        h=self.policy.state_before_frame, scandots=teacher_obs[:, PROPRIO_DIM:], yaw=teacher_obs[:, YAW_SLICE],
@@ -441,11 +465,15 @@ class DAgger:
     def _actor_update(self) -> float:
         """One actor-only step on a window-sized batch of buffered teacher observations (teacher yaw and scandots)
         (``actor_teacher_inputs``) and, with ``actor_own_inputs``, the student's own estimates at those steps, against the
-        teacher's labels."""
+        teacher's labels; with ``actor_obstacle_weight``, each step weighed by its obstacle sway."""
         batch = self.actor_memory.sample(self.cfg.num_steps_per_env * self.env.num_envs)
         inputs = [batch["obs"]] * self.cfg.actor_teacher_inputs + [batch["own"]] * self.cfg.actor_own_inputs
         actions = self.student.actor_on(torch.cat(inputs)).reshape(len(inputs), *batch["label"].shape)
-        loss = torch.mean((actions - batch["label"]) ** 2)
+        squared = (actions - batch["label"]) ** 2  # (inputs, B, actions)
+        if "sway" in batch:
+            loss = weighted_mean(squared.mean((0, 2)), sway_weights(batch["sway"], self.cfg.actor_obstacle_weight))
+        else:
+            loss = torch.mean(squared)
         self._optimise(loss)
         return loss.item()
 
