@@ -204,12 +204,18 @@ def teacher_share(iteration: int, warmup: int, mixing: int) -> float:
     return max(0.0, 1.0 - (iteration - warmup) / max(1, mixing))
 
 
+def policy_actions(actor: nn.Module, policy_obs: torch.Tensor) -> torch.Tensor:
+    """A teacher actor's actions on a bare ``policy`` observation (B, 53 + K), not the env's: a student's estimates
+    (``evaluate.student_actor=teacher``) or scandots flattened (``obstacle_sway``)."""
+    return actor(TensorDict({"policy": policy_obs}, batch_size=[len(policy_obs)]))
+
+
 def obstacle_sway(teacher: nn.Module, obs, actions: torch.Tensor, clip: float) -> torch.Tensor:
     """(B,) the mean squared change of the teacher's ``actions`` on ``obs`` when its scandots are flattened to each
     robot's median: how much the terrain ahead decides this step's action (large on a jump, about 0 on open ground)."""
     flat = obs["policy"].clone()
     flat[:, PROPRIO_DIM:] = flat[:, PROPRIO_DIM:].median(1, keepdim=True).values
-    flattened = teacher(TensorDict({"policy": flat}, batch_size=[len(flat)])).clamp(-clip, clip)
+    flattened = policy_actions(teacher, flat).clamp(-clip, clip)
     return ((flattened - actions) ** 2).mean(1)
 
 

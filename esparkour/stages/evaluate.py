@@ -11,9 +11,8 @@ from pathlib import Path
 import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf, open_dict
-from tensordict import TensorDict
 
-from esparkour.algorithms.distillation import ESTIMATE_ERRORS, StudentPolicy
+from esparkour.algorithms.distillation import ESTIMATE_ERRORS, StudentPolicy, policy_actions
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
@@ -103,10 +102,8 @@ def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
 
 def teacher_actor(checkpoint: Path, obs_dims: dict[str, int], num_actions: int):
     """The teacher's actor as a function of [proprio with yaw | scandots], the student's actor's input."""
-    if not checkpoint.is_file():
-        raise UserError(f"evaluate.student_actor=teacher: teacher checkpoint not found: {checkpoint} (pass teacher=PATH)")
     actor, _ = load_teacher_policy(checkpoint, obs_dims, num_actions)
-    return lambda x: actor(TensorDict({"policy": x}, batch_size=[len(x)]))
+    return lambda policy_obs: policy_actions(actor, policy_obs)
 
 
 def run(cfg: DictConfig, out: Path | None = None) -> dict:
@@ -123,6 +120,9 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         raise UserError(f"evaluate.student_actor={ev.student_actor!r}; choose student or teacher")
     if ev.student_actor == "teacher" and ev.policy != "student":
         raise UserError("evaluate.student_actor=teacher hands the teacher a student's estimates: it needs evaluate.policy=student")
+    teacher = Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
+    if ev.student_actor == "teacher" and not teacher.is_file():
+        raise UserError(f"evaluate.student_actor=teacher: teacher checkpoint not found: {teacher} (pass teacher=PATH)")
     memory = {k: v for k, v in OmegaConf.to_container(ev.student_memory).items() if v is not None}
     if memory and ev.policy != "student":
         raise UserError(f"evaluate.student_memory sets {', '.join(memory)}, but evaluate.policy={ev.policy} has no scan memory")
@@ -141,7 +141,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         policy, _ = load_teacher_policy(checkpoint, obs_dims, env.num_actions)
         name = "teacher"
     else:
-        actor = teacher_actor(Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER, obs_dims, env.num_actions) if ev.student_actor == "teacher" else None
+        actor = teacher_actor(teacher, obs_dims, env.num_actions) if ev.student_actor == "teacher" else None
         try:
             policy = StudentPolicy(student, env, str(ev.student_oracle), track_errors=True, actor=actor)
         except ValueError as err:
