@@ -36,6 +36,19 @@ def shipped_model(relative: str) -> Path:
 
 
 DEFAULT_TEACHER = shipped_model("models/teacher/model.pt")
+
+
+def teacher_path(cfg: DictConfig) -> Path:
+    """The teacher a stage learns from or acts with: ``teacher=``, else the shipped one."""
+    return Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
+
+
+def required_teacher(cfg: DictConfig) -> Path:
+    """``teacher_path``, refused by name where the file is missing."""
+    path = teacher_path(cfg)
+    if not path.is_file():
+        raise UserError(f"teacher checkpoint not found: {path} (pass teacher=PATH, e.g. a train-teacher run's latest.pt)")
+    return path
 DEFAULT_STUDENT = shipped_model("models/student/event_snn/model.pt")
 
 

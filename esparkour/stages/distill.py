@@ -27,13 +27,12 @@ from esparkour.algorithms.distillation import DAgger, DistillConfig
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.algorithms.weight_average import average_checkpoints
 from esparkour.envs.factory import make_env
-from esparkour.envs.scan_noise import STUDENT_REFUSAL
 from esparkour.errors import UserError
 from esparkour.policies.student import KIND, RESUME_REQUIRED, Student, with_legacy_defaults
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
-from esparkour.stages.common import DEFAULT_TEACHER, config_snapshot, latest_checkpoint, run_dir, use_threads
+from esparkour.stages.common import config_snapshot, latest_checkpoint, required_teacher, run_dir, use_threads
 
 COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss", "scan_loss",
            "scan_variance", "actor_loss", "vision_loss"]
@@ -108,11 +107,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     dcfg = OmegaConf.to_object(cfg.distill)
     use_threads(int(cfg.threads))
     torch.manual_seed(cfg.seed)
-    if cfg.env.scan_noise.episode_fraction > 0:
-        raise UserError(STUDENT_REFUSAL)
-    teacher_path = Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
-    if not teacher_path.is_file():
-        raise UserError(f"teacher checkpoint not found: {teacher_path} (pass teacher=PATH, e.g. a train-teacher run's latest.pt)")
+    teacher_path = required_teacher(cfg)
     resume = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint("distill") if cfg.resume else None)
     payload = load_checkpoint(resume, KIND, RESUME_REQUIRED) if resume is not None else None
     if dcfg.pretrain_continue:

@@ -20,7 +20,7 @@ from esparkour.policies.student import load_student
 from esparkour.recording.recorder import RolloutRecorder, is_recording
 from esparkour.stages.distill import as_distilled
 from esparkour.reports.tables import write_results
-from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, run_dir, use_threads
+from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, required_teacher, run_dir, use_threads
 
 
 
@@ -120,9 +120,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         raise UserError(f"evaluate.student_actor={ev.student_actor!r}; choose student or teacher")
     if ev.student_actor == "teacher" and ev.policy != "student":
         raise UserError("evaluate.student_actor=teacher hands the teacher a student's estimates: it needs evaluate.policy=student")
-    teacher = Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
-    if ev.student_actor == "teacher" and not teacher.is_file():
-        raise UserError(f"evaluate.student_actor=teacher: teacher checkpoint not found: {teacher} (pass teacher=PATH)")
+    teacher = required_teacher(cfg) if ev.student_actor == "teacher" else None
     memory = {k: v for k, v in OmegaConf.to_container(ev.student_memory).items() if v is not None}
     if memory and ev.policy != "student":
         raise UserError(f"evaluate.student_memory sets {', '.join(memory)}, but evaluate.policy={ev.policy} has no scan memory")

@@ -18,7 +18,7 @@ from omegaconf import DictConfig
 from esparkour.config import CONDITIONS
 from esparkour.errors import UserError
 from esparkour.stages import distill, energy_report, evaluate, train_teacher
-from esparkour.stages.common import DEFAULT_TEACHER, run_dir
+from esparkour.stages.common import run_dir, teacher_path
 
 
 def _child(stage: str, cfg: DictConfig, extra: list[str]) -> DictConfig:
@@ -50,7 +50,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     if unknown or any(c not in CONDITIONS for c in p.lightings):
         raise UserError(f"pipeline: unknown students {unknown} or lightings {list(p.lightings)}; choose from event_snn, event_ann, "
                         f"depth_ann and {CONDITIONS}")
-    teacher = Path(cfg.teacher) if cfg.teacher else DEFAULT_TEACHER
+    teacher = teacher_path(cfg)
     if not teacher.is_file():
         print(f"[pipeline] no teacher at {teacher}: training one (profile={cfg.profile})", flush=True)
         teacher = train_teacher.run(_child("train-teacher", cfg, []), out / "teacher")
