@@ -30,6 +30,8 @@ def test_help_lists_every_stage():
     (["evaluate", "evaluate.policy=student", "evaluate.student_actor=pilot"], "evaluate.student_actor='pilot'"),
     (["evaluate", "evaluate.student_actor=teacher"], "needs evaluate.policy=student"),
     (["train-teacher", "num_envs=2", "env.scan_noise.episode_fraction=2"], "env.scan_noise.episode_fraction=2"),
+    (["train-teacher", "num_envs=2", "env.scan_noise.episode_fraction=0.5", "env.scan_noise.model=no/such.npz"],
+     "env.scan_noise.model=no/such.npz: scan error model not found"),
     (["distill", "env.scan_noise.episode_fraction=0.5"], "env.scan_noise degrades the teacher actor's scandots"),
     (["distill", "profile=quick", "num_envs=2", "threads=1", "distill.scan_raised_weight=0"], "distill.scan_raised_weight=0.0"),
 ])

@@ -49,3 +49,14 @@ def test_type_variance_reports_that_flat_ground_barely_varies_and_weighs_at_the_
     hurdle = result["types"]["hurdle"]
     assert max(flat["raised_in_view"], gap["raised_in_view"]) < 0.01 < hurdle["raised_in_view"], "only the bars stand up"
     assert hurdle["raised_in_view"] < hurdle["raised_weight_share"] < 5 * hurdle["raised_in_view"], "weight 5, normalised"
+
+
+def test_scan_errors_fits_a_model_the_env_can_load_from_a_students_rollout(tmp_path):
+    from esparkour.envs.scan_error_model import ScanErrorModel
+    from esparkour.reports.scan_errors import main
+
+    result = main(["--levels", "3", "--steps", "4", "--robots", "4", "--out", str(tmp_path)])
+    model = ScanErrorModel.load(tmp_path / "scan_error_model.npz")
+    assert model.types == ("flat", "gap", "hurdle", "parkour", "step") and model.source.endswith("model.pt")
+    assert set(result["types"]) == set(model.types) and (tmp_path / "scan_errors.md").is_file()
+    assert all(s["samples"] == 4 * 4 and s["estimate_mse"] > 0 for s in result["types"].values())

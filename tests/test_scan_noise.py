@@ -46,13 +46,13 @@ def test_blur_gain_and_noise_against_hand_computed_values():
     assert np.allclose(blur_matrices(np.array([1.0]), 3)[0], expected / expected.sum(1, keepdims=True))
 
     noise = ScanNoise(ScanNoiseConfig(episode_fraction=1.0, shift_m=[0, 0], blur_cells=[0, 0], gain=[0.5, 0.5], std=0.0), 2, 3, 0)
-    noise.reset(np.arange(2))
+    noise.reset(np.arange(2), np.zeros(2, dtype=int))
     values = np.array([[0.0, 0.0, -0.2], [0.1, 0.1, 0.5]])  # one column of 3 rows each: a bar, then a pit
-    assert np.allclose(noise.apply(values), [[0.0, 0.0, -0.1], [0.1, 0.1, 0.3]]), "deviations from the median halved"
+    assert np.allclose(noise.apply(values, np.zeros(2, dtype=int)), [[0.0, 0.0, -0.1], [0.1, 0.1, 0.3]]), "deviations from the median halved"
 
     clean = ScanNoise(ScanNoiseConfig(episode_fraction=0.0), 2, 3, 0)
-    clean.reset(np.arange(2))
-    assert np.array_equal(clean.apply(values), values) and not clean.cfg.enabled
+    clean.reset(np.arange(2), np.zeros(2, dtype=int))
+    assert np.array_equal(clean.apply(values, np.zeros(2, dtype=int)), values) and not clean.cfg.enabled
 
 
 @pytest.mark.parametrize("key, value", [("episode_fraction", 1.5), ("gain", [1.0, 0.5]), ("shift_m", [0.1])])

@@ -90,7 +90,7 @@ class ParkourEnv(VecEnv):
         self.randomizer = DomainRandomizer(env.randomization, self.physics, self.foot_geoms, self.trunk_body, robot.kp, robot.kd)
         self.scan_pattern = obs_terms.scandot_pattern(env.observations)
         self.odometry = Odometry(env.odometry, num_envs, seed)
-        self.scan_noise = ScanNoise(env.scan_noise, num_envs, int(env.observations.scandot_x[2]), seed)
+        self.scan_noise = ScanNoise(env.scan_noise, num_envs, int(env.observations.scandot_x[2]), seed, self.layout.types)
         self.flat_column = np.array([t == "flat" for t in self.layout.types])
         sensors = sensors or SensorConfig()
         self.sensors = SensorSuite(sensors, lighting or LightingConfig(), self.layout, num_envs, seed) if sensors.enabled else None
@@ -296,7 +296,7 @@ class ParkourEnv(VecEnv):
         self.physics.reset(ids, qpos, np.zeros((k, self.model.nv)), np.broadcast_to(self.default_pose, (k, 12)))
         self.goals.reset(ids, self.layout.goals[level, col], self.rng)
         self.odometry.reset(ids)
-        self.scan_noise.reset(ids)
+        self.scan_noise.reset(ids, col)
         if self.sensors is not None:
             self.sensors.reset(ids)
         for buf in (self.actions, self.last_actions, self.delayed_actions, self.last_dof_vel, self.torques, self.last_torques):
@@ -321,7 +321,7 @@ class ParkourEnv(VecEnv):
         policy = critic[:, :p + k].copy()
         if self.scan_noise.cfg.enabled:
             seen = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s, self.scan_noise.offsets(s.yaw))
-            policy[:, p:] = np.clip(self.scan_noise.apply(seen), -1.0, o.scandot_ceiling)
+            policy[:, p:] = np.clip(self.scan_noise.apply(seen, self.curriculum.col), -1.0, o.scandot_ceiling)
         groups = {"policy": torch.from_numpy(policy), "critic": torch.from_numpy(critic),
                   "heading": torch.from_numpy(obs_terms.heading(s)[:, None]), "odometry": torch.from_numpy(self.odometry.reading.copy())}
         if self.sensors is not None:

@@ -8,14 +8,19 @@ train-teacher) can teach the teacher to act on what a camera-made estimate gives
 Each degraded episode draws, per robot, a shift of the grid along its heading (the estimate's misplaced rows), a blur
 along the rows (a bar spread over several), and a gain on each frame's deviations from its median (a bar drawn at a
 fraction of its height); every step adds white noise. The draws hold for the episode, as a student's errors persist.
+
+With ``model`` (a file from ``python -m esparkour.reports.scan_errors``) the degraded episodes draw a student's own
+errors instead, fitted per terrain type (``envs.scan_error_model``), and the four parametric keys are unused.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List
+from typing import List, Sequence
 
 import numpy as np
+
+from esparkour.envs.scan_error_model import FittedScanErrors, ScanErrorModel
 
 
 @dataclass
@@ -25,6 +30,7 @@ class ScanNoiseConfig:
     blur_cells: List[float] = field(default_factory=lambda: [0.0, 1.0])  # Gaussian sigma along the rows, in rows
     gain: List[float] = field(default_factory=lambda: [0.5, 1.0])  # deviations from the frame's median scaled by this
     std: float = 0.03  # m, white noise on every scandot every step
+    model: str = ""  # a fitted scan error model (.npz): its errors replace the four keys above
 
     @property
     def enabled(self) -> bool:
@@ -49,21 +55,33 @@ STUDENT_REFUSAL = ("env.scan_noise degrades the teacher actor's scandots, which 
 class ScanNoise:
     """Per-robot degradation of a (N, rows * cols) scandot grid, drawn at each episode start."""
 
-    def __init__(self, cfg: ScanNoiseConfig, num_envs: int, rows: int, seed: int):
+    def __init__(self, cfg: ScanNoiseConfig, num_envs: int, rows: int, seed: int, column_types: Sequence[str] = ()):
+        """``column_types``: each terrain column's type, which a fitted ``model`` draws its errors by."""
         cfg.check()
         self.cfg, self.rows = cfg, rows
         self.rng = np.random.default_rng([seed, 0x5CA7])  # its own stream: the env's draws stay as without it
+        self.fitted = None
+        if cfg.enabled and cfg.model:
+            try:
+                model = ScanErrorModel.load(cfg.model)
+                self.fitted = FittedScanErrors(model, column_types, num_envs, self.rng)
+            except ValueError as err:
+                raise ValueError(f"env.scan_noise.model={cfg.model}: {err}") from err
         self.shift = np.zeros(num_envs)
         self.gain = np.ones(num_envs)
         self.noisy = np.zeros(num_envs, dtype=bool)
         self.blur = np.broadcast_to(np.eye(rows), (num_envs, rows, rows)).copy()  # row-mixing matrices
 
-    def reset(self, ids: np.ndarray) -> None:
+    def reset(self, ids: np.ndarray, columns: np.ndarray) -> None:
+        """New draws for robots ``ids`` starting an episode on terrain ``columns``."""
         if not self.cfg.enabled or len(ids) == 0:
             return
         c, k = self.cfg, len(ids)
         degraded = self.rng.random(k) < c.episode_fraction
         self.noisy[ids] = degraded
+        if self.fitted is not None:
+            self.fitted.reset(ids, columns)
+            return
         self.shift[ids] = np.where(degraded, self.rng.uniform(*c.shift_m, k), 0.0)
         self.gain[ids] = np.where(degraded, self.rng.uniform(*c.gain, k), 1.0)
         sigma = np.where(degraded, self.rng.uniform(*c.blur_cells, k), 0.0)
@@ -73,9 +91,11 @@ class ScanNoise:
         """(N, 2) world-frame offsets that move each robot's scan grid by its shift along its heading."""
         return self.shift[:, None] * np.stack([np.cos(yaw), np.sin(yaw)], 1)
 
-    def apply(self, values: np.ndarray) -> np.ndarray:
-        """Blur, flatten and add noise to scandots (N, rows * cols) read at the shifted grid; clean robots pass as
-        they are."""
+    def apply(self, values: np.ndarray, columns: np.ndarray) -> np.ndarray:
+        """Blur, flatten and add noise to scandots (N, rows * cols) read at the shifted grid, or draw the fitted model's
+        errors for each robot's terrain ``columns``; clean robots pass as they are."""
+        if self.fitted is not None:
+            return self.fitted.apply(values, columns, self.noisy)
         n = len(values)
         grid = np.einsum("nij,njc->nic", self.blur, values.reshape(n, self.rows, -1)).reshape(n, -1)
         median = np.median(grid, axis=1, keepdims=True)
