@@ -1,0 +1,29 @@
+"""The installed package must carry every config group and asset that the source tree has."""
+
+import fnmatch
+import tomllib
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _package_of(folder: Path) -> str:
+    """The import name setuptools gives a data folder: conf/ ships as esparkour.conf."""
+    if folder.is_relative_to(ROOT / "conf"):
+        return ".".join(("esparkour", "conf") + folder.relative_to(ROOT / "conf").parts)
+    return ".".join(folder.relative_to(ROOT).parts)
+
+
+def test_every_config_and_asset_file_ships_in_a_listed_package():
+    """A folder left out of `packages` makes setuptools warn at install, and its future versions drop the files."""
+    table = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]
+    packages, data = set(table["packages"]), table["package-data"]
+    files = [*(ROOT / "conf").rglob("*.yaml"), *(ROOT / "esparkour").rglob("*.xml")]
+    assert files
+    for path in files:
+        package = _package_of(path.parent)
+        assert package in packages, f"pyproject.toml [tool.setuptools] packages misses {package} ({path.name})"
+        globs = data.get(package, []) + data.get("*", [])
+        assert any(fnmatch.fnmatch(path.name, g) for g in globs), f"no package-data glob of {package} takes {path.name}"
+    parents = {p.rsplit(".", 1)[0] for p in packages if "." in p}
+    assert parents <= packages, f"packages lists children of unlisted {sorted(parents - packages)}"
