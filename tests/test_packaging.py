@@ -1,8 +1,11 @@
 """The installed package must carry every config group and asset that the source tree has."""
 
 import fnmatch
-import tomllib
 from pathlib import Path
+
+import pytest
+
+tomllib = pytest.importorskip("tomllib")  # the standard library's from Python 3.11; the package allows 3.10
 
 ROOT = Path(__file__).resolve().parents[1]
 
