@@ -117,14 +117,24 @@ def test_shipped_launchers_compose_and_joblib_runs_a_sweep(tmp_path):
     assert (sweep / "0" / "terrain.png").is_file() and (sweep / "1" / "terrain.png").is_file()
 
 
-def test_evaluate_hands_a_students_estimates_to_the_teachers_actor(tmp_path):
+def test_evaluate_hands_a_students_estimates_to_the_teachers_actor_and_names_a_camera_it_was_not_distilled_with(tmp_path):
     import json
 
+    import torch
+
+    from esparkour.stages.common import DEFAULT_STUDENT
+
+    distilled = torch.load(DEFAULT_STUDENT, map_location="cpu", weights_only=False)["infos"]["config"]["sensors"]["camera"]
+    pitch = distilled["pitch_deg"] + 5.0
     out = esparkour("evaluate", "evaluate.policy=student", "evaluate.student_actor=teacher", "terrain=hurdle", "evaluate.episodes=4",
-                    "sim.episode_length_s=0.4", "record.mcap=false", "record.rerun=false", "threads=1", f"hydra.run.dir={tmp_path}")
+                    f"sensors.camera.pitch_deg={pitch}", "sim.episode_length_s=0.4", "record.mcap=false", "record.rerun=false",
+                    "threads=1", f"hydra.run.dir={tmp_path}")
     assert out.returncode == 0, out.stderr[-2000:]
     results = json.loads((tmp_path / "results.json").read_text())
     assert results["policy"] == "event_snn+teacher_actor" and results["terrains"]["hurdle"]["episodes"] == 4
+    assert results["camera_pitch_deg"] == pitch
+    assert f"sensors.camera.pitch_deg={pitch} (distilled: {distilled['pitch_deg']})" in out.stdout
+    assert "mount" not in out.stdout.split("note:")[1].splitlines()[0], "only the keys that differ are named"
     missing = esparkour("evaluate", "evaluate.policy=student", "evaluate.student_actor=teacher", f"teacher={tmp_path}/no.pt",
                         f"hydra.run.dir={tmp_path}/missing")
     assert missing.returncode == 2 and "no.pt" in missing.stderr and "teacher=PATH" in missing.stderr

@@ -53,6 +53,18 @@ def evaluation_config(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
+def camera_differences(payload: dict, camera: DictConfig) -> list[str]:
+    """The ``sensors.camera`` keys this run sets apart from the camera a student was distilled with, as ``key=now
+    (distilled: then)``. Why: the run's config, not the checkpoint, builds the camera, and where it points decides what
+    a student can see (the shipped student on level-3 hurdles: 3 % at a 20 deg pitch, 56 % at 30 deg; session 28), so
+    an evaluation on another camera is a robustness test, to be run on purpose. Checkpoints without a recorded config give nothing to compare."""
+    saved = ((payload.get("infos") or {}).get("config") or {}).get("sensors", {}).get("camera")
+    if not saved:
+        return []
+    now = OmegaConf.to_container(camera, resolve=True)
+    return [f"sensors.camera.{k}={now[k]} (distilled: {v})" for k, v in saved.items() if k in now and now[k] != v]
+
+
 PROGRESS_EVERY = 250  # policy steps (5 s of simulated time) between progress lines
 
 
@@ -131,6 +143,9 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         except ValueError as err:  # a memory key out of its range
             raise UserError(f"evaluate.student_memory: {err}") from err
         cfg = as_distilled(cfg, payload)
+        differences = camera_differences(payload, cfg.sensors.camera)
+        if differences:
+            print(f"[evaluate] note: {checkpoint} was distilled with another camera: {', '.join(differences)}", flush=True)
     cfg = evaluation_config(cfg)
     num_types = len(cfg.terrain.types)
     env = make_env(cfg, num_envs=ev.episodes * num_types)
@@ -165,6 +180,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     results = {"policy": name, "checkpoint": str(checkpoint), "level": int(ev.level), "lighting": str(cfg.lighting.name),
                "seed": int(cfg.seed), "terrain_seed": int(ev.terrain_seed),
                "layouts": int(cfg.terrain.columns_per_type), "speed": float(ev.speed * cfg.lighting.speed_scale),
+               "camera_pitch_deg": float(cfg.sensors.camera.pitch_deg),
                **({"student_memory": memory} if memory else {}),
                "terrains": summarise(outcome)}
     write_results(out, results)
