@@ -60,3 +60,13 @@ def test_scan_errors_fits_a_model_the_env_can_load_from_a_students_rollout(tmp_p
     assert model.types == ("flat", "gap", "hurdle", "parkour", "step") and model.source.endswith("model.pt")
     assert set(result["types"]) == set(model.types) and (tmp_path / "scan_errors.md").is_file()
     assert all(s["samples"] == 4 * 4 and s["estimate_mse"] > 0 for s in result["types"].values())
+
+
+def test_a_sweeps_plot_labels_its_bars_by_the_swept_values_alone():
+    from esparkour.reports.sweep import swept_labels
+
+    jobs = ["evaluate.policy=student terrain=hurdle sensors.camera.pitch_deg=20",
+            "evaluate.policy=student terrain=hurdle sensors.camera.pitch_deg=25"]
+    assert swept_labels(jobs) == ["sensors.camera.pitch_deg=20", "sensors.camera.pitch_deg=25"]
+    assert swept_labels(["neuron=if timestep=4", "neuron=lif timestep=8"]) == ["neuron=if timestep=4", "neuron=lif timestep=8"]
+    assert swept_labels(jobs[:1]) == jobs[:1], "a lone job keeps its overrides"

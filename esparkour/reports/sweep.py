@@ -53,6 +53,14 @@ def aggregate(sweep: Path) -> list[dict]:
     return [r for r in (job_row(j) for j in jobs) if r is not None]
 
 
+def swept_labels(overrides: list[str]) -> list[str]:
+    """Each job's overrides less those every job shares: the swept values, which tell the plot's bars apart (the full
+    overrides of a long command line ran off the axis). A lone job keeps all of its own."""
+    tokens = [o.split() for o in overrides]
+    shared = set.intersection(*map(set, tokens)) if len(tokens) > 1 else set()
+    return [" ".join(t for t in job if t not in shared) for job in tokens]
+
+
 def write(sweep: Path, rows: list[dict]) -> None:
     columns = list(dict.fromkeys(k for r in rows for k in r))
     (sweep / "sweep.json").write_text(json.dumps(rows, indent=1))
@@ -70,7 +78,8 @@ def write(sweep: Path, rows: list[dict]) -> None:
     width = 0.8 / max(1, len(metric))
     for k, c in enumerate(metric):
         ax.bar([i + k * width for i in range(len(rows))], [r[c] for r in rows], width, label=c)
-    ax.set_xticks([i + 0.4 - width / 2 for i in range(len(rows))], [r["overrides"] or r["job"] for r in rows], rotation=20, ha="right", fontsize=8)
+    labels = [label or r["job"] for label, r in zip(swept_labels([r["overrides"] for r in rows]), rows)]
+    ax.set_xticks([i + 0.4 - width / 2 for i in range(len(rows))], labels, rotation=20, ha="right", fontsize=8)
     ax.legend(fontsize=8)
     ax.set_title(str(sweep))
     fig.tight_layout()
