@@ -57,9 +57,10 @@ def camera_differences(payload: dict, camera: DictConfig) -> list[str]:
     """The ``sensors.camera`` keys this run sets apart from the camera a student was distilled with, as ``key=now
     (distilled: then)``. Why: the run's config, not the checkpoint, builds the camera, and where it points decides what
     a student can see (the shipped student on level-3 hurdles: 3 % at a 20 deg pitch, 56 % at 30 deg; session 28), so
-    an evaluation on another camera is a robustness test, to be run on purpose. Checkpoints without a recorded config give nothing to compare."""
-    saved = ((payload.get("infos") or {}).get("config") or {}).get("sensors", {}).get("camera")
-    if not saved:
+    an evaluation on another camera is a robustness test, to be run on purpose. Checkpoints without a recorded config
+    give nothing to compare."""
+    saved = payload["infos"].get("config", {}).get("sensors", {}).get("camera")
+    if saved is None:
         return []
     now = OmegaConf.to_container(camera, resolve=True)
     return [f"sensors.camera.{k}={now[k]} (distilled: {v})" for k, v in saved.items() if k in now and now[k] != v]
