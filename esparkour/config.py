@@ -6,7 +6,7 @@ values at composition time, before any work starts.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, make_dataclass
+from dataclasses import dataclass, field, make_dataclass
 from importlib import resources
 from pathlib import Path
 from typing import List, Optional, get_type_hints
@@ -15,7 +15,7 @@ from hydra.core.config_store import ConfigStore
 
 from esparkour.algorithms.distillation import DistillConfig
 from esparkour.envs.parkour_env import EnvConfig
-from esparkour.policies.student import StudentConfig
+from esparkour.policies.student import MEMORY_KEYS, StudentConfig
 from esparkour.snn.neurons import NeuronConfig
 from esparkour.recording.recorder import RecordConfig
 from esparkour.sensors.lighting import LightingConfig
@@ -66,7 +66,7 @@ class TeacherConfig:
 # a student's ``memory_*`` keys (``policies.student.StudentConfig``), each optional: None keeps the checkpoint's
 _STUDENT_TYPES = get_type_hints(StudentConfig)
 StudentMemoryConfig = make_dataclass("StudentMemoryConfig", [
-    (f.name, Optional[_STUDENT_TYPES[f.name]], None) for f in fields(StudentConfig) if f.name.startswith("memory_")])
+    (name, Optional[_STUDENT_TYPES[name]], None) for name in MEMORY_KEYS])
 
 
 @dataclass

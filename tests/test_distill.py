@@ -350,9 +350,11 @@ def test_distill_checkpoint_round_trip(tmp_path):
     assert refused.returncode == 2 and "lacks optimizer_state_dict" in refused.stderr
     resumed = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
                               "distill.warmup_iterations=1", "distill.dagger_iterations=2", "distill.num_steps_per_env=5",
-                              "student.hidden=32", "student.actor_hidden=[32]", f"checkpoint={run / 'latest.pt'}",
+                              "student.hidden=32", "student.actor_hidden=[32]", "student.memory_decay=0.7", f"checkpoint={run / 'latest.pt'}",
                               f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0 and "resumed from" in resumed.stdout and "it     2" in resumed.stdout
+    assert "student.memory_decay=0.7 (checkpoint: 1.0)" in resumed.stdout, "the memory is geometry: a resume may change it"
+    assert load_student(tmp_path / "resumed" / "latest.pt")[1]["infos"]["student"]["memory_decay"] == 0.7
     mismatch = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
                                "student.hidden=64", f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'bad'}"],
                               capture_output=True, text=True, timeout=300)

@@ -25,6 +25,34 @@ def test_scan_rows_find_the_row_a_policy_reads_and_score_estimates_per_row():
 
 
 
+def test_the_raised_edge_profile_shows_a_bar_read_half_as_high_one_row_too_far():
+    from esparkour.reports.scan_rows import raised_edge_profile
+
+    rows, columns, frames = 12, 11, 40
+    truth = np.full((frames, rows, columns), 0.0, np.float32)
+    truth[:, 6] = -0.2  # a bar 0.2 m high at row 6: raised ground reads lower
+    estimate = np.zeros_like(truth)
+    estimate[:, 7] = -0.1
+    profile = raised_edge_profile(truth.reshape(frames, -1), estimate.reshape(frames, -1), rows, reach=3)
+    assert list(profile) == [6] and profile[6]["frames"] == frames, "every frame has its edge at row 6, none elsewhere"
+    assert profile[6]["truth"] == pytest.approx([0, 0, 0, 0.2, 0, 0, 0])
+    assert profile[6]["estimate"] == pytest.approx([0, 0, 0, 0, 0.1, 0, 0])
+    near_edge = raised_edge_profile(truth.reshape(frames, -1)[:, :9 * columns], estimate.reshape(frames, -1)[:, :9 * columns], 9, reach=3)
+    assert near_edge[6]["truth"][-1] is None, "rows beyond the scan have no height"
+
+
+def test_the_state_probe_recovers_an_offset_a_state_encodes_and_scores_noise_as_unknown():
+    from esparkour.reports.state_probe import ridge_probe
+
+    rng = np.random.default_rng(0)
+    offset = rng.uniform(-5, 5, 2000)
+    state = rng.normal(size=(2000, 64))
+    state[:, 3] = offset + 0.1 * state[:, 3]  # one unit of the state carries the offset
+    known = ridge_probe(state[:1500], offset[:1500], state[1500:], offset[1500:])
+    assert known["r2"] > 0.95 and known["rmse"] < 0.2 * known["sd"]
+    unknown = ridge_probe(state[:1500, 4:], offset[:1500], state[1500:, 4:], offset[1500:])
+    assert unknown["r2"] < 0.05, "a state without the offset cannot be probed for it"
+
 def test_training_success_curves_are_rolling_means_that_skip_iterations_without_episodes():
     import math
 

@@ -25,7 +25,7 @@ ANN: tells a vision failure from a spiking one) and ``depth_ann`` (Extreme Parko
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import List
 
 import torch
@@ -93,6 +93,16 @@ def cap_scandots(scandots: torch.Tensor, ceiling: float) -> torch.Tensor:
 def wrap(angle: torch.Tensor) -> torch.Tensor:
     """Angles to (-pi, pi], differentiably."""
     return torch.atan2(torch.sin(angle), torch.cos(angle))
+
+
+# the scan memory's keys: geometry, not weights, so evaluate may change them (``evaluate.student_memory``) and DAgger
+# may go on from a checkpoint saved with others
+MEMORY_KEYS = tuple(f.name for f in fields(StudentConfig) if f.name.startswith("memory_"))
+
+
+def memory_changes(saved: dict, current: dict) -> dict[str, tuple]:
+    """The ``MEMORY_KEYS`` whose value differs between student configs ``saved`` and ``current``: {key: (saved, current)}."""
+    return {k: (saved.get(k), current[k]) for k in MEMORY_KEYS if saved.get(k) != current[k]}
 
 
 def _actor(inp: int, hidden: list[int], out: int, neuron: NeuronConfig | None) -> nn.Sequential:

@@ -8,6 +8,11 @@ Two questions evaluate's per-terrain errors cannot answer (the scan is 12 rows o
 * estimates (a student driving): per row, the MSE of the scandot estimate its actor sees, the truth's
   variance (the MSE of a constant guess) and their correlation, i.e. where its estimate fails.
 
+* the raised edge (a student driving): the truth and the estimate row by row about the nearest edge of raised
+  ground ahead (a hurdle's bar, a step up), averaged over the frames that have one at a given row, for the
+  estimate the actor sees (the scan memory's) and the network's own from the last frame: whether a bar is read
+  too low, too wide or out of place.
+
 Both run in evaluate's world (``evaluate.level``, ``evaluate.terrain_seed``) on one terrain type, and mark the
 rows' share of scandots out of the camera's view. Writes ``scan_rows.md`` and ``scan_rows.json`` to
 ``--out``; the last line printed is the JSON.
@@ -19,12 +24,15 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import torch
 
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.reports.tables import write_report
+
+EDGE_REACH = 3  # rows either side of a raised edge in its profile
 
 
 def _config(terrain: str, level: int, overrides: list[str]):
@@ -33,18 +41,20 @@ def _config(terrain: str, level: int, overrides: list[str]):
     return compose_stage("evaluate", [f"terrain.types=[{terrain}]", f"evaluate.level={level}", *overrides])
 
 
-def _rollout(env, policy, steps: int, estimate=None) -> tuple[np.ndarray, np.ndarray | None]:
-    """The teacher's observations (steps * N, 185) along a rollout, and the actor's scandot estimate where given."""
+def _rollout(env, policy, steps: int, estimates: dict[str, Callable[[], torch.Tensor]] | None = None
+             ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """The teacher's observations (steps * N, 185) along a rollout, and each named estimate read after every action."""
+    estimates = estimates or {}
     obs = env.get_observations()
-    seen, estimates = [], []
+    seen, read = [], {name: [] for name in estimates}
     with torch.no_grad():
         for _ in range(steps):
             actions = policy(obs)
             seen.append(obs["policy"].numpy().copy())
-            if estimate is not None:
-                estimates.append(estimate().numpy().copy())
+            for name, estimate in estimates.items():
+                read[name].append(estimate().numpy().copy())
             obs = env.step(actions)[0]
-    return np.concatenate(seen), (np.concatenate(estimates) if estimate is not None else None)
+    return np.concatenate(seen), {name: np.concatenate(values) for name, values in read.items()}
 
 
 def row_reliance(teacher, observations: np.ndarray, rows: int) -> list[float]:
@@ -71,6 +81,43 @@ def row_errors(truth: np.ndarray, estimate: np.ndarray, rows: int) -> dict[str, 
     with np.errstate(invalid="ignore", divide="ignore"):  # a constant estimate has no correlation: NaN
         corr = [float(np.corrcoef(t[:, r].ravel(), e[:, r].ravel())[0, 1]) for r in range(rows)]
     return {"mse": mse.tolist(), "bias": bias.tolist(), "truth_variance": variance.tolist(), "correlation": corr}
+
+
+def raised_edge_profile(truth: np.ndarray, estimate: np.ndarray, rows: int, raised: float = 0.08, clear: float = 0.02,
+                        reach: int = 3, min_frames: int = 20) -> dict[int, dict]:
+    """Truth and estimate (B, rows * columns) row by row about the nearest edge of raised ground, per edge row.
+
+    A row reads as its median over the columns (a bar spans the track), and its height above the ground as the frame's
+    median row less it (a scandot is z_base - 0.3 - h: raised ground reads lower). A frame has its edge at row r0 when
+    r0 stands at least ``raised`` m high and the ``reach`` rows before it (nearer the robot) at most ``clear``. Returns,
+    for each r0 with ``min_frames`` such frames, their count and the mean height of rows r0 - reach .. r0 + reach
+    (None beyond the scan) in the truth and in the estimate.
+    """
+    def heights(values: np.ndarray) -> np.ndarray:
+        row = np.median(values.reshape(len(values), rows, -1), 2)
+        return np.median(row, 1, keepdims=True) - row
+
+    t, e = heights(truth), heights(estimate)
+    out = {}
+    for r0 in range(reach, rows):
+        frames = (t[:, r0] >= raised) & (t[:, r0 - reach:r0] <= clear).all(1)
+        if frames.sum() < min_frames:
+            continue
+        span = range(r0 - reach, r0 + reach + 1)
+        mean = lambda h: [float(h[frames, r].mean()) if r < rows else None for r in span]  # noqa: E731
+        out[r0] = {"frames": int(frames.sum()), "truth": mean(t), "estimate": mean(e)}
+    return out
+
+
+def _profile_lines(title: str, profile: dict[int, dict], xs: np.ndarray, reach: int) -> list[str]:
+    offsets = range(-reach, reach + 1)
+    cell = lambda a, b: "" if a is None else f"{a:.3f} / {b:.3f}"  # noqa: E731
+    lines = ["", f"{title}: height (m) of the rows about the nearest raised edge ahead, truth / estimate", "",
+             "| edge row x (m) | frames | " + " | ".join(f"{o:+d}" for o in offsets) + " |",
+             "|---|---|" + "---|" * len(offsets)]
+    for r0, p in profile.items():
+        lines.append(f"| {xs[r0]:.2f} | {p['frames']} | " + " | ".join(cell(a, b) for a, b in zip(p["truth"], p["estimate"])) + " |")
+    return lines
 
 
 def main(argv: list[str] | None = None) -> dict:
@@ -106,9 +153,11 @@ def main(argv: list[str] | None = None) -> dict:
         env = make_env(evaluation_config(as_distilled(cfg, payload)), num_envs=32)
         policy = StudentPolicy(student, env)
         env.step_hooks.append(policy.after_step)
-        truth, estimate = _rollout(env, policy, args.steps, lambda: student.scan(policy.state))
-        truth = student.privileged_target(torch.from_numpy(truth)).numpy()  # scored on what it is asked to estimate
-        result.update(student=args.student, student_rows=row_errors(truth[:, PROPRIO_DIM:], estimate, rows))
+        truth, read = _rollout(env, policy, args.steps, {"memory": lambda: student.scan(policy.state),
+                                                           "network": lambda: policy.state["latent"]})
+        truth = student.privileged_target(torch.from_numpy(truth)).numpy()[:, PROPRIO_DIM:]  # scored on what it is asked to estimate
+        result.update(student=args.student, student_rows=row_errors(truth, read["memory"], rows),
+                      raised_edge={name: raised_edge_profile(truth, values, rows, reach=EDGE_REACH) for name, values in read.items()})
     lines = [f"# Scandot rows: {args.terrain}, level {args.level}, {args.steps} steps x 32 robots", "",
              "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | bias (m) | truth variance | correlation |" if args.student else ""),
              "|---|---|---|" + ("---|---|---|---|" if args.student else "")]
@@ -118,6 +167,10 @@ def main(argv: list[str] | None = None) -> dict:
             s = result["student_rows"]
             line += f" {s['mse'][r]:.4f} | {s['bias'][r]:+.3f} | {s['truth_variance'][r]:.4f} | {s['correlation'][r]:.2f} |"
         lines.append(line)
+    for name, title in (("memory", "The estimate the actor sees (the scan memory's)"),
+                        ("network", "The network's own estimate from the last frame (in view only)")):
+        if args.student and result["raised_edge"][name]:
+            lines += _profile_lines(title, result["raised_edge"][name], xs, EDGE_REACH)
     return write_report(Path(args.out), "scan_rows", lines, result)
 
 

@@ -28,7 +28,7 @@ from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.algorithms.weight_average import average_checkpoints
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
-from esparkour.policies.student import KIND, RESUME_REQUIRED, Student, with_legacy_defaults
+from esparkour.policies.student import KIND, RESUME_REQUIRED, Student, memory_changes, with_legacy_defaults
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
@@ -128,7 +128,12 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     log = CsvLog(out / "metrics.csv", COLUMNS + [f"{m}_{t}" for m in ("success", "fall") for t in env.type_names])
     env_steps, wall = 0, 0.0
     if payload is not None:
-        check_match(resume, with_legacy_defaults(payload["infos"]), signature)
+        saved = with_legacy_defaults(payload["infos"])
+        changed = memory_changes(saved["student"], signature["student"])  # the memory is geometry: it may change
+        check_match(resume, {**saved, "student": {**saved["student"], **{k: now for k, (_, now) in changed.items()}}}, signature)
+        if changed:
+            print("[distill] the scan memory differs from the checkpoint's: " +
+                  ", ".join(f"student.{k}={now} (checkpoint: {was})" for k, (was, now) in changed.items()), flush=True)
         student.load_state_dict(payload["student_state_dict"])
         dagger.optimizer.load_state_dict(payload["optimizer_state_dict"])
         for group in dagger.optimizer.param_groups:  # the config's rate, not the one the checkpoint was saved with
