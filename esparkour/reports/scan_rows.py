@@ -17,7 +17,7 @@ Both run in evaluate's world (``evaluate.level``, ``evaluate.terrain_seed``) on 
 rows' share of scandots out of the camera's view. Writes ``scan_rows.md`` and ``scan_rows.json`` to
 ``--out``; the last line printed is the JSON.
 
-    python -m esparkour.reports.scan_rows --terrain gap [--student PATH] [--teacher PATH] [--level 3] [--steps 400]
+    python -m esparkour.reports.scan_rows --terrain gap [--student PATH] [--teacher PATH] [--level 3] [--steps 400] [overrides]
 """
 
 from __future__ import annotations
@@ -136,9 +136,10 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--teacher", default=str(DEFAULT_TEACHER))
     p.add_argument("--student", default=None, help="a student checkpoint: also report its estimates")
     p.add_argument("--out", default=".")
+    p.add_argument("overrides", nargs="*", help="Hydra overrides of the evaluate config (sensors.camera.pitch_deg=30 ...)")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
-    cfg = _config(args.terrain, args.level, ["threads=1", "sim.nthread=1"])
+    cfg = _config(args.terrain, args.level, ["threads=1", "sim.nthread=1", *args.overrides])
     rows = int(cfg.env.observations.scandot_x[2])
     env = make_env(evaluation_config(student_sensors(cfg)), num_envs=32)
     obs = env.get_observations()
