@@ -516,3 +516,29 @@ def test_dagger_buffers_each_steps_sway_for_the_weighted_actor_steps():
     assert "sway" in dagger.actor_memory.data and np.isfinite(metrics["actor_loss"])
     with pytest.raises(ValueError, match="actor_obstacle_weight"):
         _dagger(actor_obstacle_weight=-1.0)
+
+
+def test_an_l1_action_loss_fits_the_likelier_of_two_labels_where_the_mse_fits_their_mean():
+    from esparkour.algorithms.distillation import action_error
+
+    labels = torch.tensor([[1.0]] * 4 + [[0.0]] * 6)  # the teacher jumps in 4 of 10 states the student cannot tell apart
+    fitted = {}
+    for kind in ("mse", "l1"):
+        action = torch.zeros(1, requires_grad=True)
+        optimiser = torch.optim.Adam([action], lr=0.01)
+        for _ in range(500):
+            optimiser.zero_grad()
+            action_error(action.expand(10, 1), labels, kind).mean().backward()
+            optimiser.step()
+        fitted[kind] = action.item()
+    assert fitted["mse"] == pytest.approx(0.4, abs=0.02), "a half jump"
+    assert abs(fitted["l1"]) < 0.02, "no jump, the likelier label"
+    assert torch.equal(action_error(torch.tensor([0.5]), torch.tensor([1.5]), "l1"), torch.tensor([1.0]))
+
+
+def test_dagger_steps_with_an_l1_action_loss_and_refuses_an_unknown_one():
+    env, dagger = _dagger(action_loss="l1", actor_updates=2)
+    metrics = dagger.step()
+    assert np.isfinite(metrics["action_loss"]) and np.isfinite(metrics["actor_loss"])
+    with pytest.raises(ValueError, match="distill.action_loss='huber'; choose from"):
+        _dagger(action_loss="huber")

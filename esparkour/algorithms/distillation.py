@@ -94,6 +94,11 @@ class DistillConfig:
     # mean sway, the weights then scaled to a mean of 1; 0: every step alike. Why: a bar shapes the teacher's actions on
     # a few steps of its approach, and the plain MSE over all steps let the actor under-react to the bars it estimates
     actor_obstacle_weight: float = 0.0
+    # how an action misses its label, in the end-to-end step and the actor's steps: ``mse`` (the paper's L_action) or ``l1``.
+    # Why: where the student cannot tell whether the teacher jumps now, the MSE-best action is the mean of jumping and
+    # not, a half jump; the L1-best is each joint's median, the likelier of the two (the shipped student's feet clear
+    # level-3 bars by 0.04 m at the median against the teacher's 0.13 m; session 29)
+    action_loss: str = "mse"
     vision_updates: int = 2  # encoder + GRU steps per iteration on buffered camera frames (0: off)
     vision_batch: int = 64  # frames per such step, in vision_batch / vision_sequence windows
     vision_buffer: int = 30  # iterations of camera frames they draw from
@@ -223,6 +228,14 @@ def sway_weights(sway: torch.Tensor, weight: float) -> torch.Tensor:
     """(B,) 1 + ``weight`` x sway / its mean, scaled to a mean of 1, so the loss keeps its size."""
     raw = 1.0 + weight * sway / sway.mean().clamp_min(1e-12)
     return raw / raw.mean()
+
+
+ACTION_LOSSES = ("mse", "l1")
+
+
+def action_error(actions: torch.Tensor, labels: torch.Tensor, kind: str) -> torch.Tensor:
+    """Elementwise miss of ``actions`` against the teacher's ``labels``: squared (``mse``) or absolute (``l1``)."""
+    return (actions - labels) ** 2 if kind == "mse" else (actions - labels).abs()
 
 
 def mix_actions(rng: np.random.Generator, beta: float, teacher: torch.Tensor, student: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -360,6 +373,8 @@ class DAgger:
         if cfg.actor_updates > 0 and not (cfg.actor_teacher_inputs or cfg.actor_own_inputs):
             raise ValueError("distill.actor_updates > 0 needs distill.actor_teacher_inputs or distill.actor_own_inputs true: "
                              "the actor's steps fit the labels from one of them")
+        if cfg.action_loss not in ACTION_LOSSES:
+            raise ValueError(f"distill.action_loss={cfg.action_loss!r}; choose from {ACTION_LOSSES}")
         if cfg.actor_obstacle_weight < 0:
             raise ValueError(f"distill.actor_obstacle_weight={cfg.actor_obstacle_weight}: choose 0 (off) or more")
         n, steps = env.num_envs, cfg.num_steps_per_env
@@ -442,7 +457,7 @@ class DAgger:
                                        reset=self.ended_since_frame, type=types)
                 self.ended_since_frame = torch.zeros(n, dtype=torch.bool)
             state = self.policy.state
-            l_act = torch.mean((student_action - target) ** 2)
+            l_act = action_error(student_action, target, self.cfg.action_loss).mean()
             errors = estimate_errors(self.student, state, obs["heading"], teacher_obs[:, YAW_SLICE],
                                      scandots if weights.scan_weight > 0 else None, **self.raised)
             loss = loss + l_act + estimate_loss(self.student, errors, self.balance.frame_weights(types))
@@ -475,11 +490,11 @@ class DAgger:
         batch = self.actor_memory.sample(self.cfg.num_steps_per_env * self.env.num_envs)
         inputs = [batch["obs"]] * self.cfg.actor_teacher_inputs + [batch["own"]] * self.cfg.actor_own_inputs
         actions = self.student.actor_on(torch.cat(inputs)).reshape(len(inputs), *batch["label"].shape)
-        squared = (actions - batch["label"]) ** 2  # (inputs, B, actions)
+        error = action_error(actions, batch["label"], self.cfg.action_loss)  # (inputs, B, actions)
         if "sway" in batch:
-            loss = weighted_mean(squared.mean((0, 2)), sway_weights(batch["sway"], self.cfg.actor_obstacle_weight))
+            loss = weighted_mean(error.mean((0, 2)), sway_weights(batch["sway"], self.cfg.actor_obstacle_weight))
         else:
-            loss = torch.mean(squared)
+            loss = torch.mean(error)
         self._optimise(loss)
         return loss.item()
 
