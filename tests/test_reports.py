@@ -98,3 +98,27 @@ def test_a_sweeps_plot_labels_its_bars_by_the_swept_values_alone():
     assert swept_labels(jobs) == ["sensors.camera.pitch_deg=20", "sensors.camera.pitch_deg=25"]
     assert swept_labels(["neuron=if timestep=4", "neuron=lif timestep=8"]) == ["neuron=if timestep=4", "neuron=lif timestep=8"]
     assert swept_labels(jobs[:1]) == jobs[:1], "a lone job keeps its overrides"
+
+
+def test_crossings_keep_each_passages_least_clearance_and_place_a_failure_against_the_bars_front_edge():
+    from esparkour.reports.crossings import PassageLog, nearest_front_edge, summarise
+
+    log = PassageLog(robots=2, feet=1)
+    for over, clearance in (([True, False], [0.10, 0.0]), ([True, True], [0.05, 0.3]), ([True, True], [0.20, 0.1]),
+                            ([False, True], [0.0, 0.0])):
+        log.update(np.array(over)[:, None], np.array(clearance)[:, None])
+    assert log.closed == [[0.05]], "robot 0's passage ended at its least clearance; robot 1's is still open"
+    log.drop(np.array([1]))
+    log.update(np.array([[False], [False]]), np.zeros((2, 1)))
+    assert log.closed == [[0.05]], "a passage cut by a reset is no passage"
+
+    class Bar:  # a bar 0.2 m high from x = 1.0 to 1.2 m
+        def height(self, xy):
+            return np.where((xy[:, 0] >= 1.0) & (xy[:, 0] < 1.2), 0.2, 0.0)
+
+    edge = nearest_front_edge(Bar(), np.array([[0.9, 0.0], [1.3, 0.0], [5.0, 0.0]]), np.zeros(3))
+    assert edge[:2] == pytest.approx([-0.1, 0.3], abs=0.011) and np.isnan(edge[2])
+    summary = summarise([[0.1, -0.05, 0.0, 0.2]], {"fall": [0.1, 0.3, float("nan")]}, {"success": 1, "fall": 3, "time_out": 0})
+    assert summary["feet"]["FL"]["share_below_0.02"] == 0.5
+    assert summary["failures_by_base_x_less_edge_m"]["fall"] == {"-inf..-0.20": 0, "-0.20..+0.00": 0, "+0.00..+0.20": 1,
+                                                                  "+0.20..+0.45": 1, "+0.45..+inf": 0, "none within 1.5 m": 1}
