@@ -95,9 +95,9 @@ class DistillConfig:
     # a few steps of its approach, and the plain MSE over all steps let the actor under-react to the bars it estimates
     actor_obstacle_weight: float = 0.0
     # how an action misses its label, in the end-to-end step and the actor's steps: ``mse`` (the paper's L_action) or ``l1``.
-    # Why: where the student cannot tell whether the teacher jumps now, the MSE-best action is the mean of jumping and
-    # not, a half jump; the L1-best is each joint's median, the likelier of the two (the shipped student's feet clear
-    # level-3 bars by 0.04 m at the median against the teacher's 0.13 m; session 29)
+    # Why l1: where the student cannot tell whether the teacher jumps now, the MSE-best action is the mean of jumping and
+    # not, a half jump; the L1-best is each joint's median, the likelier of the two. Yet on two seeds its students
+    # jumped no higher over level-3 bars and cleared fewer (535 and 525 points against 653; session 29)
     action_loss: str = "mse"
     vision_updates: int = 2  # encoder + GRU steps per iteration on buffered camera frames (0: off)
     vision_batch: int = 64  # frames per such step, in vision_batch / vision_sequence windows
