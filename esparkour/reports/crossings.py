@@ -3,7 +3,7 @@
 Two things evaluate's success rate does not say (evaluate's world, one terrain type, the teacher or a student
 driving):
 
-* foot clearance: each time a foot passes over raised ground (ground ``RAISED`` m or more above where the episode
+* foot clearance: each time a foot passes over raised ground (ground ``RAISED_HEIGHT`` m or more above where the episode
   started: a hurdle's bar; on steps and stones the whole course rises, so the report suits hurdles), the least height
   of the foot's sole above that ground during the passage. A sole at 0 stands on the obstacle; below 0 it is against
   its face (the ground under the foot's centre is the top, the foot beside it). A policy that jumps lower than its
@@ -25,9 +25,9 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from esparkour.algorithms.raised_weight import RAISED_HEIGHT
 from esparkour.reports.tables import write_report
 
-RAISED = 0.08  # m above the track's start: raised ground (a bar, a step up)
 LEGS = ("FL", "FR", "RL", "RR")
 FAILURE_BINS = (-np.inf, -0.2, 0.0, 0.2, 0.45, np.inf)  # base x less the nearest front edge (m)
 
@@ -54,12 +54,12 @@ class PassageLog:
 
 
 def nearest_front_edge(heightmap, xy: np.ndarray, start_height: np.ndarray, reach: float = 1.5, step: float = 0.01) -> np.ndarray:
-    """Per point (N, 2), its x less the nearest x along the track (+x) where the ground rises to ``RAISED`` m above
+    """Per point (N, 2), its x less the nearest x along the track (+x) where the ground rises to ``RAISED_HEIGHT`` m above
     ``start_height`` (N,) within ``reach`` m; NaN where there is none."""
     offsets = np.arange(-reach, reach + step / 2, step)
     xs = xy[:, :1] + offsets[None]
     ground = heightmap.height(np.stack([xs, np.broadcast_to(xy[:, 1:2], xs.shape)], -1).reshape(-1, 2)).reshape(xs.shape)
-    raised = ground - start_height[:, None] >= RAISED
+    raised = ground - start_height[:, None] >= RAISED_HEIGHT
     rises = raised[:, 1:] & ~raised[:, :-1]
     distance = np.where(rises, xy[:, :1] - xs[:, 1:], np.nan)
     nearest = np.argmin(np.where(rises, np.abs(distance), np.inf), 1)
@@ -123,7 +123,7 @@ def main(argv: list[str] | None = None) -> dict:
             obs, _, _, extras = env.step(policy(obs))
             feet = env.state.foot_pos
             ground = heightmap.height(feet[..., :2].reshape(-1, 2)).reshape(feet.shape[:2])
-            log.update(ground - start[:, None] >= RAISED, feet[..., 2] - radius - ground)
+            log.update(ground - start[:, None] >= RAISED_HEIGHT, feet[..., 2] - radius - ground)
             end = extras.get("episode_end")
             if end is None:
                 continue

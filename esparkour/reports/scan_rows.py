@@ -6,8 +6,7 @@ Two questions evaluate's per-terrain errors cannot answer (the scan is 12 rows o
 * reliance (the teacher driving): how much the teacher's actions move (MSE) when one row is replaced by
   its mean over the visited states, i.e. which rows a student must get right;
 * estimates (a student driving): per row, the MSE of the scandot estimate its actor sees, the truth's
-  variance (the MSE of a constant guess) and their correlation, i.e. where its estimate fails.
-
+  variance (the MSE of a constant guess) and their correlation, i.e. where its estimate fails;
 * the raised edge (a student driving): the truth and the estimate row by row about the nearest edge of raised
   ground ahead (a hurdle's bar, a step up), averaged over the frames that have one at a given row, for the
   estimate the actor sees (the scan memory's) and the network's own from the last frame: whether a bar is read
@@ -29,6 +28,7 @@ from typing import Callable
 import numpy as np
 import torch
 
+from esparkour.algorithms.raised_weight import RAISED_HEIGHT
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.reports.tables import write_report
 
@@ -83,7 +83,7 @@ def row_errors(truth: np.ndarray, estimate: np.ndarray, rows: int) -> dict[str, 
     return {"mse": mse.tolist(), "bias": bias.tolist(), "truth_variance": variance.tolist(), "correlation": corr}
 
 
-def raised_edge_profile(truth: np.ndarray, estimate: np.ndarray, rows: int, raised: float = 0.08, clear: float = 0.02,
+def raised_edge_profile(truth: np.ndarray, estimate: np.ndarray, rows: int, raised: float = RAISED_HEIGHT, clear: float = 0.02,
                         reach: int = 3, min_frames: int = 20) -> dict[int, dict]:
     """Truth and estimate (B, rows * columns) row by row about the nearest edge of raised ground, per edge row.
 
