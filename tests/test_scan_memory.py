@@ -93,6 +93,10 @@ def test_an_evaluation_may_change_a_students_memory_keys_but_not_past_their_rang
     loaded, payload = load_student(path, memory={"memory_decay": 0.8, "memory_frames": 7})
     assert (loaded.cfg.memory_decay, loaded.cfg.memory_frames, loaded.cfg.hidden) == (0.8, 7, 16)
     assert payload["infos"]["student"]["memory_frames"] == 7, "the results' config says what ran"
+    from esparkour.stages.evaluate import memory_overrides
+
+    ev = compose_stage("evaluate", ["evaluate.student_memory.memory_decay=0.7"]).evaluate
+    assert memory_overrides(ev) == {"memory_decay": 0.7}, "only the keys set, so the others stay the checkpoint's"
     for overrides, needle in ([f"checkpoint={path}", "evaluate.policy=student", "evaluate.student_memory.memory_decay=1.5"], "memory_decay=1.5"),\
             ([f"checkpoint={path}", "evaluate.student_memory.memory_frames=3"], "has no scan memory"):
         with pytest.raises(UserError, match=needle):

@@ -16,7 +16,7 @@ Both run in evaluate's world (``evaluate.level``, ``evaluate.terrain_seed``) on 
 rows' share of scandots out of the camera's view. Writes ``scan_rows.md`` and ``scan_rows.json`` to
 ``--out``; the last line printed is the JSON.
 
-    python -m esparkour.reports.scan_rows --terrain gap [--student PATH] [--teacher PATH] [--level 3] [--steps 400] [overrides]
+    python -m esparkour.reports.scan_rows --terrain gap [--student PATH [--oracle yaw_view_scandots]] [--teacher PATH] [--level 3] [--steps 400] [overrides]
 """
 
 from __future__ import annotations
@@ -121,13 +121,13 @@ def _profile_lines(title: str, profile: dict[int, dict], xs: np.ndarray, reach: 
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from esparkour.algorithms.distillation import StudentPolicy, scandots_in_view
+    from esparkour.algorithms.distillation import ORACLES, StudentPolicy, scandots_in_view
     from esparkour.algorithms.teacher import load_teacher_policy
     from esparkour.envs.factory import make_env
     from esparkour.policies.student import load_student
     from esparkour.stages.common import DEFAULT_TEACHER
     from esparkour.stages.distill import as_distilled, student_sensors
-    from esparkour.stages.evaluate import evaluation_config
+    from esparkour.stages.evaluate import evaluation_config, memory_overrides
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--terrain", default="gap")
@@ -135,8 +135,11 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("--steps", type=int, default=400, help="policy steps of 32 robots")
     p.add_argument("--teacher", default=str(DEFAULT_TEACHER))
     p.add_argument("--student", default=None, help="a student checkpoint: also report its estimates")
+    p.add_argument("--oracle", default="none", choices=ORACLES, help="the student drives with this evaluate.student_oracle "
+                   "(yaw_view_scandots: its memory stores the true scandots in view)")
     p.add_argument("--out", default=".")
-    p.add_argument("overrides", nargs="*", help="Hydra overrides of the evaluate config (sensors.camera.pitch_deg=30 ...)")
+    p.add_argument("overrides", nargs="*", help="Hydra overrides of the evaluate config (sensors.camera.pitch_deg=30, "
+                   "evaluate.student_memory.memory_decay=0.7 ...)")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
     cfg = _config(args.terrain, args.level, ["threads=1", "sim.nthread=1", *args.overrides])
@@ -150,14 +153,14 @@ def main(argv: list[str] | None = None) -> dict:
               "row_unseen_share": unseen.round(3).tolist(),
               "teacher": args.teacher, "teacher_reliance": row_reliance(teacher, _rollout(env, teacher, args.steps)[0], rows)}
     if args.student:
-        student, payload = load_student(args.student)
+        student, payload = load_student(args.student, memory=memory_overrides(cfg.evaluate))
         env = make_env(evaluation_config(as_distilled(cfg, payload)), num_envs=32)
-        policy = StudentPolicy(student, env)
+        policy = StudentPolicy(student, env, oracle=args.oracle)
         env.step_hooks.append(policy.after_step)
         truth, read = _rollout(env, policy, args.steps, {"memory": lambda: student.scan(policy.state),
                                                            "network": lambda: policy.state["latent"]})
         truth = student.privileged_target(torch.from_numpy(truth)).numpy()[:, PROPRIO_DIM:]  # scored on what it is asked to estimate
-        result.update(student=args.student, student_rows=row_errors(truth, read["memory"], rows),
+        result.update(student=args.student, oracle=args.oracle, student_rows=row_errors(truth, read["memory"], rows),
                       raised_edge={name: raised_edge_profile(truth, values, rows, reach=EDGE_REACH) for name, values in read.items()})
     lines = [f"# Scandot rows: {args.terrain}, level {args.level}, {args.steps} steps x 32 robots", "",
              "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | bias (m) | truth variance | correlation |" if args.student else ""),

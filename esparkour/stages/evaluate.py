@@ -53,6 +53,11 @@ def evaluation_config(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
+def memory_overrides(ev: DictConfig) -> dict:
+    """The scan-memory keys ``evaluate.student_memory`` sets (those left None keep the checkpoint's)."""
+    return {k: v for k, v in OmegaConf.to_container(ev.student_memory).items() if v is not None}
+
+
 def camera_differences(payload: dict, camera: DictConfig) -> list[str]:
     """The ``sensors.camera`` keys this run sets apart from the camera a student was distilled with, as ``key=now
     (distilled: then)``. Why: the run's config, not the checkpoint, builds the camera, and where it points decides what
@@ -134,7 +139,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     if ev.student_actor == "teacher" and ev.policy != "student":
         raise UserError("evaluate.student_actor=teacher hands the teacher a student's estimates: it needs evaluate.policy=student")
     teacher = required_teacher(cfg) if ev.student_actor == "teacher" else None
-    memory = {k: v for k, v in OmegaConf.to_container(ev.student_memory).items() if v is not None}
+    memory = memory_overrides(ev)
     if memory and ev.policy != "student":
         raise UserError(f"evaluate.student_memory sets {', '.join(memory)}, but evaluate.policy={ev.policy} has no scan memory")
     student = payload = None
