@@ -80,14 +80,11 @@ def summarise(passages: list[list[float]], failures: dict[str, list[float]], out
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from esparkour.algorithms.distillation import StudentPolicy
     from esparkour.algorithms.teacher import load_teacher_policy
-    from esparkour.config import compose_stage
     from esparkour.envs.factory import make_env
     from esparkour.policies.student import load_student
     from esparkour.stages.common import DEFAULT_TEACHER
-    from esparkour.stages.distill import as_distilled, student_sensors
-    from esparkour.stages.evaluate import evaluation_config
+    from esparkour.stages.evaluate import drive_student, evaluation_config, one_terrain_config
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--student", default=None, help="a student checkpoint (default: the teacher drives)")
@@ -100,13 +97,9 @@ def main(argv: list[str] | None = None) -> dict:
     p.add_argument("overrides", nargs="*", help="Hydra overrides of the evaluate config")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
-    cfg = compose_stage("evaluate", [f"terrain.types=[{args.terrain}]", f"evaluate.level={args.level}", "threads=1", "sim.nthread=1",
-                                     *args.overrides])
+    cfg = one_terrain_config(args.terrain, args.level, ["threads=1", "sim.nthread=1", *args.overrides])
     if args.student:
-        student, payload = load_student(args.student)
-        env = make_env(evaluation_config(as_distilled(student_sensors(cfg), payload)), num_envs=args.robots)
-        policy = StudentPolicy(student, env)
-        env.step_hooks.append(policy.after_step)
+        env, policy = drive_student(cfg, *load_student(args.student), args.robots)
     else:
         env = make_env(evaluation_config(cfg), num_envs=args.robots)
         policy, _ = load_teacher_policy(args.teacher, {k: int(v.shape[1]) for k, v in env.get_observations().items()}, env.num_actions)

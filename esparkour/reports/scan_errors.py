@@ -59,14 +59,11 @@ def type_summary(model: ScanErrorModel, truth: np.ndarray, estimate: np.ndarray,
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from esparkour.algorithms.distillation import StudentPolicy
     from esparkour.config import compose_stage
-    from esparkour.envs.factory import make_env
     from esparkour.errors import UserError
     from esparkour.policies.student import load_student
     from esparkour.stages.common import DEFAULT_STUDENT
-    from esparkour.stages.distill import as_distilled
-    from esparkour.stages.evaluate import evaluation_config
+    from esparkour.stages.evaluate import drive_student
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--student", default=str(DEFAULT_STUDENT))
@@ -87,10 +84,7 @@ def main(argv: list[str] | None = None) -> dict:
         started = time.perf_counter()
         cfg = compose_stage("evaluate", ["threads=1", "sim.nthread=1", f"evaluate.level={level}", f"evaluate.episodes={args.robots}",
                                          f"evaluate.terrain_seed={args.terrain_seed}", *args.override])
-        cfg = evaluation_config(as_distilled(cfg, payload))
-        env = make_env(cfg, num_envs=args.robots * len(cfg.terrain.types))
-        policy = StudentPolicy(student, env)
-        env.step_hooks.append(policy.after_step)
+        env, policy = drive_student(cfg, student, payload, args.robots * len(cfg.terrain.types))
         t, e, f = record_estimates(env, policy, student, args.steps)
         truths.append(t), estimates.append(e), fresh.append(f)
         kinds.append(np.asarray(env.layout.types)[env.curriculum.col])  # evaluation keeps each robot on its type

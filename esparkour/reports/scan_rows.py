@@ -35,12 +35,6 @@ from esparkour.reports.tables import write_report
 EDGE_REACH = 3  # rows either side of a raised edge in its profile
 
 
-def _config(terrain: str, level: int, overrides: list[str]):
-    from esparkour.config import compose_stage
-
-    return compose_stage("evaluate", [f"terrain.types=[{terrain}]", f"evaluate.level={level}", *overrides])
-
-
 def _rollout(env, policy, steps: int, estimates: dict[str, Callable[[], torch.Tensor]] | None = None
              ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """The teacher's observations (steps * N, 185) along a rollout, and each named estimate read after every action."""
@@ -121,13 +115,13 @@ def _profile_lines(title: str, profile: dict[int, dict], xs: np.ndarray, reach: 
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from esparkour.algorithms.distillation import ORACLES, StudentPolicy, scandots_in_view
+    from esparkour.algorithms.distillation import ORACLES, scandots_in_view
     from esparkour.algorithms.teacher import load_teacher_policy
     from esparkour.envs.factory import make_env
     from esparkour.policies.student import load_student
     from esparkour.stages.common import DEFAULT_TEACHER
-    from esparkour.stages.distill import as_distilled, student_sensors
-    from esparkour.stages.evaluate import evaluation_config, memory_overrides
+    from esparkour.stages.distill import student_sensors
+    from esparkour.stages.evaluate import drive_student, evaluation_config, memory_overrides, one_terrain_config
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--terrain", default="gap")
@@ -142,7 +136,7 @@ def main(argv: list[str] | None = None) -> dict:
                    "evaluate.student_memory.memory_decay=0.7 ...)")
     args = p.parse_args(argv)
     torch.set_num_threads(1)
-    cfg = _config(args.terrain, args.level, ["threads=1", "sim.nthread=1", *args.overrides])
+    cfg = one_terrain_config(args.terrain, args.level, ["threads=1", "sim.nthread=1", *args.overrides])
     rows = int(cfg.env.observations.scandot_x[2])
     env = make_env(evaluation_config(student_sensors(cfg)), num_envs=32)
     obs = env.get_observations()
@@ -154,9 +148,7 @@ def main(argv: list[str] | None = None) -> dict:
               "teacher": args.teacher, "teacher_reliance": row_reliance(teacher, _rollout(env, teacher, args.steps)[0], rows)}
     if args.student:
         student, payload = load_student(args.student, memory=memory_overrides(cfg.evaluate))
-        env = make_env(evaluation_config(as_distilled(cfg, payload)), num_envs=32)
-        policy = StudentPolicy(student, env, oracle=args.oracle)
-        env.step_hooks.append(policy.after_step)
+        env, policy = drive_student(cfg, student, payload, 32, args.oracle)
         truth, read = _rollout(env, policy, args.steps, {"memory": lambda: student.scan(policy.state),
                                                            "network": lambda: policy.state["latent"]})
         truth = student.privileged_target(torch.from_numpy(truth)).numpy()[:, PROPRIO_DIM:]  # scored on what it is asked to estimate

@@ -47,12 +47,9 @@ def ridge_probe(train_x: np.ndarray, train_y: np.ndarray, test_x: np.ndarray, te
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from esparkour.algorithms.distillation import StudentPolicy
     from esparkour.config import compose_stage
-    from esparkour.envs.factory import make_env
     from esparkour.policies.student import load_student
-    from esparkour.stages.distill import as_distilled, student_sensors
-    from esparkour.stages.evaluate import evaluation_config
+    from esparkour.stages.evaluate import drive_student
 
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--student", required=True, help="a student checkpoint")
@@ -66,11 +63,8 @@ def main(argv: list[str] | None = None) -> dict:
         raise SystemExit("state_probe: choose --robots 8 or more and --settle below --steps")
     torch.set_num_threads(1)
     cfg = compose_stage("evaluate", ["threads=1", "sim.nthread=1", *args.overrides])
-    student, payload = load_student(args.student)
-    env = make_env(evaluation_config(as_distilled(student_sensors(cfg), payload)), num_envs=args.robots)
+    env, policy = drive_student(cfg, *load_student(args.student), args.robots)
     camera = env.sensors.cfg.camera
-    policy = StudentPolicy(student, env)
-    env.step_hooks.append(policy.after_step)
     obs = env.get_observations()
     states, offsets = [], []
     with torch.no_grad():

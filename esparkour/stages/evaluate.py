@@ -53,6 +53,22 @@ def evaluation_config(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
+def one_terrain_config(terrain: str, level: int, overrides: list[str]) -> DictConfig:
+    """The evaluate config on one terrain type at one level: the world a diagnostic report drives."""
+    from esparkour.config import compose_stage
+
+    return compose_stage("evaluate", [f"terrain.types=[{terrain}]", f"evaluate.level={level}", *overrides])
+
+
+def drive_student(cfg: DictConfig, student, payload: dict, num_envs: int, oracle: str = "none") -> tuple:
+    """Evaluate's world for a loaded student (``cfg`` with the student's own keys and sensor) and the student driving
+    it, its memory reset at every episode end: (env, policy)."""
+    env = make_env(evaluation_config(as_distilled(cfg, payload)), num_envs=num_envs)
+    policy = StudentPolicy(student, env, oracle=oracle)
+    env.step_hooks.append(policy.after_step)
+    return env, policy
+
+
 def memory_overrides(ev: DictConfig) -> dict:
     """The scan-memory keys ``evaluate.student_memory`` sets (those left None keep the checkpoint's)."""
     return {k: v for k, v in OmegaConf.to_container(ev.student_memory).items() if v is not None}
