@@ -68,6 +68,36 @@ def test_with_a_decay_a_point_k_frames_old_weighs_decay_to_the_k_in_the_mean():
     assert math.isclose(float(estimate[0, 0]), (1.0 * 0.6 + 0.5 * 0.0 + 0.25 * 0.3) / 1.75, rel_tol=1e-5)
 
 
+def test_a_point_weighs_its_confidence_and_a_student_learns_its_confidence_from_the_memorys_scan_loss():
+    memory = scan_memory.initial_memory(1, points_per_frame=1, frames=2)
+    for value, confidence in ((0.0, 3.0), (0.4, 1.0)):  # the same spot seen twice: trusted, then not
+        memory = scan_memory.write(memory, torch.tensor([[0.0, 0.0]]), torch.tensor([[value]]), confidence=torch.tensor([[confidence]]))
+    grid = scan_memory.ScanGrid.of(torch.tensor([[0.0, 0.0], [0.6, 0.0]]))
+    estimate = scan_memory.read(memory, grid, torch.zeros(1, 2), radius=0.05, prior_weight=1e-6)
+    assert math.isclose(float(estimate[0, 0]), (3.0 * 0.0 + 1.0 * 0.4) / 4.0, rel_tol=1e-5)
+
+    def student(confidence: bool) -> Student:
+        torch.manual_seed(0)
+        cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_confidence=confidence)
+        s = Student(cfg, NeuronConfig(), 1)
+        s.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([False, True, True]))
+        return s
+
+    plain, weighed = student(False), student(True)
+    torch.manual_seed(1)
+    frames = torch.rand(2, 2, 58 * 87)
+    states = [s.initial_state(2) for s in (plain, weighed)]
+    for frame in frames:  # two frames, the robot 0.3 m on between them: the middle cell is seen from two places
+        states = [s.move(s.see(frame, torch.zeros(2, 53), torch.zeros(2, 1), st), torch.tensor([[0.3, 0.0, 0.0]] * 2), torch.zeros(2, 1))
+                  for s, st in zip((plain, weighed), states)]
+    assert torch.allclose(plain.scan(states[0]), weighed.scan(states[1])), "a new confidence head starts as the plain memory"
+    (weighed.scan(states[1]) ** 2).sum().backward()
+    assert weighed.confidence_head.weight.grad.abs().sum() > 0, "the memory's scan loss reaches the confidence head"
+    assert set(weighed.heads()) == {"vision_head", "confidence_head"} and set(plain.heads()) == {"vision_head"}
+    with pytest.raises(ValueError, match="scan_confidence=true.*needs student.scan_memory=true"):
+        Student(StudentConfig(scan_confidence=True, scan_memory=False), NeuronConfig(), 1)
+
+
 def test_a_gain_scales_each_frames_estimates_about_their_median_before_the_memory_stores_them():
     values = torch.tensor([[0.0, 0.1, -0.2], [0.5, 0.4, 0.45]])  # a bar, read low; a pit's edge
     assert torch.allclose(scan_memory.amplify(values, 2.0), torch.tensor([[0.0, 0.2, -0.4], [0.55, 0.35, 0.45]]))

@@ -43,12 +43,30 @@ def load_checkpoint(path: str | Path, kind: str | None, required: tuple[str, ...
     return payload
 
 
-def load_weights(module: torch.nn.Module, state: dict, path: str | Path, what: str) -> None:
-    """load_state_dict, turning a shape mismatch into a UserError that names the file."""
+def load_weights(module: torch.nn.Module, state: dict, path: str | Path, what: str, new: tuple[str, ...] = ()) -> None:
+    """load_state_dict, turning a shape mismatch into a UserError that names the file. Weights under the prefixes ``new``
+    (a head the checkpoint predates) may be missing from it, and keep their initial values."""
     try:
-        module.load_state_dict(state)
+        missing, unexpected = module.load_state_dict(state, strict=not new)
     except RuntimeError as err:
         raise UserError(f"checkpoint {path}: {what} weights do not fit ({str(err).splitlines()[0]})") from err
+    stray = [k for k in missing if not k.startswith(new)] + list(unexpected)
+    if new and stray:
+        raise UserError(f"checkpoint {path}: {what} weights do not fit (missing or unexpected: {', '.join(stray[:5])})")
+
+
+def grow_optimizer_state(state: dict, module: torch.nn.Module, new: tuple[str, ...]) -> dict:
+    """An optimiser state saved before ``module``'s parameters under the prefixes ``new`` existed: the same state, its one
+    parameter group listing them too, with no moments yet (Adam starts them as it starts any). They must come after all
+    the others, as a head registered last does."""
+    names = [name for name, _ in module.named_parameters()]
+    added = [i for i, name in enumerate(names) if name.startswith(new)]
+    if not added:
+        return state
+    if added != list(range(len(names) - len(added), len(names))) or len(state["param_groups"]) != 1:
+        raise ValueError(f"new parameters {new} must follow every other, in one parameter group")
+    group = state["param_groups"][0]
+    return {**state, "param_groups": [{**group, "params": list(group["params"]) + added}]}
 
 
 def check_match(path: str | Path, saved: dict[str, Any], current: dict[str, Any]) -> None:

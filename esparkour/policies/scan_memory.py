@@ -16,6 +16,8 @@ elevation map does on a real robot:
   costs O(points), not O(points x scandots): the kernel is narrower than the scandots' spacing, so a point
   adds next to nothing to any other scandot.
 
+A point may weigh more or less than 1 (its ``confidence``, which the student learns: ``student.scan_confidence``), so
+that a cell seen from several places keeps the views that placed it best rather than their plain mean.
 The points are a ring of the last ``frames`` frames (the oldest dropped first). With ``decay`` < 1 a point's weight
 shrinks by that factor at every new frame: the odometry's error grows with the distance moved since a point was
 stored, so recent points are the better placed. Everything is batched over
@@ -63,13 +65,16 @@ def initial_memory(batch: int, points_per_frame: int, frames: int) -> dict[str, 
             "memory_weight": torch.zeros(batch, size)}  # 0: an empty slot, 1: a stored point
 
 
-def write(memory: dict, points: torch.Tensor, values: torch.Tensor, decay: float = 1.0) -> dict:
-    """Store one frame: ``points`` (V, 2) where the in-view scandots lie now, ``values`` (B, V) their estimates. The
-    points already stored keep ``decay`` of their weight, so a point ``k`` frames old weighs ``decay ** k``."""
+def write(memory: dict, points: torch.Tensor, values: torch.Tensor, decay: float = 1.0,
+          confidence: torch.Tensor | None = None) -> dict:
+    """Store one frame: ``points`` (V, 2) where the in-view scandots lie now, ``values`` (B, V) their estimates, each
+    weighing ``confidence`` (B, V; None: 1). The points already stored keep ``decay`` of their weight, so a point ``k``
+    frames old weighs ``decay ** k`` times its confidence."""
     b, v = values.shape
+    weight = torch.ones(b, v) if confidence is None else confidence
     return {"memory_points": torch.cat([points.expand(b, v, 2), memory["memory_points"][:, :-v]], 1),
             "memory_values": torch.cat([values, memory["memory_values"][:, :-v]], 1),
-            "memory_weight": torch.cat([torch.ones(b, v), decay * memory["memory_weight"][:, :-v]], 1)}
+            "memory_weight": torch.cat([weight, decay * memory["memory_weight"][:, :-v]], 1)}
 
 
 def amplify(values: torch.Tensor, gain: float, raised_only: bool = False) -> torch.Tensor:

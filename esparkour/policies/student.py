@@ -76,6 +76,12 @@ class StudentConfig:
     # its camera never sees a gap's floor, and deeper truths, 84 % of the in-view scandots' variance, were what its
     # estimate could not fit (``algorithms.vision_pretraining``)
     scan_ceiling: float = 1.0
+    # the head also estimates how much each in-view estimate should weigh in the scan memory (``confidence``), trained
+    # through the memory's scan loss. Why: a bar is read sharp from some places and blurred or low from others (the
+    # network's bar peaks from 0.6-0.9 m ahead, README "Where a student loses its obstacles"), and the plain memory
+    # averages every view of a cell alike. It starts at weight 1 (the plain memory), so DAgger may add it to a checkpoint
+    # saved without it (``new_heads``)
+    scan_confidence: bool = False
 
 
 def stack_frames(frame: torch.Tensor, past: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -103,6 +109,17 @@ MEMORY_KEYS = tuple(f.name for f in fields(StudentConfig) if f.name.startswith("
 def memory_changes(saved: dict, current: dict) -> dict[str, tuple]:
     """The ``MEMORY_KEYS`` whose value differs between student configs ``saved`` and ``current``: {key: (saved, current)}."""
     return {k: (saved.get(k), current[k]) for k in MEMORY_KEYS if saved.get(k) != current[k]}
+
+
+# student keys that add a head which starts where the student without it stands, each with its weights' prefix: DAgger
+# may turn one on over a checkpoint saved without it
+HEAD_KEYS = {"scan_confidence": "confidence_head."}
+CONFIDENCE_RANGE = 3.0  # a stored point weighs exp(+-3) at most: 0.05-20 times the plain memory's
+
+
+def new_heads(saved: dict, current: dict) -> list[str]:
+    """The ``HEAD_KEYS`` on in student config ``current`` and off in the checkpoint's ``saved``: heads to start new."""
+    return [k for k in HEAD_KEYS if current[k] and not saved.get(k)]
 
 
 def _actor(inp: int, hidden: list[int], out: int, neuron: NeuronConfig | None) -> nn.Sequential:
@@ -147,6 +164,13 @@ class Student(nn.Module):
         self.gru = nn.GRU(cfg.feature_dim + PROPRIO_DIM + int(cfg.heading), cfg.hidden)
         self.vision_head = nn.Linear(cfg.hidden, cfg.latent_dim + 2)
         self.actor = _actor(PROPRIO_DIM + cfg.latent_dim, list(cfg.actor_hidden), num_actions, spiking_neuron)
+        if cfg.scan_confidence:
+            if not cfg.scan_memory:
+                raise ValueError("student.scan_confidence=true weighs the scan memory's points: it needs student.scan_memory=true")
+            # registered last, so its parameters follow every other's (``grow_optimizer_state``); zero: every point weighs 1
+            self.confidence_head = nn.Linear(cfg.hidden, cfg.latent_dim)
+            nn.init.zeros_(self.confidence_head.weight)
+            nn.init.zeros_(self.confidence_head.bias)
         self.scan_points: torch.Tensor | None = None  # (K, 2) where the scandots lie, set by ``set_scan_geometry``
         self.scan_in_view: torch.Tensor | None = None  # (K,) those the camera sees
         self.scan_grid: scan_memory.ScanGrid | None = None  # their grid, which the memory reads into
@@ -221,10 +245,23 @@ class Student(nn.Module):
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
             values = stored[:, self.scan_in_view] if stored is not None else \
                 scan_memory.amplify(seen["latent"][:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
+            confidence = self.confidence(out[0])[:, self.scan_in_view] if self.cfg.scan_confidence and stored is None else None
             memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view], values,
-                                       self.cfg.memory_decay)
+                                       self.cfg.memory_decay, confidence)
             seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
         return seen
+
+    def confidence(self, gru_out: torch.Tensor) -> torch.Tensor:
+        """(B, K) how much each scandot's estimate from this frame weighs in the memory: exp of the head's output, bounded
+        smoothly to exp(+-CONFIDENCE_RANGE)."""
+        z = self.confidence_head(gru_out)
+        return torch.exp(CONFIDENCE_RANGE * torch.tanh(z / CONFIDENCE_RANGE))
+
+    def heads(self) -> nn.ModuleDict:
+        """The layers after the GRU that read its state (the energy report's fusion): the vision head, and the confidence
+        head where the student has one."""
+        return nn.ModuleDict({"vision_head": self.vision_head,
+                              **({"confidence_head": self.confidence_head} if self.cfg.scan_confidence else {})})
 
     def move(self, state: dict, displacement: torch.Tensor, heading: torch.Tensor) -> dict:
         """The robot moved by ``displacement`` (B, 3) in its yaw-aligned frame since the last step and now has ``heading``
@@ -284,7 +321,7 @@ RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume n
 
 # the value of each student key for students distilled before the key existed
 LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0, "memory_decay": 1.0,
-                   "frame_stack": 1, "memory_gain": 1.0, "memory_gain_raised_only": False}
+                   "frame_stack": 1, "memory_gain": 1.0, "memory_gain_raised_only": False, "scan_confidence": False}
 
 
 def with_legacy_defaults(infos: dict) -> dict:

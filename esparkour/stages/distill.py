@@ -22,13 +22,13 @@ import torch
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from esparkour.algorithms.actor_pretraining import pretrain_actor
-from esparkour.algorithms.checkpoint import check_match, load_checkpoint, save_atomic
+from esparkour.algorithms.checkpoint import check_match, grow_optimizer_state, load_checkpoint, load_weights, save_atomic
 from esparkour.algorithms.distillation import DAgger, DistillConfig
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.algorithms.weight_average import average_checkpoints
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
-from esparkour.policies.student import KIND, RESUME_REQUIRED, Student, memory_changes, with_legacy_defaults
+from esparkour.policies.student import HEAD_KEYS, KIND, RESUME_REQUIRED, Student, memory_changes, new_heads, with_legacy_defaults
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
@@ -130,12 +130,17 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     if payload is not None:
         saved = with_legacy_defaults(payload["infos"])
         changed = memory_changes(saved["student"], signature["student"])  # the memory is geometry: it may change
-        check_match(resume, {**saved, "student": {**saved["student"], **{k: now for k, (_, now) in changed.items()}}}, signature)
+        grown = new_heads(saved["student"], signature["student"])  # and a head may be added
+        allowed = {**{k: now for k, (_, now) in changed.items()}, **{k: True for k in grown}}
+        check_match(resume, {**saved, "student": {**saved["student"], **allowed}}, signature)
         if changed:
             print("[distill] the scan memory differs from the checkpoint's: " +
                   ", ".join(f"student.{k}={now} (checkpoint: {was})" for k, (was, now) in changed.items()), flush=True)
-        student.load_state_dict(payload["student_state_dict"])
-        dagger.optimizer.load_state_dict(payload["optimizer_state_dict"])
+        if grown:
+            print("[distill] new heads, which the checkpoint has not: " + ", ".join(f"student.{k}=true" for k in grown), flush=True)
+        prefixes = tuple(HEAD_KEYS[k] for k in grown)
+        load_weights(student, payload["student_state_dict"], resume, "student", prefixes)
+        dagger.optimizer.load_state_dict(grow_optimizer_state(payload["optimizer_state_dict"], student, prefixes))
         for group in dagger.optimizer.param_groups:  # the config's rate, not the one the checkpoint was saved with
             group["lr"] = dcfg.learning_rate
         dagger.iteration = int(payload["iter"]) + 1

@@ -36,7 +36,7 @@ def _gru_macs(gru: torch.nn.GRU) -> int:
 
 
 def measure(student: Student, env, steps: int) -> dict[str, list]:
-    counters = {"encoder": OpCounter(student.encoder), "fusion": OpCounter(student.vision_head), "actor": OpCounter(student.actor)}
+    counters = {"encoder": OpCounter(student.encoder), "fusion": OpCounter(student.heads()), "actor": OpCounter(student.actor)}
     policy = StudentPolicy(student, env)
     env.step_hooks.append(policy.after_step)
     obs = env.get_observations()
