@@ -41,6 +41,32 @@ def test_the_raised_edge_profile_shows_a_bar_read_half_as_high_one_row_too_far()
     assert near_edge[6]["truth"][-1] is None, "rows beyond the scan have no height"
 
 
+def test_the_confidence_rows_average_log_weights_where_they_were_stored_and_where_the_row_is_raised():
+    from esparkour.policies.student import Student, StudentConfig
+    from esparkour.reports.scan_rows import newest_confidence, row_confidence
+    from esparkour.snn.neurons import NeuronConfig
+
+    rows, columns, frames = 3, 2, 4
+    truth = np.zeros((frames, rows, columns), np.float32)
+    truth[:2, 2] = -0.2  # row 2 stands on a bar in the first two frames
+    confidence = np.full((frames, rows, columns), np.nan, np.float32)  # row 0 never in view
+    confidence[:, 1], confidence[:, 2] = 1.0, np.e
+    confidence[:2, 2] = np.e ** 2  # the bar's views trusted more
+    rowed = row_confidence(truth.reshape(frames, -1), confidence.reshape(frames, -1), rows)
+    assert rowed["all"][0] is None and rowed["all"][1] == pytest.approx(0.0) and rowed["all"][2] == pytest.approx(1.5)
+    assert rowed["raised"] == [None, None, pytest.approx(2.0)]
+    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_confidence=True)
+    student = Student(cfg, NeuronConfig(), 1)
+    student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([False, True, True]))
+    state = student.initial_state(2)
+    assert torch.isnan(newest_confidence(student, state)).all(), "no frame stored yet"
+    with torch.no_grad():
+        state = Student.reset_state(student.see(torch.rand(2, 58 * 87), torch.zeros(2, 53), torch.zeros(2, 1), state), torch.tensor([True, False]))
+    newest = newest_confidence(student, state)
+    assert torch.isnan(newest[0]).all() and torch.isnan(newest[1, 0]) and torch.equal(newest[1, 1:], torch.ones(2)), \
+        "a new head weighs 1, out of view and after a reset nothing"
+
+
 def test_the_state_probe_recovers_an_offset_a_state_encodes_and_scores_noise_as_unknown():
     from esparkour.reports.state_probe import ridge_probe
 

@@ -10,7 +10,10 @@ Two questions evaluate's per-terrain errors cannot answer (the scan is 12 rows o
 * the raised edge (a student driving): the truth and the estimate row by row about the nearest edge of raised
   ground ahead (a hurdle's bar, a step up), averaged over the frames that have one at a given row, for the
   estimate the actor sees (the scan memory's) and the network's own from the last frame: whether a bar is read
-  too low, too wide or out of place.
+  too low, too wide or out of place;
+* the confidence (a student with ``student.scan_confidence``): per row in view, the mean log weight its newest frame's
+  estimates carry in the scan memory, over all frames and over those where the row stands on raised ground: which views
+  of the ground the memory trusts.
 
 Both run in evaluate's world (``evaluate.level``, ``evaluate.terrain_seed``) on one terrain type, and mark the
 rows' share of scandots out of the camera's view. Writes ``scan_rows.md`` and ``scan_rows.json`` to
@@ -103,6 +106,27 @@ def raised_edge_profile(truth: np.ndarray, estimate: np.ndarray, rows: int, rais
     return out
 
 
+def row_confidence(truth: np.ndarray, confidence: np.ndarray, rows: int, raised: float = RAISED_HEIGHT) -> dict[str, list]:
+    """Per row, the mean log of ``confidence`` (B, rows * columns; NaN where no estimate was stored, as out of view or
+    before a reset's first frame) over all frames, and over the frames where the row stands at least ``raised`` m above
+    the frame's median (``raised_edge_profile``'s heights); None where a row has none."""
+    t = np.median(truth.reshape(len(truth), rows, -1), 2)
+    up = (np.median(t, 1, keepdims=True) - t) >= raised
+    log = np.log(confidence.reshape(len(confidence), rows, -1))
+    mean = lambda values: None if np.isnan(values).all() else float(np.nanmean(values))  # noqa: E731
+    return {"all": [mean(log[:, r]) for r in range(rows)], "raised": [mean(log[up[:, r], r]) for r in range(rows)]}
+
+
+def newest_confidence(student, state: dict) -> torch.Tensor:
+    """(B, K) the weight the scan memory gave the scandots in view at the newest frame (NaN out of view, and where a
+    reset left no frame yet)."""
+    view = student.scan_in_view
+    newest = state["memory_weight"][:, :int(view.sum())]
+    full = torch.full((len(newest), len(view)), float("nan"))
+    full[:, view] = torch.where(newest > 0, newest, torch.tensor(float("nan")))
+    return full
+
+
 def _profile_lines(title: str, profile: dict[int, dict], xs: np.ndarray, reach: int) -> list[str]:
     offsets = range(-reach, reach + 1)
     cell = lambda a, b: "" if a is None else f"{a:.3f} / {b:.3f}"  # noqa: E731
@@ -149,11 +173,15 @@ def main(argv: list[str] | None = None) -> dict:
     if args.student:
         student, payload = load_student(args.student, memory=memory_overrides(cfg.evaluate))
         env, policy = drive_student(cfg, student, payload, 32, args.oracle)
-        truth, read = _rollout(env, policy, args.steps, {"memory": lambda: student.scan(policy.state),
-                                                           "network": lambda: policy.state["latent"]})
+        estimates = {"memory": lambda: student.scan(policy.state), "network": lambda: policy.state["latent"]}
+        weighed = student.cfg.scan_confidence and args.oracle != "yaw_view_scandots"  # an oracle's points weigh 1
+        truth, read = _rollout(env, policy, args.steps, {**estimates, **({"confidence": lambda: newest_confidence(student, policy.state)}
+                                                                        if weighed else {})})
         truth = student.privileged_target(torch.from_numpy(truth)).numpy()[:, PROPRIO_DIM:]  # scored on what it is asked to estimate
         result.update(student=args.student, oracle=args.oracle, student_rows=row_errors(truth, read["memory"], rows),
-                      raised_edge={name: raised_edge_profile(truth, values, rows, reach=EDGE_REACH) for name, values in read.items()})
+                      raised_edge={name: raised_edge_profile(truth, read[name], rows, reach=EDGE_REACH) for name in estimates})
+        if weighed:
+            result["confidence_rows"] = row_confidence(truth, read["confidence"], rows)
     lines = [f"# Scandot rows: {args.terrain}, level {args.level}, {args.steps} steps x 32 robots", "",
              "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | bias (m) | truth variance | correlation |" if args.student else ""),
              "|---|---|---|" + ("---|---|---|---|" if args.student else "")]
@@ -167,6 +195,12 @@ def main(argv: list[str] | None = None) -> dict:
                         ("network", "The network's own estimate from the last frame (in view only)")):
         if args.student and result["raised_edge"][name]:
             lines += _profile_lines(title, result["raised_edge"][name], xs, EDGE_REACH)
+    if "confidence_rows" in result:
+        c = result["confidence_rows"]
+        cell = lambda v: "" if v is None else f"{v:+.2f}"  # noqa: E731
+        lines += ["", "The memory's confidence in the newest frame's estimates: mean log weight (0: the plain memory's 1)", "",
+                  "| row x (m) | all frames | raised ground |", "|---|---|---|"]
+        lines += [f"| {xs[r]:.2f} | {cell(c['all'][r])} | {cell(c['raised'][r])} |" for r in range(rows) if c["all"][r] is not None]
     return write_report(Path(args.out), "scan_rows", lines, result)
 
 
