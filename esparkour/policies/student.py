@@ -115,6 +115,9 @@ def memory_changes(saved: dict, current: dict) -> dict[str, tuple]:
 # may turn one on over a checkpoint saved without it
 HEAD_KEYS = {"scan_confidence": "confidence_head."}
 CONFIDENCE_RANGE = 3.0  # a stored point weighs exp(+-3) at most: 0.05-20 times the plain memory's
+# the head's output is scaled by this, so that Adam (whose steps do not scale with the gradient) moves the weights that
+# much faster than at the shared learning rate: at 1, DAgger moved its biases by 0.02 in 120 iterations (session 30)
+CONFIDENCE_GAIN = 10.0
 
 
 def new_heads(saved: dict, current: dict) -> list[str]:
@@ -254,7 +257,7 @@ class Student(nn.Module):
     def confidence(self, gru_out: torch.Tensor) -> torch.Tensor:
         """(B, K) how much each scandot's estimate from this frame weighs in the memory: exp of the head's output, bounded
         smoothly to exp(+-CONFIDENCE_RANGE)."""
-        z = self.confidence_head(gru_out)
+        z = CONFIDENCE_GAIN * self.confidence_head(gru_out)
         return torch.exp(CONFIDENCE_RANGE * torch.tanh(z / CONFIDENCE_RANGE))
 
     def heads(self) -> nn.ModuleDict:
