@@ -24,7 +24,7 @@ from esparkour.errors import UserError
 from esparkour.policies.encoders import BasicBlock
 from esparkour.snn.neurons import MultiStep, SpikingNeuron
 
-NOT_EXPRESSIBLE = "GRU, vision head and scan memory (recurrent, analog, geometric): run on the host"
+NOT_EXPRESSIBLE = "GRU, the heads on its state and the scan memory (recurrent, analog, geometric): run on the host"
 
 
 def _pair(v) -> np.ndarray:
