@@ -99,6 +99,18 @@ def test_time_out_is_reported_separately_from_falls():
     assert env.episode_length_buf.tolist() == [0, 0]
 
 
+def test_episode_stats_count_a_time_out_and_leave_a_type_without_robots_at_nan_level(recwarn):
+    env = make_test_env(num_envs=1, types=("flat", "gap"), randomize=False)
+    env.episode_length_buf[:] = env.max_episode_length - 1
+    env.step(torch.zeros(1, 12))
+    stats = env.drain_episode_stats()
+    on, off = sorted(stats, key=lambda kind: stats[kind]["episodes"], reverse=True)
+    assert stats[on]["episodes"] == 1 and stats[on]["time_out"] == 1 and stats[on]["success"] == 0
+    assert stats[off]["episodes"] == 0 and np.isnan(stats[off]["level"]) and np.isnan(stats[off]["success"])
+    assert not [w for w in recwarn if issubclass(w.category, RuntimeWarning)], "no 'mean of empty slice' for the empty type"
+    assert env.drain_episode_stats()[on]["episodes"] == 0, "drained"
+
+
 def test_goal_reached_advances_and_finishing_all_goals_ends_the_episode():
     env = make_test_env(num_envs=1, randomize=False)
     env.goals.index[0] = env.goals.num_goals - 1

@@ -266,12 +266,14 @@ class ParkourEnv(VecEnv):
         return log
 
     def drain_episode_stats(self) -> dict[str, dict[str, float]]:
-        """Per terrain type: episodes finished since the last call, their success and fall rates, mean level."""
+        """Per terrain type: episodes finished since the last call, their success and fall rates, and the mean level of
+        the robots on it now (NaN where no robot is, as with fewer robots than types)."""
         stats = {}
-        level_col = self.track_types()
+        types = self.track_types()
         for t, kind in enumerate(self.type_names):
             n = self.finished["episodes"][t]
-            stats[kind] = {"episodes": float(n), "level": float(np.mean(self.curriculum.level[level_col == t])),
+            levels = self.curriculum.level[types == t]
+            stats[kind] = {"episodes": float(n), "level": float(levels.mean()) if len(levels) else float("nan"),
                            **{k: float(self.finished[k][t] / n) if n else float("nan") for k in ("success", "fall", "time_out")}}
         for v in self.finished.values():
             v[:] = 0.0

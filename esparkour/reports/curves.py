@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
-import csv
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+
+from esparkour.reports.metrics import read_rows  # noqa: E402
 
 
 def _column(rows: list[dict], key: str) -> list[float]:
@@ -28,7 +29,7 @@ SUCCESS_WINDOW = 50  # iterations: one iteration's success is a handful of episo
 
 
 def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
-    rows = list(csv.DictReader(Path(metrics_csv).open()))
+    rows = read_rows(metrics_csv)
     if not rows:
         return
     steps = [float(r["env_steps"]) / 1e6 for r in rows]

@@ -7,6 +7,12 @@ import json
 from pathlib import Path
 
 
+def read_rows(path: Path) -> list[dict]:
+    """A CSV log's rows as dicts (its file closed again)."""
+    with Path(path).open(newline="") as f:
+        return list(csv.DictReader(f))
+
+
 class CsvLog:
     def __init__(self, path: Path, columns: list[str]):
         self.path, self.columns = Path(path), columns
@@ -24,10 +30,10 @@ class CsvLog:
     def copy_from(self, previous: Path, last_iteration: int) -> None:
         """Carry an earlier run's rows (up to ``last_iteration``) into this log, so a resumed run has one history."""
         if previous.is_file() and previous.resolve() != self.path.resolve():
-            self.append([r for r in csv.DictReader(previous.open()) if int(r["iteration"]) <= last_iteration])
+            self.append([r for r in read_rows(previous) if int(r["iteration"]) <= last_iteration])
 
 
 def metrics_json(path: Path) -> None:
     """metrics.csv -> metrics.json (a list of rows) beside it."""
-    rows = list(csv.DictReader(Path(path).open()))
+    rows = read_rows(path)
     Path(path).with_suffix(".json").write_text(json.dumps(rows, indent=1))

@@ -20,6 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import yaml  # noqa: E402
 
 from esparkour.errors import tool_path  # noqa: E402
+from esparkour.reports.metrics import read_rows  # noqa: E402
 
 FINAL_METRICS = ("action_loss", "yaw_loss", "mean_reward", "terrain_level")
 
@@ -37,7 +38,7 @@ def job_row(job: Path) -> dict | None:
             row[f"energy_j_per_m_{kind}"] = r["motor_energy_j_per_m"]
     metrics = job / "metrics.csv"
     if metrics.is_file():
-        rows = list(csv.DictReader(metrics.open()))
+        rows = read_rows(metrics)
         if rows:
             row["iterations"] = int(rows[-1]["iteration"]) + 1
             row.update({k: float(rows[-1][k]) for k in FINAL_METRICS if rows[-1].get(k) not in (None, "")})
