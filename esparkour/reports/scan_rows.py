@@ -174,9 +174,11 @@ def main(argv: list[str] | None = None) -> dict:
         student, payload = load_student(args.student, memory=memory_overrides(cfg.evaluate))
         env, policy = drive_student(cfg, student, payload, 32, args.oracle)
         estimates = {"memory": lambda: student.scan(policy.state), "network": lambda: policy.state["latent"]}
+        probes = dict(estimates)
         weighed = student.cfg.scan_confidence and args.oracle != "yaw_view_scandots"  # an oracle's points weigh 1
-        truth, read = _rollout(env, policy, args.steps, {**estimates, **({"confidence": lambda: newest_confidence(student, policy.state)}
-                                                                        if weighed else {})})
+        if weighed:
+            probes["confidence"] = lambda: newest_confidence(student, policy.state)
+        truth, read = _rollout(env, policy, args.steps, probes)
         truth = student.privileged_target(torch.from_numpy(truth)).numpy()[:, PROPRIO_DIM:]  # scored on what it is asked to estimate
         result.update(student=args.student, oracle=args.oracle, student_rows=row_errors(truth, read["memory"], rows),
                       raised_edge={name: raised_edge_profile(truth, read[name], rows, reach=EDGE_REACH) for name in estimates})
