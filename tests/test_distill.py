@@ -32,11 +32,13 @@ class ConstantTeacher(torch.nn.Module):
         return torch.full((obs.batch_size[0], 12), self.value)
 
 
-def _dagger(warmup=1, mixing=1, teacher_action=0.7, teacher=None, scan_ceiling=1.0, frame_stack=1, time_bins=False, **distill):
+def _dagger(warmup=1, mixing=1, teacher_action=0.7, teacher=None, scan_ceiling=1.0, frame_stack=1, time_bins=False,
+            student_keys=None, **distill):
     env = ParkourEnv(4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1),
                      sensors=SensorConfig(events=True, event_bins=2 if time_bins else 0))
     student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32], scan_ceiling=scan_ceiling, frame_stack=frame_stack,
-                                    input_coding="time_bins" if time_bins else "counts"), NeuronConfig(), timesteps=2)
+                                    input_coding="time_bins" if time_bins else "counts", **(student_keys or {})),
+                      NeuronConfig(), timesteps=2)
     cfg = DistillConfig(warmup_iterations=warmup, mixing_iterations=mixing, num_steps_per_env=3, **distill)
     return env, DAgger(env, teacher or ConstantTeacher(teacher_action), student, cfg)
 
@@ -350,14 +352,14 @@ def test_distill_checkpoint_round_trip(tmp_path):
     assert refused.returncode == 2 and "lacks optimizer_state_dict" in refused.stderr
     resumed = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
                               "distill.warmup_iterations=1", "distill.dagger_iterations=2", "distill.num_steps_per_env=5",
-                              "student.hidden=32", "student.actor_hidden=[32]", "student.memory_decay=0.7", "student.scan_confidence=true",
+                              "student.hidden=32", "student.actor_hidden=[32]", "student.memory_decay=0.7", "student.scan_confidence=true", "student.scan_raised_class=true",
                               f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0 and "resumed from" in resumed.stdout and "it     2" in resumed.stdout, resumed.stderr
     assert "student.memory_decay=0.7 (checkpoint: 1.0)" in resumed.stdout, "the memory is geometry: a resume may change it"
-    assert "new heads, which the checkpoint has not: student.scan_confidence=true" in resumed.stdout
+    assert "new heads, which the checkpoint has not: student.scan_confidence=true, student.scan_raised_class=true" in resumed.stdout
     grown, grown_payload = load_student(tmp_path / "resumed" / "latest.pt")
     assert grown_payload["infos"]["student"]["memory_decay"] == 0.7 and grown_payload["infos"]["student"]["scan_confidence"]
-    assert "confidence_head.weight" in grown_payload["student_state_dict"] and len(grown_payload["optimizer_state_dict"]["state"]) == \
+    assert {"confidence_head.weight", "raised_head.weight"} <= set(grown_payload["student_state_dict"]) and len(grown_payload["optimizer_state_dict"]["state"]) == \
         len(list(grown.parameters())), "the new head is trained and its optimiser state saved with the rest"
     mismatch = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
                                "student.hidden=64", f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'bad'}"],

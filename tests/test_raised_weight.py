@@ -1,11 +1,13 @@
 """Scan losses weighted towards raised ground (``distill.scan_raised_weight``): by hand, and where distillation uses them."""
 
+import math
+
 import pytest
 import torch
 
 from esparkour.algorithms.distillation import Student, estimate_errors, estimate_loss
 from esparkour.algorithms.frame_store import FrameStore
-from esparkour.algorithms.raised_weight import raised_weighted_mse
+from esparkour.algorithms.raised_weight import raised_class_loss, raised_weighted_mse
 from esparkour.policies.student import StudentConfig
 from esparkour.snn.neurons import NeuronConfig
 from tests.test_distill import _dagger
@@ -55,6 +57,26 @@ def test_distillation_steps_with_the_weight_and_refuses_a_weight_or_height_of_ze
     for bad in ({"scan_raised_weight": 0.0}, {"scan_raised_height": 0.0}):
         with pytest.raises(ValueError, match="scan_raised_weight"):
             _dagger(**bad)
+
+
+def test_the_raised_class_loss_scores_the_value_under_the_true_answer_and_weighs_a_raised_truths_cross_entropy():
+    truth = torch.tensor([[-0.2, 0.0]])  # a bar's scandot, flat ground's
+    logit = torch.zeros(1, 2)  # "raised" at even odds: each cross-entropy is ln 2, the bar's weighing 3
+    raised_value, ground_value = torch.tensor([[-0.1, 0.5]]), torch.tensor([[0.3, 0.1]])
+    # by hand: the bar's raised value errs 0.1, the flat one's ground value 0.1; ((0.01 + 0.5 * 3 ln 2) + (0.01 + 0.5 ln 2)) / 2
+    loss = raised_class_loss(logit, raised_value, ground_value, truth, weight=3.0, height=0.08, class_weight=0.5)
+    assert float(loss[0]) == pytest.approx(0.01 + math.log(2))
+    assert float(raised_class_loss(logit, raised_value, ground_value, truth, 3.0, 0.08, 0.0)[0]) == pytest.approx(0.01)
+
+
+def test_distillation_trains_the_raised_ground_head_on_the_frames_it_sees_and_refuses_it_without_a_scan_loss():
+    _, dagger = _dagger(student_keys={"scan_raised_class": True}, vision_updates=1, vision_batch=4)
+    before = dagger.student.raised_head.weight.detach().clone()
+    dagger.step()
+    changed = (dagger.student.raised_head.weight.detach() != before).any(1).reshape(3, -1)  # [logit | raised | ground] rows
+    assert changed[0].any() and changed[2].any(), "the answers and the ground values learn (flat and gap tracks: nothing raised)"
+    with pytest.raises(ValueError, match="scan_raised_class=true learns from the scandots"):
+        _dagger(student_keys={"scan_raised_class": True, "scan_weight": 0.0}, end_to_end=True)
 
 
 def _bar_or_pit(n: int, generator: torch.Generator) -> dict[str, FrameStore | torch.Tensor]:

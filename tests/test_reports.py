@@ -67,6 +67,16 @@ def test_the_confidence_rows_average_log_weights_where_they_were_stored_and_wher
         "a new head weighs 1, out of view and after a reset nothing"
 
 
+def test_the_answer_rows_count_bars_found_and_raised_answers_right_over_the_scandots_answered():
+    from esparkour.reports.scan_rows import row_answers
+
+    truth = np.array([[0.0, 0.0, -0.2, -0.2], [0.0, 0.0, -0.2, 0.0]])  # 2 rows of 2; row 1 raised in 3 of its 4 scandots
+    logit = np.array([[np.nan, np.nan, 2.0, -1.0], [np.nan, np.nan, 3.0, 1.0]])  # row 0 out of view
+    answers = row_answers(truth, logit, rows=2)
+    # by hand, row 1: raised truths answered raised 2 of 3; raised answers with a raised truth 2 of 3
+    assert answers["found"] == [None, pytest.approx(2 / 3)] and answers["right"] == [None, pytest.approx(2 / 3)]
+
+
 def test_the_state_probe_recovers_an_offset_a_state_encodes_and_scores_noise_as_unknown():
     from esparkour.reports.state_probe import ridge_probe
 

@@ -98,6 +98,24 @@ def test_a_point_weighs_its_confidence_and_a_student_learns_its_confidence_from_
         Student(StudentConfig(scan_confidence=True, scan_memory=False), NeuronConfig(), 1)
 
 
+def test_a_new_raised_ground_head_stores_the_plain_estimate_and_a_raised_answer_stores_its_raised_value():
+    torch.manual_seed(0)
+    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_raised_class=True)
+    student = Student(cfg, NeuronConfig(), 1)
+    student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([True, True, True]))
+    frame = torch.rand(2, 58 * 87)
+    with torch.no_grad():
+        seen = student.see(frame, torch.zeros(2, 53), torch.zeros(2, 1), student.initial_state(2))
+        assert torch.equal(seen["memory_values"][:, :3], seen["latent"]), "it starts answering 'not raised' with the plain estimate"
+        student.raised_head.bias[:3] = torch.tensor([5.0, -5.0, 5.0])  # scandots 0 and 2 answered raised
+        student.raised_head.bias[3:6] = -0.2  # raised values 0.2 m up from the plain estimate
+        seen = student.see(frame, torch.zeros(2, 53), torch.zeros(2, 1), student.initial_state(2))
+    assert torch.allclose(seen["memory_values"][:, :3] - seen["latent"], torch.tensor([[-0.2, 0.0, -0.2]] * 2))
+    assert set(student.heads()) == {"vision_head", "raised_head"}
+    with pytest.raises(ValueError, match="scan_raised_class=true.*needs student.scan_memory=true"):
+        Student(StudentConfig(scan_raised_class=True, scan_memory=False), NeuronConfig(), 1)
+
+
 def test_a_gain_scales_each_frames_estimates_about_their_median_before_the_memory_stores_them():
     values = torch.tensor([[0.0, 0.1, -0.2], [0.5, 0.4, 0.45]])  # a bar, read low; a pit's edge
     assert torch.allclose(scan_memory.amplify(values, 2.0), torch.tensor([[0.0, 0.2, -0.4], [0.55, 0.35, 0.45]]))

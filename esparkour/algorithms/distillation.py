@@ -68,7 +68,7 @@ import torch
 from tensordict import TensorDict
 from torch import nn
 
-from esparkour.algorithms.raised_weight import RAISED_HEIGHT, check_raised_weight, raised_weighted_mse
+from esparkour.algorithms.raised_weight import RAISED_HEIGHT, check_raised_weight, raised_class_loss, raised_weighted_mse
 from esparkour.algorithms.replay import BITS, ReplayBuffer
 from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
 from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, mirror_permutation, pretrain_encoder
@@ -117,6 +117,10 @@ class DistillConfig:
     # with scan_raised_weight > 1: a scandot the estimate reads raised weighs as much, though its truth is flat, so a
     # bar guessed where there is none costs as much as one missed (algorithms.raised_weight)
     scan_raised_on_estimate: bool = False
+    # a student with ``scan_raised_class``: its raised-ground answers' cross-entropy weighs this against the squared error
+    # of its values (``raised_weight.raised_class_loss``), which weighs as a scan loss does (``scan_weight``). Why small: the
+    # cross-entropy of a frame is some 0.1-0.3, its scan MSE 0.005-0.04, and the GRU and encoder it shares must keep both
+    raised_class_weight: float = 0.02
     save_interval: int = 20
     # model.pt is the mean of the checkpoints saved over this last fraction of the iterations (algorithms.weight_average;
     # 0: the last alone). On three 500-iteration runs the 6 of the last fifth (iterations 400-499) cleared 281, 256 and 228
@@ -192,6 +196,19 @@ def estimate_loss(student: Student, errors: dict[str, torch.Tensor], scan_weight
     if "scandot_mse" in errors:
         loss = loss + student.cfg.scan_weight * weighted_mean(errors.get("scandot_loss", errors["scandot_mse"]), scan_weights)
     return loss
+
+
+def raised_class_term(student: Student, state: dict, scandots: torch.Tensor, cfg: DistillConfig,
+                      scan_weights: torch.Tensor | None = None) -> torch.Tensor:
+    """``scan_weight`` x the raised-ground head's loss on a frame's scandots in view (``raised_class_loss``), its mean over
+    robots weighted by ``scan_weights`` where given; 0 for a student without the head. Only where ``state`` has just
+    seen the frame whose truth ``scandots`` (B, K) are: the robot moves up to 0.1 m between frames, most of a row."""
+    if not student.cfg.scan_raised_class:
+        return torch.zeros(())
+    view = student.scan_in_view
+    head = [state[k][:, view] for k in ("raised_logit", "raised_value", "ground_value")]
+    per_frame = raised_class_loss(*head, scandots[:, view], cfg.scan_raised_weight, cfg.scan_raised_height, cfg.raised_class_weight)
+    return student.cfg.scan_weight * weighted_mean(per_frame, scan_weights)
 
 
 def scandots_in_view(env) -> np.ndarray:
@@ -365,6 +382,9 @@ class DAgger:
         self.action_clip = env.robot_cfg.action_clip
         self.balance = TypeBalance(len(env.type_names), len(env.scan_pattern), cfg.scan_balance_cap)
         check_raised_weight(cfg.scan_raised_weight, cfg.scan_raised_height)
+        if student.cfg.scan_raised_class and (student.cfg.scan_weight <= 0 or cfg.raised_class_weight < 0):
+            raise ValueError(f"student.scan_raised_class=true learns from the scandots: it needs student.scan_weight > 0 "
+                             f"(is {student.cfg.scan_weight}) and distill.raised_class_weight >= 0 (is {cfg.raised_class_weight})")
         self.raised = {"raised_weight": cfg.scan_raised_weight, "raised_height": cfg.scan_raised_height,
                        "raised_on_estimate": cfg.scan_raised_on_estimate}  # for every scan loss
         if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and not latent_holds_scandots(student, env):
@@ -447,6 +467,8 @@ class DAgger:
             with torch.no_grad():
                 target = self.teacher(obs).clamp(-self.action_clip, self.action_clip)
             student_action = self.policy(obs)
+            if self.policy.state_before_frame is not None:  # a frame seen now, against its own truth
+                loss = loss + raised_class_term(self.student, self.policy.state, scandots, self.cfg, self.balance.frame_weights(types))
             if self.actor_memory is not None:
                 with torch.no_grad():
                     sway = {"sway": obstacle_sway(self.teacher, obs, target, self.action_clip)} if self.cfg.actor_obstacle_weight > 0 else {}
@@ -512,7 +534,9 @@ class DAgger:
             seen = self.student.see(window["frame"][t], window["proprio"][t], window["heading"][t], {"h": h})
             errors = estimate_errors(self.student, seen, window["heading"][t], window["yaw"][t],
                                      window["scandots"][t] if weights.scan_weight > 0 else None, **self.raised)
-            loss = loss + estimate_loss(self.student, errors, self.balance.frame_weights(window["type"][t]))
+            frame_weights = self.balance.frame_weights(window["type"][t])
+            loss = loss + estimate_loss(self.student, errors, frame_weights) + \
+                raised_class_term(self.student, seen, window["scandots"][t], self.cfg, frame_weights)
             h = seen["h"]
         self._optimise(loss / length)
         return loss.item() / length

@@ -17,11 +17,16 @@ With ``estimate`` given (``distill.scan_raised_on_estimate``), a scandot the est
 too, though its truth is flat: a bar guessed where there is none then costs as much as a bar missed. Why: weighing the
 truth's bars alone makes guessing one cheap, and the session-20 student's estimate read hurdle tracks 0.016-0.037 m
 too high on every row (the unweighted student's 0.004-0.014 m; ``reports.scan_rows``, session 22).
+
+A student that tells raised ground apart (``student.scan_raised_class``) learns it here too (``raised_class_loss``): per
+scandot in view, its "raised or not" answer by cross-entropy, a raised truth weighing ``weight`` as above (a bar missed
+fails a jump, one guessed costs a step), and its value under the true answer by squared error.
 """
 
 from __future__ import annotations
 
 import torch
+import torch.nn.functional as F
 
 RAISED_HEIGHT = 0.08  # m: above level-3 roughness (at most 0.035 m) and the base's bob, below the lowest hurdle and step (0.1 m)
 
@@ -50,3 +55,15 @@ def raised_weighted_mse(squared: torch.Tensor, truth: torch.Tensor, weight: floa
         heavy = heavy | raised(estimate.detach(), height)
     weights = 1.0 + (weight - 1.0) * heavy.to(squared.dtype)
     return (squared * weights).sum(1) / weights.sum(1)
+
+
+def raised_class_loss(logit: torch.Tensor, raised_value: torch.Tensor, ground_value: torch.Tensor, truth: torch.Tensor,
+                      weight: float, height: float, class_weight: float) -> torch.Tensor:
+    """(B,) each frame's mean over its scandots (B, K each) of the squared error of the value under the true answer
+    (``raised_value`` where ``truth`` reads raised, else ``ground_value``) plus ``class_weight`` times the cross-entropy
+    of ``logit`` (raised or not), a raised truth's weighing ``weight`` against 1."""
+    heavy = raised(truth, height)
+    value = torch.where(heavy, raised_value, ground_value)
+    entropy = F.binary_cross_entropy_with_logits(logit, heavy.to(logit.dtype), reduction="none",
+                                                 pos_weight=torch.tensor(weight, dtype=logit.dtype))
+    return ((value - truth) ** 2 + class_weight * entropy).mean(1)

@@ -82,6 +82,12 @@ class StudentConfig:
     # averages every view of a cell alike. It starts at weight 1 (the plain memory), so DAgger may add it to a checkpoint
     # saved without it (``new_heads``)
     scan_confidence: bool = False
+    # the head also tells, for each scandot in view, whether it reads raised ground (a bar, a step up) and estimates its
+    # value under each answer; the memory stores the value under the likelier answer (``classified``). Why: where a bar's
+    # place is uncertain the MSE-best estimate is its mean over the places, a low bump over 2-3 rows (a 0.19 m bar peaks
+    # at 0.09-0.14 m from every place in view, session 30), where the likelier answer puts the whole bar on a row. It
+    # starts answering "not raised" with the plain estimate, so DAgger may add it to a checkpoint saved without it
+    scan_raised_class: bool = False
 
 
 def stack_frames(frame: torch.Tensor, past: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -113,11 +119,12 @@ def memory_changes(saved: dict, current: dict) -> dict[str, tuple]:
 
 # student keys that add a head which starts where the student without it stands, each with its weights' prefix: DAgger
 # may turn one on over a checkpoint saved without it
-HEAD_KEYS = {"scan_confidence": "confidence_head."}
+HEAD_KEYS = {"scan_confidence": "confidence_head.", "scan_raised_class": "raised_head."}
 CONFIDENCE_RANGE = 3.0  # a stored point weighs exp(+-3) at most: 0.05-20 times the plain memory's
 # the head's output is scaled by this, so that Adam (whose steps do not scale with the gradient) moves the weights that
 # much faster than at the shared learning rate: at 1, DAgger moved its biases by 0.02 in 120 iterations (session 30)
 CONFIDENCE_GAIN = 10.0
+RAISED_CLASS_START = -3.0  # the raised-ground head's first logit everywhere: "not raised" (p = 0.05), the plain estimate
 
 
 def new_heads(saved: dict, current: dict) -> list[str]:
@@ -174,6 +181,15 @@ class Student(nn.Module):
             self.confidence_head = nn.Linear(cfg.hidden, cfg.latent_dim)
             nn.init.zeros_(self.confidence_head.weight)
             nn.init.zeros_(self.confidence_head.bias)
+        if cfg.scan_raised_class:
+            if not cfg.scan_memory:
+                raise ValueError("student.scan_raised_class=true chooses what the scan memory stores: it needs student.scan_memory=true")
+            # [logit raised | raised value - latent | ground value - latent] per scandot, registered after every other head
+            self.raised_head = nn.Linear(cfg.hidden, 3 * cfg.latent_dim)
+            nn.init.zeros_(self.raised_head.weight)
+            with torch.no_grad():
+                self.raised_head.bias.copy_(torch.cat([torch.full((cfg.latent_dim,), RAISED_CLASS_START),
+                                                       torch.zeros(2 * cfg.latent_dim)]))
         self.scan_points: torch.Tensor | None = None  # (K, 2) where the scandots lie, set by ``set_scan_geometry``
         self.scan_in_view: torch.Tensor | None = None  # (K,) those the camera sees
         self.scan_grid: scan_memory.ScanGrid | None = None  # their grid, which the memory reads into
@@ -245,14 +261,24 @@ class Student(nn.Module):
         seen = {"h": h, "latent": head[:, :-2], "yaw": head[:, -2:], "heading": heading}
         if "past_frames" in state:  # ``stack`` has already moved them on
             seen["past_frames"] = state["past_frames"]
+        if self.cfg.scan_raised_class:
+            logit, raised, ground = self.raised_head(out[0]).chunk(3, 1)
+            seen.update(raised_logit=logit, raised_value=seen["latent"] + raised, ground_value=seen["latent"] + ground)
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
             values = stored[:, self.scan_in_view] if stored is not None else \
-                scan_memory.amplify(seen["latent"][:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
+                scan_memory.amplify(self.classified(seen)[:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
             confidence = self.confidence(out[0])[:, self.scan_in_view] if self.cfg.scan_confidence and stored is None else None
             memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view], values,
                                        self.cfg.memory_decay, confidence)
             seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
         return seen
+
+    def classified(self, seen: dict) -> torch.Tensor:
+        """(B, K) the frame's scandot estimates the memory stores: with ``scan_raised_class``, each scandot's value under
+        the likelier of "raised ground" and "not", else the network's own estimate."""
+        if not self.cfg.scan_raised_class:
+            return seen["latent"]
+        return torch.where(seen["raised_logit"] > 0, seen["raised_value"], seen["ground_value"])
 
     def confidence(self, gru_out: torch.Tensor) -> torch.Tensor:
         """(B, K) how much each scandot's estimate from this frame weighs in the memory: exp of the head's output, bounded
@@ -262,9 +288,10 @@ class Student(nn.Module):
 
     def heads(self) -> nn.ModuleDict:
         """The layers after the GRU that read its state (the energy report's fusion): the vision head, and the confidence
-        head where the student has one."""
+        and raised-ground heads where the student has them."""
         return nn.ModuleDict({"vision_head": self.vision_head,
-                              **({"confidence_head": self.confidence_head} if self.cfg.scan_confidence else {})})
+                              **({"confidence_head": self.confidence_head} if self.cfg.scan_confidence else {}),
+                              **({"raised_head": self.raised_head} if self.cfg.scan_raised_class else {})})
 
     def move(self, state: dict, displacement: torch.Tensor, heading: torch.Tensor) -> dict:
         """The robot moved by ``displacement`` (B, 3) in its yaw-aligned frame since the last step and now has ``heading``
@@ -324,7 +351,8 @@ RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume n
 
 # the value of each student key for students distilled before the key existed
 LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0, "memory_decay": 1.0,
-                   "frame_stack": 1, "memory_gain": 1.0, "memory_gain_raised_only": False, "scan_confidence": False}
+                   "frame_stack": 1, "memory_gain": 1.0, "memory_gain_raised_only": False, "scan_confidence": False,
+                   "scan_raised_class": False}
 
 
 def with_legacy_defaults(infos: dict) -> dict:

@@ -9,11 +9,15 @@ Two questions evaluate's per-terrain errors cannot answer (the scan is 12 rows o
   variance (the MSE of a constant guess) and their correlation, i.e. where its estimate fails;
 * the raised edge (a student driving): the truth and the estimate row by row about the nearest edge of raised
   ground ahead (a hurdle's bar, a step up), averaged over the frames that have one at a given row, for the
-  estimate the actor sees (the scan memory's) and the network's own from the last frame: whether a bar is read
+  estimate the actor sees (the scan memory's) and the network's own from the last frame (what the memory stored of it:
+  ``Student.classified``): whether a bar is read
   too low, too wide or out of place;
 * the confidence (a student with ``student.scan_confidence``): per row in view, the mean log weight its newest frame's
   estimates carry in the scan memory, over all frames and over those where the row stands on raised ground: which views
-  of the ground the memory trusts.
+  of the ground the memory trusts;
+* the raised-ground answers (a student with ``student.scan_raised_class``): per row in view, the share of raised truths
+  its newest frame answered raised, and of its raised answers that were: whether it finds the bars, and puts them where
+  they stand.
 
 Both run in evaluate's world (``evaluate.level``, ``evaluate.terrain_seed``) on one terrain type, and mark the
 rows' share of scandots out of the camera's view. Writes ``scan_rows.md`` and ``scan_rows.json`` to
@@ -31,7 +35,7 @@ from typing import Callable
 import numpy as np
 import torch
 
-from esparkour.algorithms.raised_weight import RAISED_HEIGHT
+from esparkour.algorithms.raised_weight import RAISED_HEIGHT, raised
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.reports.tables import write_report
 
@@ -117,6 +121,26 @@ def row_confidence(truth: np.ndarray, confidence: np.ndarray, rows: int, raised:
     return {"all": [mean(log[:, r]) for r in range(rows)], "raised": [mean(log[up[:, r], r]) for r in range(rows)]}
 
 
+def row_answers(truth: np.ndarray, logit: np.ndarray, rows: int, height: float = RAISED_HEIGHT) -> dict[str, list]:
+    """Per row, over the scandots answered (``logit`` (B, rows * columns) not NaN; > 0: "raised"), the share of raised
+    truths (``height`` or more above the nominal ground, as the head learns them) answered raised, and of raised
+    answers whose truth is raised; None where a row has none."""
+    answered = ~np.isnan(logit)
+    up, said = raised(truth, height) & answered, np.nan_to_num(logit) > 0
+    share = lambda hit, of: None if of.sum() == 0 else float(hit.sum() / of.sum())  # noqa: E731
+    cols = truth.shape[1] // rows
+    by_row = [slice(r * cols, (r + 1) * cols) for r in range(rows)]
+    return {"found": [share((up & said)[:, r], up[:, r]) for r in by_row],
+            "right": [share((up & said)[:, r], said[:, r]) for r in by_row]}
+
+
+def newest_in_view(student, values: torch.Tensor) -> torch.Tensor:
+    """(B, K) ``values`` of the scandots in view, NaN out of view."""
+    full = torch.full(values.shape, float("nan"))
+    full[:, student.scan_in_view] = values[:, student.scan_in_view]
+    return full
+
+
 def newest_confidence(student, state: dict) -> torch.Tensor:
     """(B, K) the weight the scan memory gave the scandots in view at the newest frame (NaN out of view, and where a
     reset left no frame yet)."""
@@ -173,17 +197,21 @@ def main(argv: list[str] | None = None) -> dict:
     if args.student:
         student, payload = load_student(args.student, memory=memory_overrides(cfg.evaluate))
         env, policy = drive_student(cfg, student, payload, 32, args.oracle)
-        estimates = {"memory": lambda: student.scan(policy.state), "network": lambda: policy.state["latent"]}
+        estimates = {"memory": lambda: student.scan(policy.state), "network": lambda: student.classified(policy.state)}
         probes = dict(estimates)
         weighed = student.cfg.scan_confidence and args.oracle != "yaw_view_scandots"  # an oracle's points weigh 1
         if weighed:
             probes["confidence"] = lambda: newest_confidence(student, policy.state)
+        if student.cfg.scan_raised_class:
+            probes["answers"] = lambda: newest_in_view(student, policy.state["raised_logit"])
         truth, read = _rollout(env, policy, args.steps, probes)
         truth = student.privileged_target(torch.from_numpy(truth)).numpy()[:, PROPRIO_DIM:]  # scored on what it is asked to estimate
         result.update(student=args.student, oracle=args.oracle, student_rows=row_errors(truth, read["memory"], rows),
                       raised_edge={name: raised_edge_profile(truth, read[name], rows, reach=EDGE_REACH) for name in estimates})
         if weighed:
             result["confidence_rows"] = row_confidence(truth, read["confidence"], rows)
+        if "answers" in read:
+            result["answer_rows"] = row_answers(truth, read["answers"], rows)
     lines = [f"# Scandot rows: {args.terrain}, level {args.level}, {args.steps} steps x 32 robots", "",
              "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | bias (m) | truth variance | correlation |" if args.student else ""),
              "|---|---|---|" + ("---|---|---|---|" if args.student else "")]
@@ -203,6 +231,13 @@ def main(argv: list[str] | None = None) -> dict:
         lines += ["", "The memory's confidence in the newest frame's estimates: mean log weight (0: the plain memory's 1)", "",
                   "| row x (m) | all frames | raised ground |", "|---|---|---|"]
         lines += [f"| {xs[r]:.2f} | {cell(c['all'][r])} | {cell(c['raised'][r])} |" for r in range(rows) if c["all"][r] is not None]
+    if "answer_rows" in result:
+        a = result["answer_rows"]
+        cell = lambda v: "" if v is None else f"{v:.0%}"  # noqa: E731
+        lines += ["", "The newest frame's raised-ground answers: raised truths found, and raised answers right", "",
+                  "| row x (m) | found | right |", "|---|---|---|"]
+        lines += [f"| {xs[r]:.2f} | {cell(a['found'][r])} | {cell(a['right'][r])} |" for r in range(rows)
+                  if a["found"][r] is not None or a["right"][r] is not None]
     return write_report(Path(args.out), "scan_rows", lines, result)
 
 
