@@ -5,7 +5,7 @@ import torch
 from torch import nn
 
 from esparkour.policies.encoders import build_encoder
-from esparkour.snn.energy import E_AC_PJ, E_MAC_PJ, OpCounter, energy_table
+from esparkour.snn.energy import E_AC_PJ, E_MAC_PJ, OpCounter, energy_table, first_layer
 from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
 
 
@@ -116,6 +116,16 @@ def test_snn_encoder_counts_the_stem_once_and_spikes_as_sops():
     table = energy_table(layers, 4, spiking=True)
     assert table["macs"] == layers[0].macs
     assert table["sops"] == pytest.approx(sum(lay.firing_rate * 4 * lay.macs for lay in layers[1:]))
+
+
+def test_a_count_frame_stem_stays_a_mac_layer_when_sparse_events_leave_it_only_0s_and_1s():
+    enc = build_encoder("mlp", 32, NeuronConfig())
+    counts = (torch.rand(4, 2, 2, 58, 87) > 0.95).float()  # at most one event a pixel: the count frame reads 0 or 1
+    for analog, stem_binary in (((), True), ((first_layer(enc),), False)):
+        counter = OpCounter(enc, analog)
+        enc(counts)
+        counter.remove()
+        assert list(counter.layers.values())[0].input_binary is stem_binary
 
 
 def test_energy_report_reproduces_the_resnet_row_on_a_rollout():

@@ -37,9 +37,12 @@ class LayerOps:
 
 @dataclass
 class OpCounter:
-    """Forward hooks on every Conv2d and Linear: MACs from shapes, input firing rates from data."""
+    """Forward hooks on every Conv2d and Linear: MACs from shapes, input firing rates from data. A layer in ``analog``
+    counts as fed analog values whatever it is fed: a stem fed count frames, which may hold only 0s and 1s where the
+    events are sparse, is a MAC layer by design."""
 
     model: nn.Module
+    analog: tuple[str, ...] = ()
     layers: dict[str, LayerOps] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -58,7 +61,8 @@ class OpCounter:
                 macs = per_sample * mod.in_features
             rec = self.layers.get(name)
             if rec is None:
-                rec = self.layers[name] = LayerOps(name, type(mod).__name__, int(macs), sum(p.numel() for p in mod.parameters()))
+                rec = self.layers[name] = LayerOps(name, type(mod).__name__, int(macs), sum(p.numel() for p in mod.parameters()),
+                                                   input_binary=name not in self.analog)
             rec.input_nonzero += float((x != 0).float().mean()) * x.shape[0]
             rec.samples += x.shape[0]
             rec.input_binary &= bool(torch.all((x == 0) | (x == 1)))
@@ -67,6 +71,11 @@ class OpCounter:
     def remove(self) -> None:
         for h in self._handles:
             h.remove()
+
+
+def first_layer(model: nn.Module) -> str:
+    """The name of ``model``'s first Conv2d or Linear (its stem)."""
+    return next(name for name, mod in model.named_modules() if isinstance(mod, (nn.Conv2d, nn.Linear)))
 
 
 def energy_table(layers: list[LayerOps], timesteps: int, spiking: bool) -> dict:

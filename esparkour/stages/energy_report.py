@@ -22,7 +22,7 @@ from esparkour.algorithms.distillation import StudentPolicy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import Student, load_student
-from esparkour.snn.energy import E_MAC_PJ, OpCounter, energy_table
+from esparkour.snn.energy import E_MAC_PJ, OpCounter, energy_table, first_layer
 from esparkour.snn.nir_export import export_student
 from esparkour.stages.common import run_dir, use_threads
 from esparkour.stages.distill import as_distilled, student_sensors
@@ -36,7 +36,8 @@ def _gru_macs(gru: torch.nn.GRU) -> int:
 
 
 def measure(student: Student, env, steps: int) -> dict[str, list]:
-    counters = {"encoder": OpCounter(student.encoder), "fusion": OpCounter(student.heads()), "actor": OpCounter(student.actor)}
+    analog_stem = () if student.cfg.input_coding == "time_bins" else (first_layer(student.encoder),)  # count frames are analog
+    counters = {"encoder": OpCounter(student.encoder, analog_stem), "fusion": OpCounter(student.heads()), "actor": OpCounter(student.actor)}
     policy = StudentPolicy(student, env)
     env.step_hooks.append(policy.after_step)
     obs = env.get_observations()
