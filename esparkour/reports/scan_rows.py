@@ -10,8 +10,7 @@ Two questions evaluate's per-terrain errors cannot answer (the scan is 12 rows o
 * the raised edge (a student driving): the truth and the estimate row by row about the nearest edge of raised
   ground ahead (a hurdle's bar, a step up), averaged over the frames that have one at a given row, for the
   estimate the actor sees (the scan memory's) and the network's own from the last frame (what the memory stored of it:
-  ``Student.classified``): whether a bar is read
-  too low, too wide or out of place;
+  ``Student.classified``): whether a bar is read too low, too wide or out of place;
 * the confidence (a student with ``student.scan_confidence``): per row in view, the mean log weight its newest frame's
   estimates carry in the scan memory, over all frames and over those where the row stands on raised ground: which views
   of the ground the memory trusts;
