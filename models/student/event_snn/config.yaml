@@ -190,6 +190,19 @@ env:
   odometry:
     scale_noise: 0.05
     noise: 0.05
+  scan_noise:
+    episode_fraction: 0.0
+    shift_m:
+    - -0.1
+    - 0.1
+    blur_cells:
+    - 0.0
+    - 1.0
+    gain:
+    - 0.5
+    - 1.0
+    std: 0.03
+    model: ''
   spawn_xy_noise: 0.2
   spawn_yaw_noise: 0.3
 sensors:
@@ -317,7 +330,11 @@ student:
   memory_radius: 0.05
   memory_prior: 0.1
   memory_decay: 1.0
+  memory_gain: 1.0
+  memory_gain_raised_only: false
   scan_ceiling: 1.0
+  scan_confidence: false
+  scan_raised_class: true
 neuron:
   kind: if
   v_threshold: 1.0
@@ -338,7 +355,9 @@ distill:
   actor_updates: 8
   actor_buffer: 100
   actor_own_inputs: true
-  actor_teacher_inputs: false
+  actor_teacher_inputs: true
+  actor_obstacle_weight: 0.0
+  action_loss: mse
   vision_updates: 4
   vision_batch: 128
   vision_buffer: 300
@@ -348,6 +367,7 @@ distill:
   scan_raised_weight: 5.0
   scan_raised_height: 0.08
   scan_raised_on_estimate: false
+  raised_class_weight: 0.02
   save_interval: 20
   average_fraction: 0.2
   pretrain_frames: 400000
@@ -356,6 +376,7 @@ distill:
   pretrain_firing_rate: 0.1
   pretrain_mirror: true
   pretrain_cosine: false
+  pretrain_continue: false
   actor_pretrain_iterations: 200
   actor_pretrain_envs: 256
   actor_pretrain_mixing: 40
@@ -388,4 +409,7 @@ evaluate:
     memory_radius: null
     memory_prior: null
     memory_decay: null
+    memory_gain: null
+    memory_gain_raised_only: null
   student_oracle: none
+  student_actor: student
