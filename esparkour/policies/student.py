@@ -187,9 +187,9 @@ class Student(nn.Module):
             # [logit raised | raised value - latent | ground value - latent] per scandot, registered after every other head
             self.raised_head = nn.Linear(cfg.hidden, 3 * cfg.latent_dim)
             nn.init.zeros_(self.raised_head.weight)
+            nn.init.zeros_(self.raised_head.bias)
             with torch.no_grad():
-                self.raised_head.bias.copy_(torch.cat([torch.full((cfg.latent_dim,), RAISED_CLASS_START),
-                                                       torch.zeros(2 * cfg.latent_dim)]))
+                self.raised_head.bias[:cfg.latent_dim] = RAISED_CLASS_START
         self.scan_points: torch.Tensor | None = None  # (K, 2) where the scandots lie, set by ``set_scan_geometry``
         self.scan_in_view: torch.Tensor | None = None  # (K,) those the camera sees
         self.scan_grid: scan_memory.ScanGrid | None = None  # their grid, which the memory reads into
@@ -289,9 +289,8 @@ class Student(nn.Module):
     def heads(self) -> nn.ModuleDict:
         """The layers after the GRU that read its state (the energy report's fusion): the vision head, and the confidence
         and raised-ground heads where the student has them."""
-        return nn.ModuleDict({"vision_head": self.vision_head,
-                              **({"confidence_head": self.confidence_head} if self.cfg.scan_confidence else {}),
-                              **({"raised_head": self.raised_head} if self.cfg.scan_raised_class else {})})
+        added = [prefix.rstrip(".") for key, prefix in HEAD_KEYS.items() if getattr(self.cfg, key)]
+        return nn.ModuleDict({"vision_head": self.vision_head, **{name: getattr(self, name) for name in added}})
 
     def move(self, state: dict, displacement: torch.Tensor, heading: torch.Tensor) -> dict:
         """The robot moved by ``displacement`` (B, 3) in its yaw-aligned frame since the last step and now has ``heading``
