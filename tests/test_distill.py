@@ -353,13 +353,15 @@ def test_distill_checkpoint_round_trip(tmp_path):
     resumed = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
                               "distill.warmup_iterations=1", "distill.dagger_iterations=2", "distill.num_steps_per_env=5",
                               "student.hidden=32", "student.actor_hidden=[32]", "student.memory_decay=0.7", "student.scan_confidence=true", "student.scan_raised_class=true",
+                              "student.scan_pit_class=true",
                               f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0 and "resumed from" in resumed.stdout and "it     2" in resumed.stdout, resumed.stderr
     assert "student.memory_decay=0.7 (checkpoint: 1.0)" in resumed.stdout, "the memory is geometry: a resume may change it"
-    assert "new heads, which the checkpoint has not: student.scan_confidence=true, student.scan_raised_class=true" in resumed.stdout
+    assert "new heads, which the checkpoint has not: student.scan_confidence=true, student.scan_raised_class=true, " \
+           "student.scan_pit_class=true" in resumed.stdout
     grown, grown_payload = load_student(tmp_path / "resumed" / "latest.pt")
     assert grown_payload["infos"]["student"]["memory_decay"] == 0.7 and grown_payload["infos"]["student"]["scan_confidence"]
-    assert {"confidence_head.weight", "raised_head.weight"} <= set(grown_payload["student_state_dict"]) and len(grown_payload["optimizer_state_dict"]["state"]) == \
+    assert {"confidence_head.weight", "raised_head.weight", "pit_head.weight"} <= set(grown_payload["student_state_dict"]) and len(grown_payload["optimizer_state_dict"]["state"]) == \
         len(list(grown.parameters())), "the new head is trained and its optimiser state saved with the rest"
     mismatch = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
                                "student.hidden=64", f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'bad'}"],

@@ -7,7 +7,7 @@ import torch
 
 from esparkour.algorithms.distillation import Student, estimate_errors, estimate_loss
 from esparkour.algorithms.frame_store import FrameStore
-from esparkour.algorithms.raised_weight import raised_class_loss, raised_weighted_mse
+from esparkour.algorithms.raised_weight import raised_weighted_mse, scan_class_loss
 from esparkour.policies.student import StudentConfig
 from esparkour.snn.neurons import NeuronConfig
 from tests.test_distill import _dagger
@@ -59,22 +59,38 @@ def test_distillation_steps_with_the_weight_and_refuses_a_weight_or_height_of_ze
             _dagger(**bad)
 
 
-def test_the_raised_class_loss_scores_the_value_under_the_true_answer_and_weighs_a_raised_truths_cross_entropy():
+def test_the_class_loss_scores_the_value_under_the_true_answer_and_weighs_a_raised_truths_cross_entropy():
     truth = torch.tensor([[-0.2, 0.0]])  # a bar's scandot, flat ground's
-    logit = torch.zeros(1, 2)  # "raised" at even odds: each cross-entropy is ln 2, the bar's weighing 3
-    raised_value, ground_value = torch.tensor([[-0.1, 0.5]]), torch.tensor([[0.3, 0.1]])
+    logits = torch.zeros(1, 2, 2)  # [ground, raised] at even odds: each cross-entropy is ln 2, the bar's weighing 3
+    values = torch.tensor([[[0.3, -0.1], [0.1, 0.5]]])  # [ground value, raised value] per scandot
     # by hand: the bar's raised value errs 0.1, the flat one's ground value 0.1; ((0.01 + 0.5 * 3 ln 2) + (0.01 + 0.5 ln 2)) / 2
-    loss = raised_class_loss(logit, raised_value, ground_value, truth, weight=3.0, height=0.08, class_weight=0.5)
+    loss = scan_class_loss(logits, values, truth, weight=3.0, height=0.08, class_weight=0.5)
     assert float(loss[0]) == pytest.approx(0.01 + math.log(2))
-    assert float(raised_class_loss(logit, raised_value, ground_value, truth, 3.0, 0.08, 0.0)[0]) == pytest.approx(0.01)
+    assert float(scan_class_loss(logits, values, truth, 3.0, 0.08, 0.0)[0]) == pytest.approx(0.01)
+    with pytest.raises(ValueError, match="pit depth"):
+        scan_class_loss(logits, values, truth, 3.0, 0.08, 0.0, pit_depth=0.08)
 
 
-def test_distillation_trains_the_raised_ground_head_on_the_frames_it_sees_and_refuses_it_without_a_scan_loss():
-    _, dagger = _dagger(student_keys={"scan_raised_class": True}, vision_updates=1, vision_batch=4)
-    before = dagger.student.raised_head.weight.detach().clone()
+def test_the_class_loss_with_pits_weighs_a_pit_truth_and_scores_its_pit_value():
+    truth = torch.tensor([[0.6, 0.0, -0.2]])  # a gap's floor, flat ground, a bar
+    logits = torch.tensor([[[0.0, 0.0, math.log(2)]] * 3])  # [ground, raised, pit]: p = 1/4, 1/4, 1/2
+    values = torch.tensor([[[0.0, -0.2, 0.4], [0.1, -0.2, 0.4], [0.0, -0.3, 0.4]]])
+    # by hand: errors 0.2 (the pit value), 0.1 (ground), 0.1 (raised); cross-entropies ln 2 (pit, x3), ln 4, ln 4 (x3)
+    expected = ((0.04 + 3 * math.log(2)) + (0.01 + math.log(4)) + (0.01 + 3 * math.log(4))) / 3
+    loss = scan_class_loss(logits, values, truth, weight=3.0, height=0.08, class_weight=1.0, pit_depth=0.08)
+    assert float(loss[0]) == pytest.approx(expected)
+
+
+def test_distillation_trains_the_answer_heads_on_the_frames_they_see_and_refuses_them_without_a_scan_loss():
+    _, dagger = _dagger(student_keys={"scan_raised_class": True, "scan_pit_class": True}, vision_updates=1, vision_batch=4)
+    before = [dagger.student.raised_head.weight.detach().clone(), dagger.student.pit_head.weight.detach().clone()]
     dagger.step()
-    changed = (dagger.student.raised_head.weight.detach() != before).any(1).reshape(3, -1)  # [logit | raised | ground] rows
+    changed = (dagger.student.raised_head.weight.detach() != before[0]).any(1).reshape(3, -1)  # [logit | raised | ground] rows
     assert changed[0].any() and changed[2].any(), "the answers and the ground values learn (flat and gap tracks: nothing raised)"
+    pit_changed = (dagger.student.pit_head.weight.detach() != before[1]).any(1).reshape(2, -1)  # [logit | pit] rows
+    assert pit_changed[0].any(), "the pit answers learn too (their values only where a pit is in view)"
+    with pytest.raises(ValueError, match="scan_pit_depth"):
+        _dagger(student_keys={"scan_raised_class": True, "scan_pit_class": True}, scan_pit_depth=0.0)
     with pytest.raises(ValueError, match="scan_raised_class=true learns from the scandots"):
         _dagger(student_keys={"scan_raised_class": True, "scan_weight": 0.0}, end_to_end=True)
 

@@ -41,6 +41,21 @@ def test_the_raised_edge_profile_shows_a_bar_read_half_as_high_one_row_too_far()
     assert near_edge[6]["truth"][-1] is None, "rows beyond the scan have no height"
 
 
+def test_the_pit_edge_profile_shows_a_gap_read_too_shallow_and_ignores_a_bar():
+    from esparkour.reports.scan_rows import pit_edge_profile
+
+    rows, columns, frames = 12, 11, 30
+    truth = np.zeros((frames, rows, columns), np.float32)
+    truth[:, 5:7] = 0.6  # a gap 0.6 m deep at rows 5-6: a pit reads higher
+    truth[:, 9] = -0.2  # and a bar further on, which is no pit
+    estimate = np.zeros_like(truth)
+    estimate[:, 5:8] = 0.2
+    profile = pit_edge_profile(truth.reshape(frames, -1), estimate.reshape(frames, -1), rows, reach=3)
+    assert list(profile) == [5], "the gap's near edge, not the bar's"
+    assert profile[5]["truth"] == pytest.approx([0, 0, 0, 0.6, 0.6, 0, 0])
+    assert profile[5]["estimate"] == pytest.approx([0, 0, 0, 0.2, 0.2, 0.2, 0])
+
+
 def test_the_confidence_rows_average_log_weights_where_they_were_stored_and_where_the_row_is_raised():
     from esparkour.policies.student import Student, StudentConfig
     from esparkour.reports.scan_rows import newest_confidence, row_confidence
@@ -67,14 +82,19 @@ def test_the_confidence_rows_average_log_weights_where_they_were_stored_and_wher
         "a new head weighs 1, out of view and after a reset nothing"
 
 
-def test_the_answer_rows_count_bars_found_and_raised_answers_right_over_the_scandots_answered():
+def test_the_answer_rows_count_bars_and_pits_found_and_answers_right_over_the_scandots_answered():
     from esparkour.reports.scan_rows import row_answers
 
-    truth = np.array([[0.0, 0.0, -0.2, -0.2], [0.0, 0.0, -0.2, 0.0]])  # 2 rows of 2; row 1 raised in 3 of its 4 scandots
-    logit = np.array([[np.nan, np.nan, 2.0, -1.0], [np.nan, np.nan, 3.0, 1.0]])  # row 0 out of view
-    answers = row_answers(truth, logit, rows=2)
+    truth = np.array([[0.0, 0.0, -0.2, -0.2], [0.0, 0.0, -0.2, 0.5]])  # 2 rows of 2; row 1: 3 raised scandots, 1 pit
+    answer = np.array([[np.nan, np.nan, 1, 0], [np.nan, np.nan, 1, 1]])  # row 0 out of view; 0 ground, 1 raised, 2 pit
+    answers = row_answers(truth, answer, rows=2)
     # by hand, row 1: raised truths answered raised 2 of 3; raised answers with a raised truth 2 of 3
-    assert answers["found"] == [None, pytest.approx(2 / 3)] and answers["right"] == [None, pytest.approx(2 / 3)]
+    assert set(answers) == {"raised"}, "without a pit depth the pit reads as ground"
+    assert answers["raised"]["found"] == [None, pytest.approx(2 / 3)] and answers["raised"]["right"] == [None, pytest.approx(2 / 3)]
+    answer[1, 3] = 2
+    with_pits = row_answers(truth, answer, rows=2, pit_depth=0.08)
+    assert with_pits["pit"]["found"] == [None, 1.0] and with_pits["pit"]["right"] == [None, 1.0]
+    assert with_pits["raised"]["right"] == [None, 1.0], "the pit, answered a pit, is no wrong raised answer"
 
 
 def test_the_state_probe_recovers_an_offset_a_state_encodes_and_scores_noise_as_unknown():

@@ -116,6 +116,31 @@ def test_a_new_raised_ground_head_stores_the_plain_estimate_and_a_raised_answer_
         Student(StudentConfig(scan_raised_class=True, scan_memory=False), NeuronConfig(), 1)
 
 
+def test_a_new_pit_head_keeps_the_raised_answers_and_the_likeliest_of_three_answers_is_stored():
+    torch.manual_seed(0)
+    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_raised_class=True,
+                        scan_pit_class=True)
+    student = Student(cfg, NeuronConfig(), 1)
+    student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([True, True, True]))
+    frame = torch.rand(2, 58 * 87)
+    see = lambda: student.see(frame, torch.zeros(2, 53), torch.zeros(2, 1), student.initial_state(2))  # noqa: E731
+    with torch.no_grad():
+        student.raised_head.bias[:3] = torch.tensor([5.0, -5.0, 1.0])  # scandots 0 and 2 answered raised
+        student.raised_head.bias[3:6] = -0.2  # raised values 0.2 m up from the plain estimate
+        seen = see()
+        assert torch.allclose(seen["memory_values"][:, :3] - seen["latent"], torch.tensor([[-0.2, 0.0, -0.2]] * 2)), \
+            "a new pit head ('no pit' everywhere) leaves the raised answers as they were"
+        student.pit_head.bias[:3] = torch.tensor([4.0, 2.0, 2.0])  # a pit is likelier than raised at 2, not at 0
+        student.pit_head.bias[3:6] = 0.5  # pit values 0.5 m deeper
+        seen = see()
+    assert torch.allclose(seen["memory_values"][:, :3] - seen["latent"], torch.tensor([[-0.2, 0.5, 0.5]] * 2))
+    logits, values = student.answers(seen)
+    assert logits.shape == values.shape == (2, 3, 3) and torch.equal(logits[..., 0], torch.zeros(2, 3)), "the ground's logit is 0"
+    assert set(student.heads()) == {"vision_head", "raised_head", "pit_head"}
+    with pytest.raises(ValueError, match="scan_pit_class=true.*needs student.scan_raised_class=true"):
+        Student(StudentConfig(scan_pit_class=True), NeuronConfig(), 1)
+
+
 def test_a_gain_scales_each_frames_estimates_about_their_median_before_the_memory_stores_them():
     values = torch.tensor([[0.0, 0.1, -0.2], [0.5, 0.4, 0.45]])  # a bar, read low; a pit's edge
     assert torch.allclose(scan_memory.amplify(values, 2.0), torch.tensor([[0.0, 0.2, -0.4], [0.55, 0.35, 0.45]]))

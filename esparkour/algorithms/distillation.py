@@ -68,7 +68,7 @@ import torch
 from tensordict import TensorDict
 from torch import nn
 
-from esparkour.algorithms.raised_weight import RAISED_HEIGHT, check_raised_weight, raised_class_loss, raised_weighted_mse
+from esparkour.algorithms.raised_weight import RAISED_HEIGHT, check_raised_weight, raised_weighted_mse, scan_class_loss
 from esparkour.algorithms.replay import BITS, ReplayBuffer
 from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
 from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, mirror_permutation, pretrain_encoder
@@ -118,9 +118,12 @@ class DistillConfig:
     # bar guessed where there is none costs as much as one missed (algorithms.raised_weight)
     scan_raised_on_estimate: bool = False
     # a student with ``scan_raised_class``: its raised-ground answers' cross-entropy weighs this against the squared error
-    # of its values (``raised_weight.raised_class_loss``), which weighs as a scan loss does (``scan_weight``). Why small: the
+    # of its values (``raised_weight.scan_class_loss``), which weighs as a scan loss does (``scan_weight``). Why small: the
     # cross-entropy of a frame is some 0.1-0.3, its scan MSE 0.005-0.04, and the GRU and encoder it shares must keep both
     raised_class_weight: float = 0.02
+    # a student with ``scan_pit_class``: a scandot whose truth lies this far (m) or more below the nominal ground is a pit
+    # (a gap's floor, 0.2-1 m deep; a level-3 step down, 0.22 m)
+    scan_pit_depth: float = RAISED_HEIGHT
     save_interval: int = 20
     # model.pt is the mean of the checkpoints saved over this last fraction of the iterations (algorithms.weight_average;
     # 0: the last alone). On three 500-iteration runs the 6 of the last fifth (iterations 400-499) cleared 281, 256 and 228
@@ -198,16 +201,18 @@ def estimate_loss(student: Student, errors: dict[str, torch.Tensor], scan_weight
     return loss
 
 
-def raised_class_term(student: Student, state: dict, scandots: torch.Tensor, cfg: DistillConfig,
-                      scan_weights: torch.Tensor | None = None) -> torch.Tensor:
-    """``scan_weight`` x the raised-ground head's loss on a frame's scandots in view (``raised_class_loss``), its mean over
+def scan_class_term(student: Student, state: dict, scandots: torch.Tensor, cfg: DistillConfig,
+                    scan_weights: torch.Tensor | None = None) -> torch.Tensor:
+    """``scan_weight`` x the answer heads' loss on a frame's scandots in view (``scan_class_loss``), its mean over
     robots weighted by ``scan_weights`` where given; 0 for a student without the head. Only where ``state`` has just
     seen the frame whose truth ``scandots`` (B, K) are: the robot moves up to 0.1 m between frames, most of a row."""
     if not student.cfg.scan_raised_class:
         return torch.zeros(())
     view = student.scan_in_view
-    head = [state[k][:, view] for k in ("raised_logit", "raised_value", "ground_value")]
-    per_frame = raised_class_loss(*head, scandots[:, view], cfg.scan_raised_weight, cfg.scan_raised_height, cfg.raised_class_weight)
+    logits, values = student.answers(state)
+    pit_depth = cfg.scan_pit_depth if student.cfg.scan_pit_class else None
+    per_frame = scan_class_loss(logits[:, view], values[:, view], scandots[:, view], cfg.scan_raised_weight,
+                                cfg.scan_raised_height, cfg.raised_class_weight, pit_depth)
     return student.cfg.scan_weight * weighted_mean(per_frame, scan_weights)
 
 
@@ -385,6 +390,8 @@ class DAgger:
         if student.cfg.scan_raised_class and (student.cfg.scan_weight <= 0 or cfg.raised_class_weight < 0):
             raise ValueError(f"student.scan_raised_class=true learns from the scandots: it needs student.scan_weight > 0 "
                              f"(is {student.cfg.scan_weight}) and distill.raised_class_weight >= 0 (is {cfg.raised_class_weight})")
+        if student.cfg.scan_pit_class and cfg.scan_pit_depth <= 0:
+            raise ValueError(f"distill.scan_pit_depth={cfg.scan_pit_depth}: choose a depth above 0 m")
         self.raised = {"raised_weight": cfg.scan_raised_weight, "raised_height": cfg.scan_raised_height,
                        "raised_on_estimate": cfg.scan_raised_on_estimate}  # for every scan loss
         if (student.cfg.scan_weight > 0 or cfg.actor_updates > 0) and not latent_holds_scandots(student, env):
@@ -468,7 +475,7 @@ class DAgger:
                 target = self.teacher(obs).clamp(-self.action_clip, self.action_clip)
             student_action = self.policy(obs)
             if self.policy.state_before_frame is not None:  # a frame seen now, against its own truth
-                loss = loss + raised_class_term(self.student, self.policy.state, scandots, self.cfg, self.balance.frame_weights(types))
+                loss = loss + scan_class_term(self.student, self.policy.state, scandots, self.cfg, self.balance.frame_weights(types))
             if self.actor_memory is not None:
                 with torch.no_grad():
                     sway = {"sway": obstacle_sway(self.teacher, obs, target, self.action_clip)} if self.cfg.actor_obstacle_weight > 0 else {}
@@ -536,7 +543,7 @@ class DAgger:
                                      window["scandots"][t] if weights.scan_weight > 0 else None, **self.raised)
             frame_weights = self.balance.frame_weights(window["type"][t])
             loss = loss + estimate_loss(self.student, errors, frame_weights) + \
-                raised_class_term(self.student, seen, window["scandots"][t], self.cfg, frame_weights)
+                scan_class_term(self.student, seen, window["scandots"][t], self.cfg, frame_weights)
             h = seen["h"]
         self._optimise(loss / length)
         return loss.item() / length

@@ -18,9 +18,11 @@ too, though its truth is flat: a bar guessed where there is none then costs as m
 truth's bars alone makes guessing one cheap, and the session-20 student's estimate read hurdle tracks 0.016-0.037 m
 too high on every row (the unweighted student's 0.004-0.014 m; ``reports.scan_rows``, session 22).
 
-A student that tells raised ground apart (``student.scan_raised_class``) learns it here too (``raised_class_loss``): per
+A student that tells raised ground apart (``student.scan_raised_class``) learns it here too (``scan_class_loss``): per
 scandot in view, its "raised or not" answer by cross-entropy, a raised truth weighing ``weight`` as above (a bar missed
-fails a jump, one guessed costs a step), and its value under the true answer by squared error.
+fails a jump, one guessed costs a step), and its value under the true answer by squared error. With
+``student.scan_pit_class`` the answer is one of three, the third a pit (a gap's floor), whose truths weigh ``weight``
+too: a pit missed fails a gap as a bar missed fails a jump.
 """
 
 from __future__ import annotations
@@ -57,13 +59,25 @@ def raised_weighted_mse(squared: torch.Tensor, truth: torch.Tensor, weight: floa
     return (squared * weights).sum(1) / weights.sum(1)
 
 
-def raised_class_loss(logit: torch.Tensor, raised_value: torch.Tensor, ground_value: torch.Tensor, truth: torch.Tensor,
-                      weight: float, height: float, class_weight: float) -> torch.Tensor:
-    """(B,) each frame's mean over its scandots (B, K each) of the squared error of the value under the true answer
-    (``raised_value`` where ``truth`` reads raised, else ``ground_value``) plus ``class_weight`` times the cross-entropy
-    of ``logit`` (raised or not), a raised truth's weighing ``weight`` against 1."""
-    heavy = raised(truth, height)
-    value = torch.where(heavy, raised_value, ground_value)
-    entropy = F.binary_cross_entropy_with_logits(logit, heavy.to(logit.dtype), reduction="none",
-                                                 pos_weight=torch.tensor(weight, dtype=logit.dtype))
+def answer_classes(truth: torch.Tensor, height: float, pit_depth: float | None = None) -> torch.Tensor:
+    """(B, K) each scandot's true answer, as its index in ``policies.student.ANSWERS``: 1 raised (``height`` or more above
+    the nominal ground), 2 a pit (``pit_depth`` or more below it, where given), else 0, the ground."""
+    classes = raised(truth, height).long()
+    if pit_depth is not None:
+        classes = torch.where(truth >= pit_depth, torch.full_like(classes, 2), classes)
+    return classes
+
+
+def scan_class_loss(logits: torch.Tensor, values: torch.Tensor, truth: torch.Tensor, weight: float, height: float,
+                    class_weight: float, pit_depth: float | None = None) -> torch.Tensor:
+    """(B,) each frame's mean over its scandots (``truth`` (B, K)) of the squared error of the value under the true
+    answer plus ``class_weight`` times the answers' cross-entropy, a raised or pit truth's weighing ``weight`` against 1.
+    ``logits`` and ``values`` (B, K, A) are ``Student.answers``: A = 2 (ground, raised), or 3 with a pit at
+    ``pit_depth``. With two answers the cross-entropy is the binary one of the raised logit."""
+    if logits.shape[-1] != 2 + (pit_depth is not None):
+        raise ValueError(f"{logits.shape[-1]} answers need a pit depth exactly when there are 3 (pit_depth={pit_depth})")
+    classes = answer_classes(truth, height, pit_depth)
+    value = values.gather(-1, classes.unsqueeze(-1))[..., 0]
+    class_weights = torch.tensor([1.0] + [weight] * (logits.shape[-1] - 1), dtype=logits.dtype)
+    entropy = F.cross_entropy(logits.flatten(0, 1), classes.flatten(), weight=class_weights, reduction="none").view_as(truth)
     return ((value - truth) ** 2 + class_weight * entropy).mean(1)

@@ -88,6 +88,10 @@ class StudentConfig:
     # at 0.09-0.14 m from every place in view, session 30), where the likelier answer puts the whole bar on a row. It
     # starts answering "not raised" with the plain estimate, so DAgger may add it to a checkpoint saved without it
     scan_raised_class: bool = False
+    # with ``scan_raised_class``, a third answer: the scandot reads a pit (a gap's floor, the ground below the parkour
+    # stones), with its own value. Why: the session-31 student read a level-3 gap's 0.53 m pit 0.29-0.41 m deep at its
+    # near edge, and the row before it 0.08 m (``reports.scan_rows``, session 32). It starts answering "no pit"
+    scan_pit_class: bool = False
 
 
 def stack_frames(frame: torch.Tensor, past: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -119,12 +123,13 @@ def memory_changes(saved: dict, current: dict) -> dict[str, tuple]:
 
 # student keys that add a head which starts where the student without it stands, each with its weights' prefix: DAgger
 # may turn one on over a checkpoint saved without it
-HEAD_KEYS = {"scan_confidence": "confidence_head.", "scan_raised_class": "raised_head."}
+HEAD_KEYS = {"scan_confidence": "confidence_head.", "scan_raised_class": "raised_head.", "scan_pit_class": "pit_head."}
 CONFIDENCE_RANGE = 3.0  # a stored point weighs exp(+-3) at most: 0.05-20 times the plain memory's
 # the head's output is scaled by this, so that Adam (whose steps do not scale with the gradient) moves the weights that
 # much faster than at the shared learning rate: at 1, DAgger moved its biases by 0.02 in 120 iterations (session 30)
 CONFIDENCE_GAIN = 10.0
-RAISED_CLASS_START = -3.0  # the raised-ground head's first logit everywhere: "not raised" (p = 0.05), the plain estimate
+ANSWER_START = -3.0  # an answer head's first logit everywhere, against the ground's 0: "not raised", "no pit" (p = 0.05)
+ANSWERS = ("ground", "raised", "pit")  # the scandot answers in their logits' order (``Student.answers``)
 
 
 def new_heads(saved: dict, current: dict) -> list[str]:
@@ -189,7 +194,16 @@ class Student(nn.Module):
             nn.init.zeros_(self.raised_head.weight)
             nn.init.zeros_(self.raised_head.bias)
             with torch.no_grad():
-                self.raised_head.bias[:cfg.latent_dim] = RAISED_CLASS_START
+                self.raised_head.bias[:cfg.latent_dim] = ANSWER_START
+        if cfg.scan_pit_class:
+            if not cfg.scan_raised_class:
+                raise ValueError("student.scan_pit_class=true adds a third answer to the raised-ground head's: it needs student.scan_raised_class=true")
+            # [logit pit | pit value - latent] per scandot, registered after the raised-ground head
+            self.pit_head = nn.Linear(cfg.hidden, 2 * cfg.latent_dim)
+            nn.init.zeros_(self.pit_head.weight)
+            nn.init.zeros_(self.pit_head.bias)
+            with torch.no_grad():
+                self.pit_head.bias[:cfg.latent_dim] = ANSWER_START
         self.scan_points: torch.Tensor | None = None  # (K, 2) where the scandots lie, set by ``set_scan_geometry``
         self.scan_in_view: torch.Tensor | None = None  # (K,) those the camera sees
         self.scan_grid: scan_memory.ScanGrid | None = None  # their grid, which the memory reads into
@@ -264,6 +278,9 @@ class Student(nn.Module):
         if self.cfg.scan_raised_class:
             logit, raised, ground = self.raised_head(out[0]).chunk(3, 1)
             seen.update(raised_logit=logit, raised_value=seen["latent"] + raised, ground_value=seen["latent"] + ground)
+        if self.cfg.scan_pit_class:
+            logit, pit = self.pit_head(out[0]).chunk(2, 1)
+            seen.update(pit_logit=logit, pit_value=seen["latent"] + pit)
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
             values = stored[:, self.scan_in_view] if stored is not None else \
                 scan_memory.amplify(self.classified(seen)[:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
@@ -273,12 +290,20 @@ class Student(nn.Module):
             seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
         return seen
 
+    def answers(self, seen: dict) -> tuple[torch.Tensor, torch.Tensor]:
+        """Each scandot's answers in ``ANSWERS``' order, as many as the student gives (ground and raised; and pit with
+        ``scan_pit_class``): their logits (B, K, A), the ground's fixed at 0, and the values under each (B, K, A)."""
+        names = ANSWERS[:3 if self.cfg.scan_pit_class else 2]
+        logits = [torch.zeros_like(seen["raised_logit"])] + [seen[f"{name}_logit"] for name in names[1:]]
+        return torch.stack(logits, -1), torch.stack([seen[f"{name}_value"] for name in names], -1)
+
     def classified(self, seen: dict) -> torch.Tensor:
         """(B, K) the frame's scandot estimates the memory stores: with ``scan_raised_class``, each scandot's value under
-        the likelier of "raised ground" and "not", else the network's own estimate."""
+        its likeliest answer (the ground on a tie), else the network's own estimate."""
         if not self.cfg.scan_raised_class:
             return seen["latent"]
-        return torch.where(seen["raised_logit"] > 0, seen["raised_value"], seen["ground_value"])
+        logits, values = self.answers(seen)
+        return values.gather(-1, logits.argmax(-1, keepdim=True))[..., 0]
 
     def confidence(self, gru_out: torch.Tensor) -> torch.Tensor:
         """(B, K) how much each scandot's estimate from this frame weighs in the memory: exp of the head's output, bounded
@@ -287,8 +312,8 @@ class Student(nn.Module):
         return torch.exp(CONFIDENCE_RANGE * torch.tanh(z / CONFIDENCE_RANGE))
 
     def heads(self) -> nn.ModuleDict:
-        """The layers after the GRU that read its state (the energy report's fusion): the vision head, and the confidence
-        and raised-ground heads where the student has them."""
+        """The layers after the GRU that read its state (the energy report's fusion): the vision head, and the confidence,
+        raised-ground and pit heads where the student has them."""
         added = [prefix.rstrip(".") for key, prefix in HEAD_KEYS.items() if getattr(self.cfg, key)]
         return nn.ModuleDict({"vision_head": self.vision_head, **{name: getattr(self, name) for name in added}})
 
@@ -351,7 +376,7 @@ RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume n
 # the value of each student key for students distilled before the key existed
 LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0, "memory_decay": 1.0,
                    "frame_stack": 1, "memory_gain": 1.0, "memory_gain_raised_only": False, "scan_confidence": False,
-                   "scan_raised_class": False}
+                   "scan_raised_class": False, "scan_pit_class": False}
 
 
 def with_legacy_defaults(infos: dict) -> dict:

@@ -11,12 +11,14 @@ Two questions evaluate's per-terrain errors cannot answer (the scan is 12 rows o
   ground ahead (a hurdle's bar, a step up), averaged over the frames that have one at a given row, for the
   estimate the actor sees (the scan memory's) and the network's own from the last frame (what the memory stored of it:
   ``Student.classified``): whether a bar is read too low, too wide or out of place;
+* the pit edge (a student driving): the same about the nearest edge of a pit ahead (a gap, the ground below the
+  parkour stones), as depths: whether a pit is read too shallow or too narrow;
 * the confidence (a student with ``student.scan_confidence``): per row in view, the mean log weight its newest frame's
   estimates carry in the scan memory, over all frames and over those where the row stands on raised ground: which views
   of the ground the memory trusts;
 * the raised-ground answers (a student with ``student.scan_raised_class``): per row in view, the share of raised truths
   its newest frame answered raised, and of its raised answers that were: whether it finds the bars, and puts them where
-  they stand.
+  they stand; the same for pits with ``student.scan_pit_class``.
 
 Both run in evaluate's world (``evaluate.level``, ``evaluate.terrain_seed``) on one terrain type, and mark the
 rows' share of scandots out of the camera's view. Writes ``scan_rows.md`` and ``scan_rows.json`` to
@@ -34,7 +36,8 @@ from typing import Callable
 import numpy as np
 import torch
 
-from esparkour.algorithms.raised_weight import RAISED_HEIGHT, raised
+from esparkour.algorithms.raised_weight import RAISED_HEIGHT, answer_classes
+from esparkour.policies.student import ANSWERS
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.reports.tables import write_report
 
@@ -109,6 +112,12 @@ def raised_edge_profile(truth: np.ndarray, estimate: np.ndarray, rows: int, rais
     return out
 
 
+def pit_edge_profile(truth: np.ndarray, estimate: np.ndarray, rows: int, **kwargs) -> dict[int, dict]:
+    """``raised_edge_profile`` about the nearest edge of a pit (a gap, the ground below parkour stones, a step down):
+    the same rows' depths below the frame's median row, so a pit read too shallow or too wide shows as a bar would."""
+    return raised_edge_profile(-truth, -estimate, rows, **kwargs)
+
+
 def row_confidence(truth: np.ndarray, confidence: np.ndarray, rows: int, raised: float = RAISED_HEIGHT) -> dict[str, list]:
     """Per row, the mean log of ``confidence`` (B, rows * columns; NaN where no estimate was stored, as out of view or
     before a reset's first frame) over all frames, and over the frames where the row stands at least ``raised`` m above
@@ -120,17 +129,24 @@ def row_confidence(truth: np.ndarray, confidence: np.ndarray, rows: int, raised:
     return {"all": [mean(log[:, r]) for r in range(rows)], "raised": [mean(log[up[:, r], r]) for r in range(rows)]}
 
 
-def row_answers(truth: np.ndarray, logit: np.ndarray, rows: int, height: float = RAISED_HEIGHT) -> dict[str, list]:
-    """Per row, over the scandots answered (``logit`` (B, rows * columns) not NaN; > 0: "raised"), the share of raised
-    truths (``height`` or more above the nominal ground, as the head learns them) answered raised, and of raised
-    answers whose truth is raised; None where a row has none."""
-    answered = ~np.isnan(logit)
-    up, said = raised(truth, height) & answered, np.nan_to_num(logit) > 0
+def row_answers(truth: np.ndarray, answer: np.ndarray, rows: int, height: float = RAISED_HEIGHT,
+                pit_depth: float | None = None) -> dict[str, dict[str, list]]:
+    """Per answer (raised; and pit, with ``pit_depth``) and row, over the scandots answered (``answer`` (B, rows * columns)
+    the index in ``ANSWERS`` of each one's likeliest answer, NaN where none was given), the share of its true cases (as
+    the head learns them, ``answer_classes``) given that answer, and of the answers given whose truth it is; None where
+    a row has none."""
+    answered = ~np.isnan(answer)
+    true = answer_classes(torch.from_numpy(truth), height, pit_depth).numpy()
     share = lambda hit, of: None if of.sum() == 0 else float(hit.sum() / of.sum())  # noqa: E731
     cols = truth.shape[1] // rows
     by_row = [slice(r * cols, (r + 1) * cols) for r in range(rows)]
-    return {"found": [share((up & said)[:, r], up[:, r]) for r in by_row],
-            "right": [share((up & said)[:, r], said[:, r]) for r in by_row]}
+    out = {}
+    for name in ANSWERS[1:3 if pit_depth is not None else 2]:
+        index = ANSWERS.index(name)
+        case, said = (true == index) & answered, np.nan_to_num(answer, nan=-1) == index
+        out[name] = {"found": [share((case & said)[:, r], case[:, r]) for r in by_row],
+                     "right": [share((case & said)[:, r], said[:, r]) for r in by_row]}
+    return out
 
 
 def newest_in_view(student, values: torch.Tensor) -> torch.Tensor:
@@ -150,10 +166,11 @@ def newest_confidence(student, state: dict) -> torch.Tensor:
     return full
 
 
-def _profile_lines(title: str, profile: dict[int, dict], xs: np.ndarray, reach: int) -> list[str]:
+def _profile_lines(title: str, edge: str, profile: dict[int, dict], xs: np.ndarray, reach: int) -> list[str]:
     offsets = range(-reach, reach + 1)
     cell = lambda a, b: "" if a is None else f"{a:.3f} / {b:.3f}"  # noqa: E731
-    lines = ["", f"{title}: height (m) of the rows about the nearest raised edge ahead, truth / estimate", "",
+    measure = "height" if edge == "raised" else "depth"
+    lines = ["", f"{title}: {measure} (m) of the rows about the nearest {edge} edge ahead, truth / estimate", "",
              "| edge row x (m) | frames | " + " | ".join(f"{o:+d}" for o in offsets) + " |",
              "|---|---|" + "---|" * len(offsets)]
     for r0, p in profile.items():
@@ -202,15 +219,18 @@ def main(argv: list[str] | None = None) -> dict:
         if weighed:
             probes["confidence"] = lambda: newest_confidence(student, policy.state)
         if student.cfg.scan_raised_class:
-            probes["answers"] = lambda: newest_in_view(student, policy.state["raised_logit"])
+            probes["answers"] = lambda: newest_in_view(student, student.answers(policy.state)[0].argmax(-1).float())
         truth, read = _rollout(env, policy, args.steps, probes)
         truth = student.privileged_target(torch.from_numpy(truth)).numpy()[:, PROPRIO_DIM:]  # scored on what it is asked to estimate
         result.update(student=args.student, oracle=args.oracle, student_rows=row_errors(truth, read["memory"], rows),
-                      raised_edge={name: raised_edge_profile(truth, read[name], rows, reach=EDGE_REACH) for name in estimates})
+                      raised_edge={name: raised_edge_profile(truth, read[name], rows, reach=EDGE_REACH) for name in estimates},
+                      pit_edge={name: pit_edge_profile(truth, read[name], rows, reach=EDGE_REACH) for name in estimates})
         if weighed:
             result["confidence_rows"] = row_confidence(truth, read["confidence"], rows)
         if "answers" in read:
-            result["answer_rows"] = row_answers(truth, read["answers"], rows)
+            learned = payload["infos"]["config"]["distill"]  # the thresholds the head learned its answers at
+            pit_depth = float(learned["scan_pit_depth"]) if student.cfg.scan_pit_class else None
+            result["answer_rows"] = row_answers(truth, read["answers"], rows, float(learned.get("scan_raised_height", RAISED_HEIGHT)), pit_depth)
     lines = [f"# Scandot rows: {args.terrain}, level {args.level}, {args.steps} steps x 32 robots", "",
              "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | bias (m) | truth variance | correlation |" if args.student else ""),
              "|---|---|---|" + ("---|---|---|---|" if args.student else "")]
@@ -222,18 +242,18 @@ def main(argv: list[str] | None = None) -> dict:
         lines.append(line)
     for name, title in (("memory", "The estimate the actor sees (the scan memory's)"),
                         ("network", "The network's own estimate from the last frame (in view only)")):
-        if args.student and result["raised_edge"][name]:
-            lines += _profile_lines(title, result["raised_edge"][name], xs, EDGE_REACH)
+        for edge in ("raised", "pit"):
+            if args.student and result[f"{edge}_edge"][name]:
+                lines += _profile_lines(title, edge, result[f"{edge}_edge"][name], xs, EDGE_REACH)
     if "confidence_rows" in result:
         c = result["confidence_rows"]
         cell = lambda v: "" if v is None else f"{v:+.2f}"  # noqa: E731
         lines += ["", "The memory's confidence in the newest frame's estimates: mean log weight (0: the plain memory's 1)", "",
                   "| row x (m) | all frames | raised ground |", "|---|---|---|"]
         lines += [f"| {xs[r]:.2f} | {cell(c['all'][r])} | {cell(c['raised'][r])} |" for r in range(rows) if c["all"][r] is not None]
-    if "answer_rows" in result:
-        a = result["answer_rows"]
+    for name, a in result.get("answer_rows", {}).items():
         cell = lambda v: "" if v is None else f"{v:.0%}"  # noqa: E731
-        lines += ["", "The newest frame's raised-ground answers: raised truths found, and raised answers right", "",
+        lines += ["", f"The newest frame's {name} answers: {name} truths found, and {name} answers right", "",
                   "| row x (m) | found | right |", "|---|---|---|"]
         lines += [f"| {xs[r]:.2f} | {cell(a['found'][r])} | {cell(a['right'][r])} |" for r in range(rows)
                   if a["found"][r] is not None or a["right"][r] is not None]
