@@ -137,6 +137,17 @@ def new_heads(saved: dict, current: dict) -> list[str]:
     return [k for k in HEAD_KEYS if current[k] and not saved.get(k)]
 
 
+def _answer_head(hidden: int, scandots: int, values: int) -> nn.Linear:
+    """[logit | ``values`` x (value - latent)] per scandot, starting at "no" (``ANSWER_START``) with the plain estimate
+    as every value, so a student with the head acts as one without it until it learns."""
+    head = nn.Linear(hidden, (1 + values) * scandots)
+    nn.init.zeros_(head.weight)
+    nn.init.zeros_(head.bias)
+    with torch.no_grad():
+        head.bias[:scandots] = ANSWER_START
+    return head
+
+
 def _actor(inp: int, hidden: list[int], out: int, neuron: NeuronConfig | None) -> nn.Sequential:
     layers: list[nn.Module] = []
     for h in hidden:
@@ -190,20 +201,12 @@ class Student(nn.Module):
             if not cfg.scan_memory:
                 raise ValueError("student.scan_raised_class=true chooses what the scan memory stores: it needs student.scan_memory=true")
             # [logit raised | raised value - latent | ground value - latent] per scandot, registered after every other head
-            self.raised_head = nn.Linear(cfg.hidden, 3 * cfg.latent_dim)
-            nn.init.zeros_(self.raised_head.weight)
-            nn.init.zeros_(self.raised_head.bias)
-            with torch.no_grad():
-                self.raised_head.bias[:cfg.latent_dim] = ANSWER_START
+            self.raised_head = _answer_head(cfg.hidden, cfg.latent_dim, values=2)
         if cfg.scan_pit_class:
             if not cfg.scan_raised_class:
                 raise ValueError("student.scan_pit_class=true adds a third answer to the raised-ground head's: it needs student.scan_raised_class=true")
             # [logit pit | pit value - latent] per scandot, registered after the raised-ground head
-            self.pit_head = nn.Linear(cfg.hidden, 2 * cfg.latent_dim)
-            nn.init.zeros_(self.pit_head.weight)
-            nn.init.zeros_(self.pit_head.bias)
-            with torch.no_grad():
-                self.pit_head.bias[:cfg.latent_dim] = ANSWER_START
+            self.pit_head = _answer_head(cfg.hidden, cfg.latent_dim, values=1)
         self.scan_points: torch.Tensor | None = None  # (K, 2) where the scandots lie, set by ``set_scan_geometry``
         self.scan_in_view: torch.Tensor | None = None  # (K,) those the camera sees
         self.scan_grid: scan_memory.ScanGrid | None = None  # their grid, which the memory reads into
