@@ -353,7 +353,7 @@ def test_distill_checkpoint_round_trip(tmp_path):
     resumed = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
                               "distill.warmup_iterations=1", "distill.dagger_iterations=2", "distill.num_steps_per_env=5",
                               "student.hidden=32", "student.actor_hidden=[32]", "student.memory_decay=0.7", "student.scan_confidence=true", "student.scan_raised_class=true",
-                              "student.scan_pit_class=true",
+                              "student.scan_pit_class=true", "student.answer_value_gain=10",
                               f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0 and "resumed from" in resumed.stdout and "it     2" in resumed.stdout, resumed.stderr
     assert "student.memory_decay=0.7 (checkpoint: 1.0)" in resumed.stdout, "the memory is geometry: a resume may change it"

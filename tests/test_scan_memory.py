@@ -137,6 +137,12 @@ def test_a_new_pit_head_keeps_the_raised_answers_and_the_likeliest_of_three_answ
     logits, values = student.answers(seen)
     assert logits.shape == values.shape == (2, 3, 3) and torch.equal(logits[..., 0], torch.zeros(2, 3)), "the ground's logit is 0"
     assert set(student.heads()) == {"vision_head", "raised_head", "pit_head"}
+    student.cfg.answer_value_gain = 10.0  # the values move off the plain estimate ten times as far
+    with torch.no_grad():
+        seen = see()
+    assert torch.allclose(seen["memory_values"][:, :3] - seen["latent"], torch.tensor([[-2.0, 5.0, 5.0]] * 2))
+    with pytest.raises(ValueError, match="answer_value_gain=0"):
+        Student(StudentConfig(answer_value_gain=0.0), NeuronConfig(), 1)
     with pytest.raises(ValueError, match="scan_pit_class=true.*needs student.scan_raised_class=true"):
         Student(StudentConfig(scan_pit_class=True), NeuronConfig(), 1)
 

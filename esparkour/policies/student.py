@@ -92,6 +92,10 @@ class StudentConfig:
     # stones), with its own value. Why: the session-31 student read a level-3 gap's 0.53 m pit 0.29-0.41 m deep at its
     # near edge, and the row before it 0.08 m (``reports.scan_rows``, session 32). It starts answering "no pit"
     scan_pit_class: bool = False
+    # the answer heads' values are the plain estimate plus this times their output: as ``CONFIDENCE_GAIN``, Adam then
+    # moves them this much faster than at the shared rate. Why: at 1, 100 DAgger iterations moved the pit value at pit
+    # truths 0.06 m off the plain estimate (0.23 m) towards their 0.46 m, while the answers were found (session 32)
+    answer_value_gain: float = 1.0
 
 
 def stack_frames(frame: torch.Tensor, past: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
@@ -132,9 +136,18 @@ ANSWER_START = -3.0  # an answer head's first logit everywhere, against the grou
 ANSWERS = ("ground", "raised", "pit")  # the scandot answers in their logits' order (``Student.answers``)
 
 
+# student keys that only scale a head, each with the head's key: they may differ from a checkpoint that lacks the head
+HEAD_SETTINGS = {"answer_value_gain": "scan_raised_class"}
+
+
 def new_heads(saved: dict, current: dict) -> list[str]:
     """The ``HEAD_KEYS`` on in student config ``current`` and off in the checkpoint's ``saved``: heads to start new."""
     return [k for k in HEAD_KEYS if current[k] and not saved.get(k)]
+
+
+def new_head_settings(grown: list[str], current: dict) -> dict:
+    """The ``HEAD_SETTINGS`` of heads in ``grown`` (``new_heads``), as in student config ``current``: free to change."""
+    return {k: current[k] for k, head in HEAD_SETTINGS.items() if head in grown}
 
 
 def _answer_head(hidden: int, scandots: int, values: int) -> nn.Linear:
@@ -202,6 +215,8 @@ class Student(nn.Module):
                 raise ValueError("student.scan_raised_class=true chooses what the scan memory stores: it needs student.scan_memory=true")
             # [logit raised | raised value - latent | ground value - latent] per scandot, registered after every other head
             self.raised_head = _answer_head(cfg.hidden, cfg.latent_dim, values=2)
+        if cfg.answer_value_gain <= 0:
+            raise ValueError(f"student.answer_value_gain={cfg.answer_value_gain}: choose a scale above 0 (1: the heads' outputs as they are)")
         if cfg.scan_pit_class:
             if not cfg.scan_raised_class:
                 raise ValueError("student.scan_pit_class=true adds a third answer to the raised-ground head's: it needs student.scan_raised_class=true")
@@ -280,10 +295,11 @@ class Student(nn.Module):
             seen["past_frames"] = state["past_frames"]
         if self.cfg.scan_raised_class:
             logit, raised, ground = self.raised_head(out[0]).chunk(3, 1)
-            seen.update(raised_logit=logit, raised_value=seen["latent"] + raised, ground_value=seen["latent"] + ground)
+            gain = self.cfg.answer_value_gain
+            seen.update(raised_logit=logit, raised_value=seen["latent"] + gain * raised, ground_value=seen["latent"] + gain * ground)
         if self.cfg.scan_pit_class:
             logit, pit = self.pit_head(out[0]).chunk(2, 1)
-            seen.update(pit_logit=logit, pit_value=seen["latent"] + pit)
+            seen.update(pit_logit=logit, pit_value=seen["latent"] + self.cfg.answer_value_gain * pit)
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
             values = stored[:, self.scan_in_view] if stored is not None else \
                 scan_memory.amplify(self.classified(seen)[:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
@@ -379,7 +395,7 @@ RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume n
 # the value of each student key for students distilled before the key existed
 LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0, "memory_decay": 1.0,
                    "frame_stack": 1, "memory_gain": 1.0, "memory_gain_raised_only": False, "scan_confidence": False,
-                   "scan_raised_class": False, "scan_pit_class": False}
+                   "scan_raised_class": False, "scan_pit_class": False, "answer_value_gain": 1.0}
 
 
 def with_legacy_defaults(infos: dict) -> dict:

@@ -28,7 +28,8 @@ from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.algorithms.weight_average import average_checkpoints
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
-from esparkour.policies.student import HEAD_KEYS, KIND, RESUME_REQUIRED, Student, memory_changes, new_heads, with_legacy_defaults
+from esparkour.policies.student import (HEAD_KEYS, KIND, RESUME_REQUIRED, Student, memory_changes, new_head_settings, new_heads,
+                                        with_legacy_defaults)
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
@@ -131,7 +132,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         saved = with_legacy_defaults(payload["infos"])
         changed = memory_changes(saved["student"], signature["student"])  # the memory is geometry: it may change
         grown = new_heads(saved["student"], signature["student"])  # and a head may be added
-        allowed = {**{k: now for k, (_, now) in changed.items()}, **{k: True for k in grown}}
+        allowed = {**{k: now for k, (_, now) in changed.items()}, **{k: True for k in grown}, **new_head_settings(grown, signature["student"])}
         check_match(resume, {**saved, "student": {**saved["student"], **allowed}}, signature)
         if changed:
             print("[distill] the scan memory differs from the checkpoint's: " +
