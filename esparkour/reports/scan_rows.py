@@ -37,8 +37,8 @@ import numpy as np
 import torch
 
 from esparkour.algorithms.raised_weight import RAISED_HEIGHT, answer_classes
-from esparkour.policies.student import ANSWERS
 from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.policies.student import ANSWERS
 from esparkour.reports.tables import write_report
 
 EDGE_REACH = 3  # rows either side of a raised edge in its profile
