@@ -97,6 +97,18 @@ def test_the_answer_rows_count_bars_and_pits_found_and_answers_right_over_the_sc
     assert with_pits["raised"]["right"] == [None, 1.0], "the pit, answered a pit, is no wrong raised answer"
 
 
+def test_the_answer_values_average_each_answers_value_and_the_plain_estimate_over_its_truths_in_view():
+    from esparkour.reports.scan_rows import answer_values
+
+    truth = np.array([[0.6, 0.0, -0.2, 0.6]])  # a pit, flat ground, a bar, and a pit out of view
+    values = np.array([[[0.0, -0.1, 0.5], [0.0, -0.1, 0.3], [0.0, -0.15, 0.2], [0.0, 0.0, 9.0]]])  # [ground, raised, pit]
+    plain = np.array([[0.3, 0.0, -0.05, 9.0]])
+    got = answer_values(truth, values, plain, np.array([True, True, True, False]), pit_depth=0.08)
+    assert got["pit"] == {"cases": 1, "truth": pytest.approx(0.6), "value": pytest.approx(0.5), "plain": pytest.approx(0.3)}
+    assert got["raised"] == {"cases": 1, "truth": pytest.approx(-0.2), "value": pytest.approx(-0.15), "plain": pytest.approx(-0.05)}
+    assert set(answer_values(truth, values[..., :2], plain, np.ones(4, bool))) == {"raised"}
+
+
 def test_the_state_probe_recovers_an_offset_a_state_encodes_and_scores_noise_as_unknown():
     from esparkour.reports.state_probe import ridge_probe
 

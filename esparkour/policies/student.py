@@ -94,7 +94,7 @@ class StudentConfig:
     scan_pit_class: bool = False
     # the answer heads' values are the plain estimate plus this times their output: as ``CONFIDENCE_GAIN``, Adam then
     # moves them this much faster than at the shared rate. Why: at 1, after 200 iterations (100 of warm-up) the pit value
-    # at level-3 pit truths stood 0.06 m off the plain estimate (0.23 m), short of their 0.46 m, though 77-87 % of them
+    # at level-3 pit truths stood 0.06 m off the plain estimate (0.29 against 0.23 m), short of their 0.47 m, though 67-87 % of them
     # were answered pits (session 32)
     answer_value_gain: float = 1.0
 

@@ -18,7 +18,8 @@ Two questions evaluate's per-terrain errors cannot answer (the scan is 12 rows o
   of the ground the memory trusts;
 * the raised-ground answers (a student with ``student.scan_raised_class``): per row in view, the share of raised truths
   its newest frame answered raised, and of its raised answers that were: whether it finds the bars, and puts them where
-  they stand; the same for pits with ``student.scan_pit_class``.
+  they stand; the same for pits with ``student.scan_pit_class``; and, per answer, the mean truth, value under it and
+  plain estimate at its true cases in view: whether the values have learnt to stand off the plain estimate.
 
 Both run in evaluate's world (``evaluate.level``, ``evaluate.terrain_seed``) on one terrain type, and mark the
 rows' share of scandots out of the camera's view. Writes ``scan_rows.md`` and ``scan_rows.json`` to
@@ -149,6 +150,22 @@ def row_answers(truth: np.ndarray, answer: np.ndarray, rows: int, height: float 
     return out
 
 
+def answer_values(truth: np.ndarray, values: np.ndarray, plain: np.ndarray, in_view: np.ndarray, height: float = RAISED_HEIGHT,
+                  pit_depth: float | None = None) -> dict[str, dict[str, float | None]]:
+    """Per answer (raised; and pit, with ``pit_depth``), over the scandots in view (``in_view`` (K,)) whose truth it is
+    (``answer_classes``): the mean truth, the mean value under that answer (``values`` (B, K, A), ``Student.answers``)
+    and the mean plain estimate (``plain`` (B, K)): whether the head's values have learnt to stand off the plain
+    estimate; None where there is no such truth."""
+    true = answer_classes(torch.from_numpy(truth), height, pit_depth).numpy()
+    out = {}
+    for name in ANSWERS[1:values.shape[-1]]:
+        index = ANSWERS.index(name)
+        case = (true == index) & in_view[None]
+        mean = lambda a: float(a[case].mean()) if case.any() else None  # noqa: E731
+        out[name] = {"cases": int(case.sum()), "truth": mean(truth), "value": mean(values[..., index]), "plain": mean(plain)}
+    return out
+
+
 def newest_in_view(student, values: torch.Tensor) -> torch.Tensor:
     """(B, K) ``values`` of the scandots in view, NaN out of view."""
     full = torch.full(values.shape, float("nan"))
@@ -220,6 +237,8 @@ def main(argv: list[str] | None = None) -> dict:
             probes["confidence"] = lambda: newest_confidence(student, policy.state)
         if student.cfg.scan_raised_class:
             probes["answers"] = lambda: newest_in_view(student, student.answers(policy.state)[0].argmax(-1).float())
+            probes["answer_values"] = lambda: student.answers(policy.state)[1].flatten(1)
+            probes["plain"] = lambda: policy.state["latent"]
         truth, read = _rollout(env, policy, args.steps, probes)
         truth = student.privileged_target(torch.from_numpy(truth)).numpy()[:, PROPRIO_DIM:]  # scored on what it is asked to estimate
         result.update(student=args.student, oracle=args.oracle, student_rows=row_errors(truth, read["memory"], rows),
@@ -230,7 +249,10 @@ def main(argv: list[str] | None = None) -> dict:
         if "answers" in read:
             learned = payload["infos"]["config"]["distill"]  # the thresholds the head learned its answers at
             pit_depth = float(learned["scan_pit_depth"]) if student.cfg.scan_pit_class else None
-            result["answer_rows"] = row_answers(truth, read["answers"], rows, float(learned.get("scan_raised_height", RAISED_HEIGHT)), pit_depth)
+            height = float(learned.get("scan_raised_height", RAISED_HEIGHT))
+            result["answer_rows"] = row_answers(truth, read["answers"], rows, height, pit_depth)
+            values = read["answer_values"].reshape(len(truth), truth.shape[1], -1)
+            result["answer_values"] = answer_values(truth, values, read["plain"], student.scan_in_view.numpy(), height, pit_depth)
     lines = [f"# Scandot rows: {args.terrain}, level {args.level}, {args.steps} steps x 32 robots", "",
              "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | bias (m) | truth variance | correlation |" if args.student else ""),
              "|---|---|---|" + ("---|---|---|---|" if args.student else "")]
@@ -251,6 +273,12 @@ def main(argv: list[str] | None = None) -> dict:
         lines += ["", "The memory's confidence in the newest frame's estimates: mean log weight (0: the plain memory's 1)", "",
                   "| row x (m) | all frames | raised ground |", "|---|---|---|"]
         lines += [f"| {xs[r]:.2f} | {cell(c['all'][r])} | {cell(c['raised'][r])} |" for r in range(rows) if c["all"][r] is not None]
+    if "answer_values" in result:
+        cell = lambda v: "" if v is None else f"{v:.3f}"  # noqa: E731
+        lines += ["", "The newest frame's values at the in-view scandots of each true answer: means (m)", "",
+                  "| answer | scandots | truth | value under the answer | plain estimate |", "|---|---|---|---|---|"]
+        lines += [f"| {name} | {v['cases']} | {cell(v['truth'])} | {cell(v['value'])} | {cell(v['plain'])} |"
+                  for name, v in result["answer_values"].items()]
     for name, a in result.get("answer_rows", {}).items():
         cell = lambda v: "" if v is None else f"{v:.0%}"  # noqa: E731
         lines += ["", f"The newest frame's {name} answers: {name} truths found, and {name} answers right", "",
