@@ -89,13 +89,13 @@ class StudentConfig:
     # starts answering "not raised" with the plain estimate, so DAgger may add it to a checkpoint saved without it
     scan_raised_class: bool = False
     # with ``scan_raised_class``, a third answer: the scandot reads a pit (a gap's floor, the ground below the parkour
-    # stones), with its own value. Why: the session-31 student read a level-3 gap's 0.53 m pit 0.29-0.41 m deep at its
-    # near edge, and the row before it 0.08 m (``reports.scan_rows``, session 32). It starts answering "no pit"
+    # stones), with its own value. Why: the session-31 student's memory read a level-3 gap's 0.53 m pit 0.29-0.34 m deep
+    # on its first row and 0.34-0.42 m on its second (``reports.scan_rows``, session 32). It starts answering "no pit"
     scan_pit_class: bool = False
     # the answer heads' values are the plain estimate plus this times their output: as ``CONFIDENCE_GAIN``, Adam then
     # moves them this much faster than at the shared rate. Why: at 1, after 200 iterations (100 of warm-up) the pit value
-    # at level-3 pit truths stood 0.06 m off the plain estimate (0.29 against 0.23 m), short of their 0.47 m, though 67-87 % of them
-    # were answered pits (session 32)
+    # at level-3 pit truths stood 0.06 m off the plain estimate (0.29 against 0.23 m), short of their 0.47 m, though
+    # 67-87 % of them were answered pits (session 32)
     answer_value_gain: float = 1.0
 
 
