@@ -166,13 +166,6 @@ def answer_values(truth: np.ndarray, values: np.ndarray, plain: np.ndarray, in_v
     return out
 
 
-def newest_in_view(student, values: torch.Tensor) -> torch.Tensor:
-    """(B, K) ``values`` of the scandots in view, NaN out of view."""
-    full = torch.full(values.shape, float("nan"))
-    full[:, student.scan_in_view] = values[:, student.scan_in_view]
-    return full
-
-
 def newest_confidence(student, state: dict) -> torch.Tensor:
     """(B, K) the weight the scan memory gave the scandots in view at the newest frame (NaN out of view, and where a
     reset left no frame yet)."""
@@ -236,8 +229,7 @@ def main(argv: list[str] | None = None) -> dict:
         if weighed:
             probes["confidence"] = lambda: newest_confidence(student, policy.state)
         if student.cfg.scan_raised_class:
-            probes["answers"] = lambda: newest_in_view(student, student.answers(policy.state)[0].argmax(-1).float())
-            probes["answer_values"] = lambda: student.answers(policy.state)[1].flatten(1)
+            probes["answers"] = lambda: torch.cat(student.answers(policy.state), -1).flatten(1)  # [logits | values] per scandot
             probes["plain"] = lambda: policy.state["latent"]
         truth, read = _rollout(env, policy, args.steps, probes)
         truth = student.privileged_target(torch.from_numpy(truth)).numpy()[:, PROPRIO_DIM:]  # scored on what it is asked to estimate
@@ -250,9 +242,11 @@ def main(argv: list[str] | None = None) -> dict:
             learned = payload["infos"]["config"]["distill"]  # the thresholds the head learned its answers at
             pit_depth = float(learned["scan_pit_depth"]) if student.cfg.scan_pit_class else None
             height = float(learned.get("scan_raised_height", RAISED_HEIGHT))
-            result["answer_rows"] = row_answers(truth, read["answers"], rows, height, pit_depth)
-            values = read["answer_values"].reshape(len(truth), truth.shape[1], -1)
-            result["answer_values"] = answer_values(truth, values, read["plain"], student.scan_in_view.numpy(), height, pit_depth)
+            in_view = student.scan_in_view.numpy()
+            logits, values = np.split(read["answers"].reshape(len(truth), truth.shape[1], -1), 2, axis=-1)
+            likeliest = np.where(in_view[None], logits.argmax(-1), np.nan)  # the memory stores only the scandots in view
+            result["answer_rows"] = row_answers(truth, likeliest, rows, height, pit_depth)
+            result["answer_values"] = answer_values(truth, values, read["plain"], in_view, height, pit_depth)
     lines = [f"# Scandot rows: {args.terrain}, level {args.level}, {args.steps} steps x 32 robots", "",
              "| row x (m) | out of view | teacher reliance (action MSE) |" + (" estimate MSE | bias (m) | truth variance | correlation |" if args.student else ""),
              "|---|---|---|" + ("---|---|---|---|" if args.student else "")]
