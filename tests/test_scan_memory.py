@@ -147,6 +147,35 @@ def test_a_new_pit_head_keeps_the_raised_answers_and_the_likeliest_of_three_answ
         Student(StudentConfig(scan_pit_class=True), NeuronConfig(), 1)
 
 
+def test_a_cell_whose_views_mostly_answer_alike_reads_their_mean_and_a_student_stores_its_answers():
+    memory = scan_memory.initial_memory(1, points_per_frame=2, frames=3)
+    # cell 0 seen three times: raised twice (a 0.2 m bar, read -0.2), ground once; cell 1: a pit once, ground twice
+    for values, answers in (([-0.2, 0.5], [1, 2]), ([-0.2, 0.0], [1, 0]), ([0.1, 0.0], [0, 0])):
+        memory = scan_memory.write(memory, torch.tensor([[0.0, 0.0], [0.6, 0.0]]), torch.tensor([values]),
+                                   answers=torch.tensor([answers]))
+    assert memory["memory_answer"][0].tolist() == [0, 0, 1, 0, 1, 2], "newest first, each point under its answer"
+    grid = scan_memory.ScanGrid.of(torch.tensor([[0.0, 0.0], [0.6, 0.0]]))
+    read = lambda share: scan_memory.read(memory, grid, torch.zeros(1, 2), 0.05, 1e-6, share, answers=3)[0]  # noqa: E731
+    plain = torch.tensor([(-0.2 - 0.2 + 0.1) / 3, 0.5 / 3])
+    assert torch.allclose(read(0.0), plain, atol=1e-5), "share 0: the plain mean"
+    assert torch.allclose(read(0.6), torch.tensor([-0.2, 0.5 / 3]), atol=1e-5), "2 of 3 views raised: the bar at full height"
+    assert torch.allclose(read(0.3), torch.tensor([-0.2, 0.5]), atol=1e-5), "1 of 3 pit views is enough at a share of 0.3"
+    assert torch.allclose(read(0.7), plain, atol=1e-5), "too few agree: the plain mean"
+
+    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_raised_class=True,
+                        memory_answer_share=0.5)
+    student = Student(cfg, NeuronConfig(), 1)
+    student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([True, True, True]))
+    with torch.no_grad():
+        student.raised_head.bias[:3] = torch.tensor([5.0, -5.0, 5.0])  # scandots 0 and 2 answered raised
+        state = student.see(torch.rand(2, 58 * 87), torch.zeros(2, 53), torch.zeros(2, 1), student.initial_state(2))
+    assert state["memory_answer"][:, :3].tolist() == [[1.0, 0.0, 1.0]] * 2
+    with pytest.raises(ValueError, match="memory_answer_share > 0.*needs student.scan_raised_class=true"):
+        Student(StudentConfig(memory_answer_share=0.5), NeuronConfig(), 1)
+    with pytest.raises(ValueError, match="memory_answer_share=1.5"):
+        Student(StudentConfig(scan_raised_class=True, memory_answer_share=1.5), NeuronConfig(), 1)
+
+
 def test_a_gain_scales_each_frames_estimates_about_their_median_before_the_memory_stores_them():
     values = torch.tensor([[0.0, 0.1, -0.2], [0.5, 0.4, 0.45]])  # a bar, read low; a pit's edge
     assert torch.allclose(scan_memory.amplify(values, 2.0), torch.tensor([[0.0, 0.2, -0.4], [0.55, 0.35, 0.45]]))

@@ -72,6 +72,10 @@ class StudentConfig:
     # this (``scan_memory.amplify``), to tell whether the actor under-reacts to the shrunken bars an MSE estimate draws
     memory_gain: float = 1.0
     memory_gain_raised_only: bool = False  # the gain scales only the deviations that read raised ground (bars, steps up)
+    # with ``scan_raised_class``: a cell where at least this share of the memory's stored weight answered alike (raised,
+    # or pit) reads the mean of those views alone (``scan_memory.read``; 0: the plain mean). Why: a bar's views place
+    # it a row either side, so the plain mean of a cell on it mixes raised and ground views and reads it low
+    memory_answer_share: float = 0.0
     # the deepest scandot reading the student is asked for (m below the nominal ground; 1.0: the teacher's own clip):
     # its camera never sees a gap's floor, and deeper truths, 84 % of the in-view scandots' variance, were what its
     # estimate could not fit (``algorithms.vision_pretraining``)
@@ -184,6 +188,10 @@ class Student(nn.Module):
             raise ValueError("student.goal_bearing=true needs student.heading=true: the yaw is the bearing less the heading")
         if not 0.0 < cfg.memory_decay <= 1.0:
             raise ValueError(f"student.memory_decay={cfg.memory_decay}: choose a share in (0, 1]")
+        if not 0.0 <= cfg.memory_answer_share <= 1.0:
+            raise ValueError(f"student.memory_answer_share={cfg.memory_answer_share}: choose a share in [0, 1] (0: the plain mean)")
+        if cfg.memory_answer_share > 0 and not cfg.scan_raised_class:
+            raise ValueError("student.memory_answer_share > 0 reads the memory by its answers: it needs student.scan_raised_class=true")
         if cfg.memory_gain <= 0:
             raise ValueError(f"student.memory_gain={cfg.memory_gain}: choose a scale above 0 (1: the estimates as they are)")
         if cfg.memory_frames < 1 or cfg.memory_radius <= 0 or cfg.memory_prior <= 0:  # the prior fills cells never seen
@@ -302,11 +310,12 @@ class Student(nn.Module):
             logit, pit = self.pit_head(out[0]).chunk(2, 1)
             seen.update(pit_logit=logit, pit_value=seen["latent"] + self.cfg.answer_value_gain * pit)
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
+            answer = self.answer(seen) if self.cfg.scan_raised_class and stored is None else None
             values = stored[:, self.scan_in_view] if stored is not None else \
-                scan_memory.amplify(self.classified(seen)[:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
+                scan_memory.amplify(self.classified(seen, answer)[:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
             confidence = self.confidence(out[0])[:, self.scan_in_view] if self.cfg.scan_confidence and stored is None else None
             memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view], values,
-                                       self.cfg.memory_decay, confidence)
+                                       self.cfg.memory_decay, confidence, None if answer is None else answer[:, self.scan_in_view])
             seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
         return seen
 
@@ -317,13 +326,17 @@ class Student(nn.Module):
         logits = [torch.zeros_like(seen["raised_logit"])] + [seen[f"{name}_logit"] for name in names[1:]]
         return torch.stack(logits, -1), torch.stack([seen[f"{name}_value"] for name in names], -1)
 
-    def classified(self, seen: dict) -> torch.Tensor:
+    def answer(self, seen: dict) -> torch.Tensor:
+        """(B, K) each scandot's likeliest answer, as its index in ``ANSWERS`` (the ground on a tie)."""
+        return self.answers(seen)[0].argmax(-1)
+
+    def classified(self, seen: dict, answer: torch.Tensor | None = None) -> torch.Tensor:
         """(B, K) the frame's scandot estimates the memory stores: with ``scan_raised_class``, each scandot's value under
-        its likeliest answer (the ground on a tie), else the network's own estimate."""
+        its likeliest answer (``answer``, if already known), else the network's own estimate."""
         if not self.cfg.scan_raised_class:
             return seen["latent"]
-        logits, values = self.answers(seen)
-        return values.gather(-1, logits.argmax(-1, keepdim=True))[..., 0]
+        values = self.answers(seen)[1]
+        return values.gather(-1, (self.answer(seen) if answer is None else answer)[..., None])[..., 0]
 
     def confidence(self, gru_out: torch.Tensor) -> torch.Tensor:
         """(B, K) how much each scandot's estimate from this frame weighs in the memory: exp of the head's output, bounded
@@ -347,7 +360,9 @@ class Student(nn.Module):
         return {**state, **memory, "scan": self._read(memory, state["latent"]), "motion_heading": heading}
 
     def _read(self, memory: dict, prior: torch.Tensor) -> torch.Tensor:
-        return scan_memory.read(memory, self.scan_grid, prior, self.cfg.memory_radius, self.cfg.memory_prior)
+        answers = 1 + int(self.cfg.scan_raised_class) + int(self.cfg.scan_pit_class)
+        return scan_memory.read(memory, self.scan_grid, prior, self.cfg.memory_radius, self.cfg.memory_prior,
+                                self.cfg.memory_answer_share, answers)
 
     @staticmethod
     def scan(state: dict) -> torch.Tensor:
@@ -396,7 +411,8 @@ RESUME_REQUIRED = (*REQUIRED, "optimizer_state_dict")  # what distill's resume n
 # the value of each student key for students distilled before the key existed
 LEGACY_DEFAULTS = {"heading": False, "goal_bearing": False, "scan_memory": False, "scan_ceiling": 1.0, "memory_decay": 1.0,
                    "frame_stack": 1, "memory_gain": 1.0, "memory_gain_raised_only": False, "scan_confidence": False,
-                   "scan_raised_class": False, "scan_pit_class": False, "answer_value_gain": 1.0}
+                   "scan_raised_class": False, "scan_pit_class": False, "answer_value_gain": 1.0,
+                   "memory_answer_share": 0.0}
 
 
 def with_legacy_defaults(infos: dict) -> dict:
