@@ -20,7 +20,7 @@ With the student's scandot answers (``student.scan_raised_class``), each point a
 (0: ground, 1: raised, 2: pit), and with ``answer_share`` > 0 a cell that at least that share of its stored weight
 answers alike (raised, say) reads the mean of those points alone. Why: a bar's views place it a row either side, so
 the plain mean of a cell on the bar mixes raised and ground views and reads the bar at a fraction of its height (the
-session-31 student's 0.19 m bars peak at 0.11-0.13 m out of view); the views that agree it is raised keep its height.
+session-31 student's 0.19 m bars peak at 0.11-0.12 m out of view); the views that agree it is raised keep its height.
 
 A point may weigh more or less than 1 (its ``confidence``, which the student learns: ``student.scan_confidence``), so
 that a cell seen from several places keeps the views that placed it best rather than their plain mean.
