@@ -310,33 +310,39 @@ class Student(nn.Module):
             logit, pit = self.pit_head(out[0]).chunk(2, 1)
             seen.update(pit_logit=logit, pit_value=seen["latent"] + self.cfg.answer_value_gain * pit)
         if "memory_values" in state:  # a rollout (the vision replay fits single frames without memory)
-            answer = self.answer(seen) if self.cfg.scan_raised_class and stored is None else None
+            answer, estimate = self.likeliest(seen) if stored is None else (None, None)
             values = stored[:, self.scan_in_view] if stored is not None else \
-                scan_memory.amplify(self.classified(seen, answer)[:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
+                scan_memory.amplify(estimate[:, self.scan_in_view], self.cfg.memory_gain, self.cfg.memory_gain_raised_only)
             confidence = self.confidence(out[0])[:, self.scan_in_view] if self.cfg.scan_confidence and stored is None else None
             memory = scan_memory.write({k: state[k] for k in scan_memory.KEYS}, self.scan_points[self.scan_in_view], values,
                                        self.cfg.memory_decay, confidence, None if answer is None else answer[:, self.scan_in_view])
             seen.update(memory, scan=self._read(memory, seen["latent"]), motion_heading=state["motion_heading"])
         return seen
 
+    @property
+    def answer_names(self) -> tuple[str, ...]:
+        """The answers the student gives, in ``ANSWERS``' order: ground alone without answer heads, then raised, then pit."""
+        return ANSWERS[:1 + int(self.cfg.scan_raised_class) + int(self.cfg.scan_pit_class)]
+
     def answers(self, seen: dict) -> tuple[torch.Tensor, torch.Tensor]:
         """Each scandot's answers in ``ANSWERS``' order, as many as the student gives (ground and raised; and pit with
         ``scan_pit_class``): their logits (B, K, A), the ground's fixed at 0, and the values under each (B, K, A)."""
-        names = ANSWERS[:3 if self.cfg.scan_pit_class else 2]
+        names = self.answer_names
         logits = [torch.zeros_like(seen["raised_logit"])] + [seen[f"{name}_logit"] for name in names[1:]]
         return torch.stack(logits, -1), torch.stack([seen[f"{name}_value"] for name in names], -1)
 
-    def answer(self, seen: dict) -> torch.Tensor:
-        """(B, K) each scandot's likeliest answer, as its index in ``ANSWERS`` (the ground on a tie)."""
-        return self.answers(seen)[0].argmax(-1)
-
-    def classified(self, seen: dict, answer: torch.Tensor | None = None) -> torch.Tensor:
-        """(B, K) the frame's scandot estimates the memory stores: with ``scan_raised_class``, each scandot's value under
-        its likeliest answer (``answer``, if already known), else the network's own estimate."""
+    def likeliest(self, seen: dict) -> tuple[torch.Tensor | None, torch.Tensor]:
+        """Each scandot's likeliest answer (B, K), as its index in ``ANSWERS`` (the ground on a tie), and the value under
+        it (B, K): what the memory stores. Without ``scan_raised_class``: no answers, and the network's own estimate."""
         if not self.cfg.scan_raised_class:
-            return seen["latent"]
-        values = self.answers(seen)[1]
-        return values.gather(-1, (self.answer(seen) if answer is None else answer)[..., None])[..., 0]
+            return None, seen["latent"]
+        logits, values = self.answers(seen)
+        answer = logits.argmax(-1)
+        return answer, values.gather(-1, answer[..., None])[..., 0]
+
+    def classified(self, seen: dict) -> torch.Tensor:
+        """(B, K) the frame's scandot estimates the memory stores (``likeliest``)."""
+        return self.likeliest(seen)[1]
 
     def confidence(self, gru_out: torch.Tensor) -> torch.Tensor:
         """(B, K) how much each scandot's estimate from this frame weighs in the memory: exp of the head's output, bounded
@@ -360,9 +366,8 @@ class Student(nn.Module):
         return {**state, **memory, "scan": self._read(memory, state["latent"]), "motion_heading": heading}
 
     def _read(self, memory: dict, prior: torch.Tensor) -> torch.Tensor:
-        answers = 1 + int(self.cfg.scan_raised_class) + int(self.cfg.scan_pit_class)
         return scan_memory.read(memory, self.scan_grid, prior, self.cfg.memory_radius, self.cfg.memory_prior,
-                                self.cfg.memory_answer_share, answers)
+                                self.cfg.memory_answer_share, len(self.answer_names))
 
     @staticmethod
     def scan(state: dict) -> torch.Tensor:
