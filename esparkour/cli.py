@@ -28,7 +28,7 @@ STAGES: dict[str, tuple[str, str]] = {
 # tool -> (module, its function of the argument list returning an exit code, one-line description): plain argv, no Hydra
 TOOLS: dict[str, tuple[str, str, str]] = {
     "view": ("esparkour.recording.view", "view", "open a run's Rerun recordings: esparkour view RUN_DIR"),
-    "report": ("esparkour.reports.sweep", "report", "aggregate a sweep into one table and one plot: esparkour report SWEEP_DIR"),
+    "report": ("esparkour.reports.sweep", "report", "aggregate a sweep into one table and one plot: esparkour report SWEEP_DIR [--against RESULTS_JSON]"),
     "average": ("esparkour.algorithms.weight_average", "average",
                 "average the weights of one run's checkpoints: esparkour average OUT.pt CHECKPOINT ..."),
 }

@@ -103,6 +103,24 @@ def test_a_two_job_sweep_runs_and_report_aggregates_it(tmp_path):
     assert [r["overrides"].split()[0] for r in rows] == ["lighting=normal", "lighting=high_speed"]
     assert all(0.0 <= r["success_gap"] <= 1.0 for r in rows)
     assert (sweep / "sweep.png").is_file() and "success_gap" in (sweep / "sweep.md").read_text()
+    corrupt = tmp_path / "corrupt.json"
+    corrupt.write_text('{"terrains": ')
+    bad = esparkour("report", str(sweep), "--against", str(corrupt))
+    assert bad.returncode == 2 and "not an evaluate results.json" in bad.stderr
+    other_world = esparkour("report", str(sweep), "--against", str(sweep / "0" / "results.json"))
+    assert other_world.returncode == 2 and "job 1 ran speed=1.5 and the reference speed=1.0" in other_world.stderr
+
+
+def test_report_against_a_reference_gives_each_terrains_share_and_the_worst():
+    from esparkour.reports.sweep import shares_of
+
+    world = {"level": 3, "terrain_seed": 4000, "layouts": 8, "speed": 1.0, "lighting": "normal"}
+    reference = {**world, "terrains": {"flat": {"success_rate": 1.0}, "parkour": {"success_rate": 0.8}, "gap": {"success_rate": 0.0}}}
+    student = {**world, "terrains": {"flat": {"success_rate": 0.9}, "parkour": {"success_rate": 0.5}, "gap": {"success_rate": 0.25}}}
+    shares = shares_of(student, reference, "0")
+    assert shares == pytest.approx({"share_flat": 0.9, "share_parkour": 0.625, "worst_share": 0.625})  # gap: no share of 0
+    with pytest.raises(ValueError, match="terrain_seed=1000"):
+        shares_of({**student, "terrain_seed": 1000}, reference, "0")
 
 
 def test_shipped_launchers_compose_and_joblib_runs_a_sweep(tmp_path):

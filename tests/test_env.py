@@ -209,6 +209,18 @@ def test_a_resampling_frozen_curriculum_moves_robots_over_tracks_of_their_own_ty
     assert np.array_equal(still.level, before[0]) and np.array_equal(still.col, before[1]), "without resample a frozen robot stays"
 
 
+def test_robots_spread_over_terrain_types_as_evenly_as_their_count_allows():
+    from esparkour.envs.curriculum import TerrainCurriculum
+
+    column_types = np.array([t for t in ("gap", "step", "hurdle", "parkour", "flat") for _ in range(4)])
+    distill = TerrainCurriculum(CurriculumConfig(enabled=False, resample=True), 32, 10, column_types.tolist(), np.random.default_rng(0))
+    names, counts = np.unique(column_types[distill.col], return_counts=True)
+    assert dict(zip(names.tolist(), counts.tolist())) == {"gap": 7, "step": 7, "hurdle": 6, "parkour": 6, "flat": 6}
+    assert len(set(distill.col.tolist())) == 20, "every track has a robot"
+    evaluation = TerrainCurriculum(CurriculumConfig(fixed_level=3), 160, 10, column_types.tolist(), np.random.default_rng(0))
+    assert np.array_equal(evaluation.col, np.arange(160) % 20), "whole rounds: every track as many robots, in turn"
+
+
 def test_min_init_level_keeps_a_frozen_curriculum_on_the_hard_levels():
     from esparkour.envs.curriculum import TerrainCurriculum
 

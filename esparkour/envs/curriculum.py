@@ -30,6 +30,21 @@ class CurriculumConfig:
     resample: bool = False
 
 
+def spread_over_types(num_envs: int, column_types: np.ndarray) -> np.ndarray:
+    """Each robot's first column: one robot a column in turn, and the robots left over (fewer than the columns) dealt
+    to the types in turn, so that no type has more than one robot more than another. Why: dealt to the columns alone,
+    distillation's 32 robots on 5 types x 4 columns were 8 / 8 / 8 / 4 / 4 (parkour and flat ground 4), and with
+    ``resample`` a robot keeps its type all run long. With whole rounds (evaluation) every column has as many."""
+    num_cols = len(column_types)
+    col = np.arange(num_envs) % num_cols
+    rounds = num_envs // num_cols * num_cols
+    names = list(dict.fromkeys(column_types.tolist()))
+    of_type = [np.flatnonzero(column_types == t) for t in names]
+    left = np.arange(num_envs - rounds)
+    col[rounds:] = [of_type[k % len(names)][(k // len(names)) % len(of_type[k % len(names)])] for k in left]
+    return col
+
+
 class TerrainCurriculum:
     """Levels and columns of every environment; the distance bar is cmd * episode time, capped by the course.
     ``column_types`` names each terrain column's type."""
@@ -54,7 +69,7 @@ class TerrainCurriculum:
             self.level = np.full(num_envs, cfg.fixed_level, dtype=np.int64)
         else:
             self.level = self._initial_levels(num_envs)
-        self.col = np.arange(num_envs) % self.num_cols  # spread robots evenly over the terrain types
+        self.col = spread_over_types(num_envs, types)
 
     @property
     def active(self) -> bool:

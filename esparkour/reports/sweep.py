@@ -4,6 +4,10 @@ Each job directory (``SWEEP_DIR/N`` with ``.hydra/overrides.yaml``) contributes 
 overrides, then what it produced: success per terrain (evaluate's results.json), final losses
 (distill's or train-teacher's metrics.csv), the encoder's SNN/ANN energy (energy.json).
 Writes ``sweep.md``, ``sweep.csv``, ``sweep.json`` and ``sweep.png`` into SWEEP_DIR.
+
+``--against RESULTS_JSON`` (a reference's evaluate ``results.json``, e.g. the teacher's on the same terrain) adds each
+job's success per terrain as a share of the reference's, and the worst of those shares: the distill issue's measure of
+a student (>= 0.8 on every type), so that a sweep over checkpoints on a validation terrain can pick one.
 """
 
 from __future__ import annotations
@@ -23,9 +27,23 @@ from esparkour.errors import tool_path  # noqa: E402
 from esparkour.reports.metrics import read_rows  # noqa: E402
 
 FINAL_METRICS = ("action_loss", "yaw_loss", "mean_reward", "terrain_level")
+# what must match between a job's results and the reference's for a share of the reference's success to mean anything
+SAME_WORLD = ("level", "terrain_seed", "layouts", "speed", "lighting")
 
 
-def job_row(job: Path) -> dict | None:
+def shares_of(results: dict, reference: dict, job: str) -> dict:
+    """Each terrain's success as a share of ``reference``'s on the same world, and the worst share; a terrain the
+    reference never clears has no share."""
+    for key in SAME_WORLD:
+        if results.get(key) != reference.get(key):
+            raise ValueError(f"job {job} ran {key}={results.get(key)!r} and the reference {key}={reference.get(key)!r}: "
+                             "a share compares episodes on the same world")
+    shares = {f"share_{kind}": r["success_rate"] / reference["terrains"][kind]["success_rate"]
+              for kind, r in results["terrains"].items() if reference["terrains"].get(kind, {}).get("success_rate", 0) > 0}
+    return {**shares, "worst_share": min(shares.values())} if shares else {}
+
+
+def job_row(job: Path, reference: dict | None = None) -> dict | None:
     overrides_file = job / ".hydra" / "overrides.yaml"
     if not overrides_file.is_file():
         return None
@@ -33,9 +51,12 @@ def job_row(job: Path) -> dict | None:
     row: dict = {"job": job.name, "overrides": " ".join(o for o in overrides if not o.startswith("hydra."))}
     results = job / "results.json"
     if results.is_file():
-        for kind, r in json.loads(results.read_text())["terrains"].items():
+        evaluated = json.loads(results.read_text())
+        for kind, r in evaluated["terrains"].items():
             row[f"success_{kind}"] = r["success_rate"]
             row[f"energy_j_per_m_{kind}"] = r["motor_energy_j_per_m"]
+        if reference is not None:
+            row.update(shares_of(evaluated, reference, job.name))
     metrics = job / "metrics.csv"
     if metrics.is_file():
         rows = read_rows(metrics)
@@ -49,9 +70,9 @@ def job_row(job: Path) -> dict | None:
     return row
 
 
-def aggregate(sweep: Path) -> list[dict]:
+def aggregate(sweep: Path, reference: dict | None = None) -> list[dict]:
     jobs = sorted((p for p in sweep.iterdir() if p.is_dir()), key=lambda p: (len(p.name), p.name))
-    return [r for r in (job_row(j) for j in jobs) if r is not None]
+    return [r for r in (job_row(j, reference) for j in jobs) if r is not None]
 
 
 def swept_labels(overrides: list[str]) -> list[str]:
@@ -72,6 +93,10 @@ def write(sweep: Path, rows: list[dict]) -> None:
     fmt = lambda v: f"{v:.3f}" if isinstance(v, float) else str(v)  # noqa: E731
     lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
     lines += ["| " + " | ".join(fmt(r.get(c, "")) for c in columns) + " |" for r in rows]
+    ranked = [r for r in rows if "worst_share" in r]
+    if ranked:
+        best = max(ranked, key=lambda r: r["worst_share"])
+        lines += ["", f"Highest worst share: job {best['job']} ({best['overrides']}), {best['worst_share']:.3f}"]
     (sweep / "sweep.md").write_text(f"# Sweep {sweep}\n\n" + "\n".join(lines) + "\n")
     numeric = [c for c in columns if c not in ("job", "overrides", "iterations") and all(isinstance(r.get(c), (int, float)) for r in rows)]
     metric = [c for c in numeric if c.startswith("success_")] or numeric[:4]
@@ -88,11 +113,34 @@ def write(sweep: Path, rows: list[dict]) -> None:
     plt.close(fig)
 
 
+def read_reference(path: Path) -> dict:
+    """A reference's ``results.json``, or ValueError naming what is wrong with it."""
+    try:
+        reference = json.loads(path.read_text())
+        if not all(isinstance(r["success_rate"], (int, float)) for r in reference["terrains"].values()):
+            raise TypeError("a success_rate is not a number")
+    except (OSError, ValueError, KeyError, TypeError, AttributeError) as err:
+        raise ValueError(f"--against {path}: not an evaluate results.json ({type(err).__name__}: {err})") from err
+    return reference
+
+
 def report(args: list[str]) -> int:
-    sweep = tool_path("report", "SWEEP_DIR   (a Hydra multirun directory, e.g. runs/evaluate/multirun/DATE/TIME)", args, want_dir=True)
+    reference_path = None
+    if "--against" in args:
+        at = args.index("--against")
+        if at + 1 >= len(args):
+            print("esparkour report: error: --against needs a results.json", file=sys.stderr)
+            return 2
+        reference_path, args = Path(args[at + 1]), args[:at] + args[at + 2:]
+    sweep = tool_path("report", "SWEEP_DIR [--against RESULTS_JSON]   (a Hydra multirun directory, e.g. "
+                      "runs/evaluate/multirun/DATE/TIME)", args, want_dir=True)
     if sweep is None:
         return 2
-    rows = aggregate(sweep)
+    try:
+        rows = aggregate(sweep, read_reference(reference_path) if reference_path is not None else None)
+    except ValueError as err:
+        print(f"esparkour report: error: {err}", file=sys.stderr)
+        return 2
     if not rows:
         print(f"esparkour report: error: no job directories with .hydra/overrides.yaml under {sweep}", file=sys.stderr)
         return 2
