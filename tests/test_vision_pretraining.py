@@ -154,48 +154,46 @@ def test_pretraining_needs_a_batch_of_frames_to_train_on():
         _dagger(pretrain_frames=10, vision_batch=64)
 
 
-def test_distill_pretrains_the_actor_and_the_encoder_once_a_resume_starts_warm_up_and_a_continued_phase_0_refits_the_encoder(tmp_path):
+def test_distill_streams_phase_0_once_a_resume_starts_warm_up_and_more_frames_extend_the_fit(tmp_path):
     from tests.test_recording import _tiny_teacher
 
     teacher = _tiny_teacher(tmp_path)
     common = [sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2", "distill.warmup_iterations=1",
               "distill.dagger_iterations=0", "distill.num_steps_per_env=5", "distill.vision_batch=8", "student.hidden=32",
-              "student.actor_hidden=[32]", "record.mcap=false", "record.rerun=false"]
+              "student.actor_hidden=[32]", "record.mcap=false", "record.rerun=false", "distill.pretrain_holdout=8",
+              "distill.pretrain_report_every=12", "distill.pretrain_ring=16"]
     run = tmp_path / "distill"
-    phases = ["distill.pretrain_frames=24", "distill.pretrain_mirror=true", "distill.actor_pretrain_iterations=2", "distill.actor_pretrain_envs=3",
+    phases = ["distill.pretrain_mirror=true", "distill.actor_pretrain_iterations=2", "distill.actor_pretrain_envs=3",
               "distill.actor_pretrain_batch=8"]
-    out = subprocess.run([*common, *phases, "distill.pretrain_epochs=2", f"hydra.run.dir={run}"],
+    out = subprocess.run([*common, *phases, "distill.pretrain_frames=24", "distill.pretrain_milestones=[12]", f"hydra.run.dir={run}"],
                          capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert "pretrain epoch 2/2" in out.stdout and "actor pretrain: 3 robots without a camera" in out.stdout
+    assert "phase 0 frames 24/24" in out.stdout and "actor pretrain: 3 robots without a camera" in out.stdout
     report = json.loads((run / "pretrain.json").read_text())
-    assert report["frames"] == 24 and report["held_out_frames"] == 2 and report["env_steps"] > 0
+    assert report["frames"] == 24 and report["updates"] == 24 * 2 // 8 and report["env_steps"] > 0
+    assert [int(r.split(",")[0]) for r in (run / "pretrain.csv").read_text().splitlines()[1:]] == [12, 24]
     actor = json.loads((run / "actor_pretrain.json").read_text())
     assert actor["env_steps"] == 2 * 5 * 3 and len((run / "actor_pretrain.csv").read_text().splitlines()) == 1 + 2
     _, pretrained = load_student(run / "pretrained.pt")
     assert pretrained["iter"] == -1 and pretrained["infos"]["env_steps"] == report["env_steps"] + actor["env_steps"]
-    resumed = subprocess.run([*common, *phases, f"checkpoint={run / 'pretrained.pt'}",
+    assert load_student(run / "pretrained_12.pt")[1]["pretrain_state"]["counters"]["frames"] == 12
+    resumed = subprocess.run([*common, *phases, "distill.pretrain_frames=24", f"checkpoint={run / 'pretrained.pt'}",
                               f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
     assert resumed.returncode == 0, resumed.stderr
-    assert "pretrain:" not in resumed.stdout and "iterations 0..0" in resumed.stdout
-    more = tmp_path / "more"  # phase 0 again from the pretrained.pt: new frames, the encoder's firing scale kept, no phase A
-    continued = subprocess.run([*common, *phases, "distill.pretrain_epochs=1", "distill.pretrain_continue=true",
-                                f"checkpoint={run / 'pretrained.pt'}", f"hydra.run.dir={more}"], capture_output=True, text=True, timeout=300)
-    assert continued.returncode == 0, continued.stderr
-    assert "pretrain epoch 1/1" in continued.stdout and "scaled to fire" not in continued.stdout
-    assert "actor pretrain" not in continued.stdout and "iterations 0..0" in continued.stdout
+    assert "phase 0" not in resumed.stdout and "iterations 0..0" in resumed.stdout
+    more = tmp_path / "more"  # the same fit on 24 more frames, no phase A, the encoder's firing scale kept
+    extended = subprocess.run([*common, *phases, "distill.pretrain_frames=48", f"checkpoint={run / 'pretrained.pt'}",
+                               f"hydra.run.dir={more}"], capture_output=True, text=True, timeout=300)
+    assert extended.returncode == 0, extended.stderr
+    assert "phase 0 streamed: 24/48 frames made" in extended.stdout and "scaled to fire" not in extended.stdout
+    assert "actor pretrain" not in extended.stdout and "iterations 0..0" in extended.stdout
     _, again = load_student(more / "pretrained.pt")
     assert again["iter"] == -1 and again["infos"]["env_steps"] > pretrained["infos"]["env_steps"]
+    assert [r["frames"] for r in again["pretrain_state"]["counters"]["rows"]] == [12, 24, 36, 48]
     encoder = [k for k in pretrained["student_state_dict"] if k.startswith("encoder.") and pretrained["student_state_dict"][k].is_floating_point()]
     assert any(not torch.equal(again["student_state_dict"][k], pretrained["student_state_dict"][k]) for k in encoder), "refitted"
     actor = [k for k in pretrained["student_state_dict"] if k.startswith("actor.")]
     assert actor and all(torch.equal(again["student_state_dict"][k], pretrained["student_state_dict"][k]) for k in actor)
-    for args, needle in [([], "pass checkpoint=PATH"), ([f"checkpoint={tmp_path / 'resumed' / 'latest.pt'}"], "saved at iteration 0"),
-                         ([f"checkpoint={run / 'pretrained.pt'}", "distill.pretrain_frames=0"], "distill.pretrain_frames > 0")]:
-        refused = subprocess.run([*common, *phases, "distill.pretrain_continue=true", *args, f"hydra.run.dir={tmp_path / 'refused'}"],
-                                 capture_output=True, text=True, timeout=300)
-        assert refused.returncode == 2 and needle in refused.stderr, (needle, refused.stderr)
-    assert not list((tmp_path / "refused").glob("*.pt")) and not (tmp_path / "refused" / "metrics.csv").exists(), "refused before it ran"
 
 
 def test_encoder_fit_scores_variants_on_shared_frames_and_names_a_malformed_variant(tmp_path, capsys):

@@ -30,12 +30,13 @@ distill:  # the shipped student's recipe (models/student/event_snn/README.md)
   actor_pretrain_iterations: 200
   vision_updates: 4
   vision_batch: 128
-  # phase 0: 400000 teacher-driven frames (2.0 GB of event frames in memory, as bits), 2 passes with half of each batch
-  # mirrored, about 75 min on two cores; DAgger's vision replay holds the last 300 iterations' frames. Against 192000
-  # frames over 3 passes, phase 0's held-out R^2 rose from 0.348 to 0.410 (session 17); against 64000 frames over 4
-  # passes, 192000 lifted level-3 gaps from 21.9 to 59.4 % and parkour from 31.2 to 50.0 % (session 16)
+  # phase 0: 400000 teacher-driven frames streamed through a ring of 131072, each drawn twice on average, with half of
+  # each batch mirrored (the shipped student's 2 passes over a store of 400000); DAgger's vision replay holds the last
+  # 300 iterations' frames. Against 192000 frames over 3 passes, phase 0's held-out R^2 rose from 0.348 to 0.410
+  # (session 17); against 64000 frames over 4 passes, 192000 lifted level-3 gaps from 21.9 to 59.4 % and parkour from
+  # 31.2 to 50.0 % (session 16)
   pretrain_frames: 400000
-  pretrain_epochs: 2
+  pretrain_reuse: 2
   pretrain_mirror: true
   vision_buffer: 300
   # model.pt: the mean of the checkpoints of the last fifth, 6 of them (iterations 400-499), which cleared 281, 256 and 228

@@ -8,6 +8,7 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import torch
 
 from esparkour.errors import UserError
@@ -74,3 +75,19 @@ def check_match(path: str | Path, saved: dict[str, Any], current: dict[str, Any]
     diffs = [f"{k}: checkpoint {saved.get(k)!r} vs config {v!r}" for k, v in current.items() if saved.get(k) != v]
     if diffs:
         raise UserError(f"checkpoint {path} does not match this config ({'; '.join(diffs)})")
+
+
+def rng_states(generator: torch.Generator, rng: np.random.Generator, env) -> dict:
+    """Every random state a distillation run draws from: its torch generator, torch's global one, its numpy generator
+    and the env's (spawns, pushes, tracks)."""
+    return {"generator": generator.get_state(), "torch": torch.get_rng_state(), "numpy": rng.bit_generator.state,
+            "env": env.rng.bit_generator.state}
+
+
+def restore_rng_states(states: dict, generator: torch.Generator, rng: np.random.Generator, env) -> None:
+    """``rng_states``' inverse. The env then draws on from where its generator stood, so a resumed run does not replay
+    the episodes its first minutes made."""
+    generator.set_state(states["generator"])
+    torch.set_rng_state(states["torch"])
+    rng.bit_generator.state = states["numpy"]
+    env.rng.bit_generator.state = states["env"]

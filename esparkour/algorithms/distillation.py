@@ -39,7 +39,7 @@ of the scandots' variance once the student acts; windows of 8 at 64 frames a ste
 unstable. So the default stays 1. The scan memory (``policies.scan_memory``, on by default) now carries
 those scandots geometrically instead; the losses are on the estimate the actor sees, the memory's.
 
-Why phase 0 (``pretrain_frames``, ``DAgger.pretrain``, ``algorithms.vision_pretraining``): even with the replay,
+Why phase 0 (``pretrain_frames``, ``DAgger.phase_0``, ``algorithms.frame_stream``): even with the replay,
 the in-view estimates stayed weak and the spiking encoder barely fired. Fitting the encoder offline to 32000
 teacher-driven frames before warm-up cut the early on-policy scan loss by a third (same teacher and seed), and
 gave the first student that clears obstacles (session 8).
@@ -61,7 +61,8 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import List
 
 import numpy as np
 import torch
@@ -71,7 +72,8 @@ from torch import nn
 from esparkour.algorithms.raised_weight import RAISED_HEIGHT, check_raised_weight, raised_weighted_mse, scan_class_loss
 from esparkour.algorithms.replay import BITS, ReplayBuffer
 from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
-from esparkour.algorithms.vision_pretraining import PRETRAIN_HOLDOUT, collect_frames, held_out_frames, mirror_permutation, pretrain_encoder
+from esparkour.algorithms.frame_stream import StreamedPhase0, StreamSettings
+from esparkour.algorithms.vision_pretraining import mirror_permutation
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.envs.scan_noise import STUDENT_REFUSAL
 from esparkour.policies.student import YAW_SLICE, Student, wrap
@@ -129,18 +131,21 @@ class DistillConfig:
     # 0: the last alone). On three 500-iteration runs the 6 of the last fifth (iterations 400-499) cleared 281, 256 and 228
     # points of level 3 (the five terrains' success %, summed) where the final checkpoints cleared 203, 181 and 159
     average_fraction: float = 0.0
-    # phase 0 (algorithms.vision_pretraining): the teacher drives for this many camera frames, and the encoder is
-    # fitted to the scandots in view in them before warm-up (0: off)
+    # phase 0 (algorithms.frame_stream): the teacher drives for this many fresh camera frames, and the encoder is fitted
+    # to the scandots in view in them as they come, before warm-up (0: off). A checkpoint saved during phase 0 continues
+    # it to this many frames; raised on a finished one (a pretrained.pt), it extends the fit on new frames
     pretrain_frames: int = 0
-    pretrain_epochs: int = 6
+    pretrain_reuse: float = 2.0  # draws of each fresh frame, on average, while the ring holds it (1: each frame seen once)
+    pretrain_ring: int = 131072  # frames the ring holds (5 kB each as time-bin bits: 661 MB)
+    pretrain_holdout: int = 16384  # held-out frames, driven on a terrain of their own, for the curve of the fit
+    pretrain_holdout_seed: int = 3000  # that terrain's seed: no training frame (terrain.seed) or test terrain comes from it
+    pretrain_report_every: int = 50000  # fresh frames between held-out fits (pretrain.csv)
+    pretrain_milestones: List[int] = field(default_factory=list)  # frame counts kept as pretrained_<frames>.pt
+    pretrain_save_minutes: float = 5.0  # phase 0's checkpoint interval (latest.pt): what a kill may lose at most
     pretrain_learning_rate: float = 3.0e-3
     pretrain_firing_rate: float = 0.1  # a spiking encoder is first scaled to fire at this rate (snn.calibration; 0: not)
     pretrain_mirror: bool = False  # each batch flips half its frames left to right and swaps their scandots to match
-    pretrain_cosine: bool = False  # the learning rate falls from pretrain_learning_rate to 0 along a cosine over the passes
-    # with checkpoint= a pretrained.pt (saved before warm-up): phase 0 again, on frames the teacher drives anew, before
-    # warm-up; the encoder keeps its firing scale. Why: the fit grows with frames, and a new drive adds them in the
-    # time of one pass rather than a whole recipe
-    pretrain_continue: bool = False
+    pretrain_cosine: bool = False  # the learning rate falls from pretrain_learning_rate to 0 along a cosine over the updates
     # phase A (algorithms.actor_pretraining): the actor alone, DAgger on the true observation of robots without a
     # camera, before phase 0 (0 iterations: off)
     actor_pretrain_iterations: int = 0
@@ -431,27 +436,33 @@ class DAgger:
         if cfg.actor_pretrain_iterations < 0 or (cfg.actor_pretrain_iterations > 0 and min(actor_keys.values()) < 1):
             raise ValueError(f"distill.actor_pretrain_iterations={cfg.actor_pretrain_iterations}: choose 0 (off), or more with "
                              + ", ".join(f"distill.actor_pretrain_{k}={v}" for k, v in actor_keys.items()) + " each >= 1")
-        if cfg.pretrain_frames < 0 or (cfg.pretrain_frames > 0 and (
-                cfg.pretrain_epochs < 1 or cfg.pretrain_frames - held_out_frames(cfg.pretrain_frames, PRETRAIN_HOLDOUT) < cfg.vision_batch)):
-            raise ValueError(f"distill.pretrain_frames={cfg.pretrain_frames}, pretrain_epochs={cfg.pretrain_epochs}: choose 0 (off) or enough "
-                             f"frames for one batch of distill.vision_batch={cfg.vision_batch} after the {PRETRAIN_HOLDOUT:.0%} held out, and epochs >= 1")
+        if cfg.pretrain_frames < 0:
+            raise ValueError(f"distill.pretrain_frames={cfg.pretrain_frames}: choose 0 (off) or the fresh frames phase 0 makes")
+        if cfg.pretrain_frames > 0:
+            self.stream_settings()  # refuses bad pretrain_* keys before any work
+        if cfg.pretrain_frames > 0 and cfg.scan_balance_cap > 0:
+            raise ValueError("distill.scan_balance_cap > 0 weighs DAgger's scan losses only: the streamed phase 0 does not "
+                             "balance types; set distill.pretrain_frames=0 or distill.scan_balance_cap=0")
 
-    def pretrain(self, log=print, calibrate: bool = True) -> dict[str, float]:
-        """Phase 0: collect ``pretrain_frames`` teacher-driven frames and fit the encoder to the scandots in view; a spiking
-        encoder is first scaled to fire at ``pretrain_firing_rate`` unless ``calibrate`` is false (an encoder fitted before)."""
+    def stream_settings(self) -> StreamSettings:
         c = self.cfg
-        log(f"[distill] pretrain: the teacher drives for {c.pretrain_frames} camera frames")
-        started = time.perf_counter()
+        return StreamSettings(frames=c.pretrain_frames, reuse=c.pretrain_reuse, ring=c.pretrain_ring, batch=c.vision_batch,
+                              learning_rate=c.pretrain_learning_rate, firing_rate=c.pretrain_firing_rate,
+                              report_every=c.pretrain_report_every, milestones=tuple(c.pretrain_milestones),
+                              save_minutes=c.pretrain_save_minutes, cosine=c.pretrain_cosine, raised_weight=c.scan_raised_weight,
+                              raised_height=c.scan_raised_height, raised_on_estimate=c.scan_raised_on_estimate)
+
+    def phase_0(self, holdout: dict) -> StreamedPhase0:
+        """Phase 0 for this student on this env's teacher-driven frames, its fit held out on ``holdout``
+        (``vision_pretraining.collect_frames`` on a terrain of its own); ``run`` it, then DAgger starts from the new
+        observations (``after_phase_0``)."""
         in_view = scandots_in_view(self.env)
-        mirror = mirror_permutation(self.env.scan_pattern[in_view]) if c.pretrain_mirror else None  # refused before the drive
-        data, steps = collect_frames(self.env, self.teacher, vision_group(self.student), in_view, c.pretrain_frames,
-                                     self.student.cfg.frame_stack, log)
-        log(f"[distill] pretrain: {steps} env steps in {time.perf_counter() - started:.0f} s")
-        result = pretrain_encoder(self.student, data, c.pretrain_epochs, c.vision_batch, c.pretrain_learning_rate, PRETRAIN_HOLDOUT,
-                                  c.pretrain_firing_rate if calibrate else 0.0, self.generator, log, mirror, c.pretrain_cosine,
-                                  self.env.type_names, c.scan_balance_cap, **self.raised)
+        mirror = mirror_permutation(self.env.scan_pattern[in_view]) if self.cfg.pretrain_mirror else None
+        return StreamedPhase0(self.student, self.teacher, self.env, vision_group(self.student), in_view, self.stream_settings(),
+                              holdout, self.generator, self.rng, mirror, self.env.type_names)
+
+    def after_phase_0(self) -> None:
         self.obs = self.env.get_observations()
-        return {**result, "env_steps": steps, "seconds": round(time.perf_counter() - started, 1)}
 
     def beta(self, iteration: int) -> float:
         """Probability that the teacher acts."""

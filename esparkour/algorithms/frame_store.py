@@ -15,9 +15,11 @@ import torch
 
 def pack_bits(frames: torch.Tensor) -> torch.Tensor:
     """Flat frames (..., size) of 0s and 1s -> uint8 (..., ceil(size / 8)), 8 values to a byte; anything else is refused."""
-    if not bool(((frames == 0) | (frames == 1)).all()):
+    values = frames.detach().cpu().numpy()
+    bits = values.astype(bool)
+    if not np.array_equal(bits, values):  # one pass: a value is 0 or 1 exactly when it equals its truth value
         raise ValueError("a binary frame store was given frames with values other than 0 and 1")
-    return torch.from_numpy(np.packbits(frames.detach().cpu().numpy().astype(bool), axis=-1))
+    return torch.from_numpy(np.packbits(bits, axis=-1))
 
 
 def unpack_bits(packed: torch.Tensor, size: int) -> torch.Tensor:

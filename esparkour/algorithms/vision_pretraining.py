@@ -99,7 +99,7 @@ def held_out_frames(frames: int, holdout: float) -> int:
     return max(1, int(round(holdout * frames)))
 
 
-def _features(student: Student, frames: torch.Tensor) -> torch.Tensor:
+def encoder_features(student: Student, frames: torch.Tensor) -> torch.Tensor:
     """The encoder's features (B, feature_dim) of flat frames, coded as ``Student.see`` codes them."""
     return student.encoder(student.code_frames(frames.float())).mean(0)
 
@@ -158,7 +158,7 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
                 frames = torch.where(flip[:, None], mirror_frames(frames), frames)
                 target = torch.where(flip[:, None], target[:, mirror], target)
             weights = type_weights[data["type"][index]] if type_weights is not None else None
-            estimate = probe(_features(student, frames))
+            estimate = probe(encoder_features(student, frames))
             squared = (estimate - target) ** 2
             loss = weighted_mean(raised_weighted_mse(squared, target, raised_weight, raised_height,
                                                      estimate if raised_on_estimate else None), weights)
@@ -170,7 +170,7 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
                 schedule.step()
             train_loss += loss.item() / steps
             progress.update(s + 1, f"train mse so far {train_loss * steps / (s + 1):.4f}")
-        result = {"epoch": epoch, "train_mse": train_loss, **_held_out_fit(student, probe, data, test, batch, type_names)}
+        result = {"epoch": epoch, "train_mse": train_loss, **held_out_fit(student, probe, data, test, batch, type_names)}
         log(f"[distill] pretrain epoch {epoch + 1}/{epochs}  train mse {train_loss:.4f}  held-out mse {result['held_out_mse']:.4f}"
             f" (variance {result['held_out_variance']:.4f}, R^2 {result['held_out_r2']:.3f}"
             + "".join(f", {k} {result[f'held_out_{k}_r2']:.3f}" for k in type_names if f"held_out_{k}_r2" in result)
@@ -178,13 +178,13 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
     return {**result, "final_learning_rate": optimizer.param_groups[0]["lr"], "calibrated_rates": rates, "frames": n, "held_out_frames": n_test, "seconds": round(time.perf_counter() - started, 1)}
 
 
-def _held_out_fit(student: Student, probe: nn.Linear, data: dict[str, FrameStore | torch.Tensor], test: slice, batch: int,
+def held_out_fit(student: Student, probe: nn.Linear, data: dict[str, FrameStore | torch.Tensor], test: slice, batch: int,
                   type_names: Sequence[str] = ()) -> dict[str, float]:
     """MSE, variance and R^2 over the held-out frames, and per terrain type (``held_out_<type>_r2``...) where named."""
     student.encoder.eval()
     target = data["target"][test]
     with torch.no_grad():
-        estimate = torch.cat([probe(_features(student, data["frame"][i:min(i + batch, test.stop)])) for i in range(test.start, test.stop, batch)])
+        estimate = torch.cat([probe(encoder_features(student, data["frame"][i:min(i + batch, test.stop)])) for i in range(test.start, test.stop, batch)])
     fit = _fit(estimate, target, "held_out")
     types = data["type"][test] if type_names else None
     for t, name in enumerate(type_names):

@@ -13,6 +13,7 @@ third of the size), its weights the mean of those saved over the last ``distill.
 
 from __future__ import annotations
 
+import csv
 import json
 import time
 from dataclasses import asdict
@@ -22,8 +23,10 @@ import torch
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from esparkour.algorithms.actor_pretraining import pretrain_actor
-from esparkour.algorithms.checkpoint import check_match, grow_optimizer_state, load_checkpoint, load_weights, save_atomic
-from esparkour.algorithms.distillation import DAgger, DistillConfig
+from esparkour.algorithms.checkpoint import (check_match, grow_optimizer_state, load_checkpoint, load_weights, restore_rng_states,
+                                             rng_states, save_atomic)
+from esparkour.algorithms.distillation import DAgger, DistillConfig, vision_group
+from esparkour.algorithms.vision_pretraining import collect_frames
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.algorithms.weight_average import average_checkpoints
 from esparkour.envs.factory import make_env
@@ -91,16 +94,37 @@ def averaged_sources(dcfg: DistillConfig, out: Path, resume: Path | None, start:
     return sources
 
 
-def check_continuable(dcfg: DistillConfig, resume: Path | None, payload: dict | None) -> None:
-    """``distill.pretrain_continue`` needs phase 0 on and a checkpoint saved before warm-up: after it, the GRU and head
-    have learned to read the encoder's features, and a new fit of the encoder would pull them from under them."""
-    if dcfg.pretrain_frames <= 0:
-        raise UserError("distill.pretrain_continue=true runs phase 0 again: set distill.pretrain_frames > 0 (the frames to drive)")
-    if payload is None:
-        raise UserError("distill.pretrain_continue=true continues a phase 0: pass checkpoint=PATH, a run's pretrained.pt")
-    if int(payload["iter"]) >= 0:
-        raise UserError(f"distill.pretrain_continue=true needs a checkpoint saved before warm-up (a pretrained.pt); {resume} was "
-                        f"saved at iteration {payload['iter']}, after its GRU and head learned the encoder's features")
+def phase_0_state(payload: dict | None) -> dict | None:
+    """The streamed phase 0's state in a checkpoint saved during or at the end of it (before warm-up), else None."""
+    if payload is None or int(payload["iter"]) >= 0:
+        return None
+    return payload.get("pretrain_state")
+
+
+def holdout_frames(cfg: DictConfig, teacher, dcfg: DistillConfig, group: str, stack: int) -> dict:
+    """Phase 0's held-out frames: the teacher driving ``pretrain_holdout`` frames on a terrain of their own."""
+    from esparkour.algorithms.distillation import scandots_in_view
+
+    held = cfg.copy()
+    with open_dict(held):
+        held.terrain.seed = int(dcfg.pretrain_holdout_seed)
+    env = make_env(held)
+    print(f"[distill] phase 0: {dcfg.pretrain_holdout} held-out frames on terrain {dcfg.pretrain_holdout_seed}", flush=True)
+    data, _ = collect_frames(env, teacher, group, scandots_in_view(env), int(dcfg.pretrain_holdout), stack, log=lambda line: None)
+    return data
+
+
+def write_curve(rows: list[dict], path: Path) -> None:
+    """Phase 0's held-out fits, one row per report (``pretrain.csv``), rewritten whole and atomically."""
+    if not rows:
+        return
+    columns = list(dict.fromkeys(k for row in rows for k in row))
+    tmp = path.with_suffix(".csv.tmp")
+    with tmp.open("w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=columns, restval="")
+        writer.writeheader()
+        writer.writerows(rows)
+    tmp.replace(path)
 
 
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
@@ -111,8 +135,6 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     teacher_path = required_teacher(cfg)
     resume = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint("distill") if cfg.resume else None)
     payload = load_checkpoint(resume, KIND, RESUME_REQUIRED) if resume is not None else None
-    if dcfg.pretrain_continue:
-        check_continuable(dcfg, resume, payload)
     cfg = student_sensors(cfg)
     env = make_env(cfg)
     obs = env.get_observations()
@@ -145,23 +167,28 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         for group in dagger.optimizer.param_groups:  # the config's rate, not the one the checkpoint was saved with
             group["lr"] = dcfg.learning_rate
         dagger.iteration = int(payload["iter"]) + 1
+        if "rng_state" in payload:  # checkpoints before 0.2.0 saved none
+            restore_rng_states(payload["rng_state"], dagger.generator, dagger.rng, env)
         env_steps, wall = int(payload["infos"]["env_steps"]), float(payload["infos"]["wall_s"])
         log.copy_from(resume.parent / "metrics.csv", int(payload["iter"]))
         print(f"[distill] resumed from {resume} at iteration {dagger.iteration}", flush=True)
     sources = averaged_sources(dcfg, out, resume, dagger.iteration)
 
-    def save(name: str, env_steps: int, wall: float) -> dict:
+    def save(name: str, env_steps: int, wall: float, extra: dict | None = None) -> dict:
         state = {"student_state_dict": student.state_dict(), "optimizer_state_dict": dagger.optimizer.state_dict(),
                  "iter": dagger.iteration - 1,
                  "infos": {"kind": KIND, **signature, "teacher": str(teacher_path), "env_steps": env_steps, "wall_s": wall,
-                           "config": config_snapshot(cfg)}}
+                           "config": config_snapshot(cfg)},
+                 "rng_state": rng_states(dagger.generator, dagger.rng, env), **(extra or {})}
         save_atomic(state, out / name)
-        save_atomic(state, out / "latest.pt")
+        if name != "latest.pt":
+            save_atomic(state, out / "latest.pt")
         return state
 
-    first = payload is None  # a resume never repeats phase A, nor phase 0 unless told to continue it
+    first = payload is None  # a resume never repeats phase A; it continues a phase 0 short of its frames
+    streamed = phase_0_state(payload)
     phase_a = first and dcfg.actor_pretrain_iterations > 0
-    phase_0 = dcfg.pretrain_frames > 0 and (first or dcfg.pretrain_continue)
+    phase_0 = dcfg.pretrain_frames > 0 and (first or (streamed is not None and streamed["counters"]["frames"] < dcfg.pretrain_frames))
     if phase_a:
         actor_log = CsvLog(out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names])
         pretrained = pretrain_actor(make_env(without_sensors(cfg), dcfg.actor_pretrain_envs), teacher, student, dcfg,
@@ -169,10 +196,8 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         (out / "actor_pretrain.json").write_text(json.dumps(pretrained, indent=1))
         env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
     if phase_0:
-        pretrained = dagger.pretrain(calibrate=first)  # a continued encoder keeps the firing scale it was fitted at
-        (out / "pretrain.json").write_text(json.dumps(pretrained, indent=1))
-        env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
-    if phase_a or phase_0:
+        env_steps, wall = _phase_0(cfg, dcfg, dagger, teacher, streamed, save, out, env_steps, wall)
+    elif phase_a:
         save("pretrained.pt", env_steps, wall)
     print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
           f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
@@ -187,6 +212,29 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")
     print(f"[distill] done: {out / 'model.pt'}", flush=True)
     return out / "model.pt"
+
+
+def _phase_0(cfg: DictConfig, dcfg: DistillConfig, dagger: DAgger, teacher, streamed: dict | None, save, out: Path,
+             env_steps: int, wall: float) -> tuple[int, float]:
+    """Run (or continue) the streamed phase 0, saving ``latest.pt`` as it goes, ``pretrained_<frames>.pt`` at its
+    milestones and ``pretrained.pt`` at its end; returns the run's env steps and wall time after it."""
+    stream = dagger.phase_0(holdout_frames(cfg, teacher, dcfg, vision_group(dagger.student), dagger.student.cfg.frame_stack))
+    if streamed is not None:
+        stream.load_state_dict(streamed)
+    before = stream.counters.env_steps, stream.counters.seconds
+
+    def totals() -> tuple[int, float]:
+        return env_steps + stream.counters.env_steps - before[0], wall + stream.counters.seconds - before[1]
+
+    def keep(name: str) -> None:
+        save(name, *totals(), extra={"pretrain_state": stream.state_dict()})
+        write_curve(stream.counters.rows, out / "pretrain.csv")
+
+    result = stream.run(lambda: keep("latest.pt"), lambda frames: keep(f"pretrained_{frames}.pt"))
+    (out / "pretrain.json").write_text(json.dumps(result, indent=1))
+    keep("pretrained.pt")
+    dagger.after_phase_0()
+    return totals()
 
 
 def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: float) -> dict:

@@ -1,0 +1,279 @@
+"""Phase 0 streamed: the teacher drives, its frames flow through a bounded ring, and the encoder trains as they come.
+
+Why: the fit of the in-view scandots grew with every rise in phase-0 frames (64000 -> 192000 -> 400000 frames: held-out
+R^2 0.288 -> 0.370 -> 0.410), but a store filled before the fit held 2.0 GB at 400000 frames, so memory, not time,
+set the number of frames. Here each fresh frame is drawn ``reuse`` times on average while it sits in a ring of the
+last ``ring`` frames (uniform draws: consecutive frames of one robot are alike, so a batch must mix many moments), and
+the run is as long as its time allows.
+
+The held-out fit is measured on frames of a terrain no training frame comes from (``holdout_seed``), the same frames at
+every report, so a run's rows of R^2 against frames form one curve. The state (encoder, probe, optimiser, counters, the
+curve, RNG states) is saved every ``save_minutes`` and a run continues from it after a kill, losing at most that
+interval of updates; the ring itself is not saved (661 MB at 131072 frames) but filled anew, so the frames that waited
+in it at the kill (``window``, about a quarter of the ring) go untrained and are made again in about a minute.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+import torch
+from torch import nn
+
+from esparkour.algorithms.frame_store import FrameStore
+from esparkour.algorithms.raised_weight import raised_weighted_mse
+from esparkour.algorithms.vision_pretraining import encoder_features, held_out_fit, mirror_frames
+from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.policies.student import Student, stack_frames
+from esparkour.snn.calibration import calibrate_firing
+
+
+class FrameRing:
+    """The last ``capacity`` flat frames with their targets and terrain types, and the draws still owed to them.
+
+    Each frame added is owed ``draws`` draws (a fraction as a chance of one more), held as tickets; ``take`` draws a
+    batch of tickets uniformly without replacement, so every frame is trained on as often as it is owed, at a random
+    moment while it waits: a shuffle buffer. Tickets of a frame that is overwritten before they are drawn are dropped.
+    """
+
+    def __init__(self, capacity: int, frame_size: int, binary: bool, target_dim: int):
+        if capacity < 1:
+            raise ValueError(f"a frame ring needs a capacity of at least 1 frame, got {capacity}")
+        self.capacity = capacity
+        self.frames = FrameStore(capacity, frame_size, binary)
+        self.target = torch.zeros(capacity, target_dim)
+        self.type = torch.zeros(capacity, dtype=torch.long)
+        self.tickets = torch.zeros(0, dtype=torch.long)  # ring slots owed a draw, one entry per draw
+        self.next = 0  # where the next frame goes
+        self.count = 0  # frames held
+
+    def __len__(self) -> int:
+        return self.count
+
+    @property
+    def pending(self) -> int:
+        """Draws owed to the frames held."""
+        return len(self.tickets)
+
+    @property
+    def nbytes(self) -> int:
+        return self.frames.nbytes + self.target.numel() * 4 + self.type.numel() * 8
+
+    def add(self, frames: torch.Tensor, target: torch.Tensor, types: torch.Tensor, draws: float,
+            generator: torch.Generator) -> None:
+        """Write frames (B, size), targets (B, K) and types (B,) over the oldest held, each owed ``draws`` draws."""
+        frames, target, types = frames[-self.capacity:], target[-self.capacity:], types[-self.capacity:]
+        slots = (self.next + torch.arange(len(frames))) % self.capacity
+        if self.count == self.capacity:
+            self.tickets = self.tickets[~torch.isin(self.tickets, slots)]
+        self.frames[slots] = frames
+        self.target[slots] = target
+        self.type[slots] = types
+        whole = int(draws)
+        extra = (torch.rand(len(slots), generator=generator) < draws - whole).long()
+        self.tickets = torch.cat([self.tickets, slots.repeat_interleave(whole + extra)])
+        self.next = (self.next + len(frames)) % self.capacity
+        self.count = min(self.capacity, self.count + len(frames))
+
+    def take(self, batch: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Up to ``batch`` frames (float32), targets and types, their tickets drawn uniformly and spent."""
+        if not self.pending:
+            raise ValueError("no draws are owed to the frames in this ring")
+        order = torch.randperm(self.pending, generator=generator)
+        slots, self.tickets = self.tickets[order[:batch]], self.tickets[order[batch:]]
+        return self.frames[slots], self.target[slots], self.type[slots]
+
+
+@dataclass
+class StreamSettings:
+    """How phase 0 streams (``DistillConfig``'s ``pretrain_*`` keys)."""
+
+    frames: int  # fresh frames to make in all
+    reuse: float  # draws per fresh frame, on average
+    ring: int  # frames the ring holds
+    batch: int
+    learning_rate: float
+    firing_rate: float  # a spiking encoder is scaled to fire at this rate before the first update (0: not)
+    report_every: int  # frames between held-out fits (each row of the curve)
+    milestones: Sequence[int] = ()  # frame counts at which a checkpoint is kept
+    save_minutes: float = 5.0
+    cosine: bool = False  # the rate falls along a cosine over the run's updates
+    raised_weight: float = 1.0
+    raised_height: float = 0.1
+    raised_on_estimate: bool = False
+
+    def __post_init__(self) -> None:
+        checks = {"pretrain_frames": self.frames >= self.batch, "pretrain_reuse": self.reuse > 0, "pretrain_ring": self.ring >= self.batch,
+                  "pretrain_report_every": self.report_every >= 1, "pretrain_save_minutes": self.save_minutes > 0}
+        bad = [k for k, ok in checks.items() if not ok]
+        if bad:
+            raise ValueError(f"distill.{bad[0]}: the streamed phase 0 needs pretrain_frames and pretrain_ring at least "
+                             f"distill.vision_batch={self.batch}, pretrain_reuse > 0, pretrain_report_every >= 1 and "
+                             f"pretrain_save_minutes > 0 (got frames {self.frames}, reuse {self.reuse}, ring {self.ring}, "
+                             f"report every {self.report_every}, save every {self.save_minutes} min)")
+
+    @property
+    def window(self) -> int:
+        """Draws kept owed before a batch is taken: a quarter of the ring's frames' worth, so that a batch mixes frames
+        of many moments (the shuffle buffer's size) and a frame is drawn before it is overwritten."""
+        return max(self.batch, round(min(self.ring, self.frames) // 4 * self.reuse))
+
+    @property
+    def total_updates(self) -> int:
+        """About the updates a run makes: every draw owed, in batches (the last may be short)."""
+        return max(1, math.ceil(self.frames * self.reuse / self.batch))
+
+
+@dataclass
+class StreamCounters:
+    frames: int = 0  # fresh frames made (held-out frames not counted)
+    updates: int = 0
+    env_steps: int = 0
+    seconds: float = 0.0  # wall time over every run of this phase 0
+    calibrated: bool = False  # a spiking encoder was scaled to its firing rate (once, on the first frames)
+    rows: list[dict] = field(default_factory=list)  # the curve: one held-out fit per ``report_every`` frames
+
+
+class StreamedPhase0:
+    """Phase 0 on a stream of teacher-driven frames; ``run`` drives and fits until ``settings.frames`` frames are made.
+
+    ``env`` must have the student's camera on; ``in_view`` marks the scandots the camera sees (the targets);
+    ``holdout`` holds frames, their true scandots in view and their types (``vision_pretraining.collect_frames``) from a
+    terrain the training frames never come from.
+    """
+
+    def __init__(self, student: Student, teacher: nn.Module, env, group: str, in_view: np.ndarray, settings: StreamSettings,
+                 holdout: dict, generator: torch.Generator, rng: np.random.Generator, mirror: torch.Tensor | None = None,
+                 type_names: Sequence[str] = ()):
+        self.student, self.teacher, self.env, self.group, self.s = student, teacher, env, group, settings
+        self.view = torch.from_numpy(in_view)
+        self.holdout = {**holdout, "target": student.cap_scandots(holdout["target"])}
+        self.generator, self.rng, self.mirror, self.type_names = generator, rng, mirror, tuple(type_names)
+        self.probe = nn.Linear(student.cfg.feature_dim, int(self.view.sum()))
+        nn.init.zeros_(self.probe.weight)  # its bias is set to the first frames' mean as updates start: a constant guess
+        self.params = list(student.encoder.parameters()) + list(self.probe.parameters())
+        self.optimizer = torch.optim.Adam(self.params, lr=settings.learning_rate)
+        frame_size = int(env.get_observations()[group].shape[1]) * student.cfg.frame_stack
+        self.ring = FrameRing(settings.ring, frame_size, env.sensors.cfg.binary(group), int(self.view.sum()))
+        self.counters = StreamCounters()
+        self.calibrated_rates: list[float] = []
+        self._train_loss, self._train_steps = 0.0, 0
+
+    # ---- the run -------------------------------------------------------------------------------------------------
+    def run(self, save: Callable[[], None], milestone: Callable[[int], None], log: Callable[[str], None] = print) -> dict:
+        """Drive and fit to ``settings.frames`` frames; ``save`` is called every ``save_minutes`` and at the end,
+        ``milestone(frames)`` as each of ``settings.milestones`` is passed. Returns the last held-out fit and the totals."""
+        s, c, n = self.s, self.counters, self.env.num_envs
+        log(f"[distill] phase 0 streamed: {c.frames}/{s.frames} frames made, {c.updates}/{s.total_updates} updates of "
+            f"{s.batch}; ring of {s.ring} frames ({self.ring.nbytes / 2**20:.0f} MB), {s.reuse:g} draws a frame, a batch "
+            f"taken once {s.window} draws wait; held-out fit on {len(self.holdout['target'])} frames every {s.report_every}")
+        obs = self.env.get_observations()
+        past = torch.zeros(n, int(obs[self.group].shape[1]) * (self.student.cfg.frame_stack - 1))
+        clip = self.env.robot_cfg.action_clip
+        started = last_save = time.perf_counter()
+        seconds_before, frames_before = c.seconds, c.frames
+        fresh = True
+        while c.frames < s.frames:
+            if fresh:
+                take = min(n, s.frames - c.frames)
+                stacked, past = stack_frames(obs[self.group], past)
+                with torch.no_grad():
+                    target = self.student.cap_scandots(obs["policy"][:take, PROPRIO_DIM:][:, self.view])
+                self.ring.add(stacked[:take], target, torch.from_numpy(self.env.track_types()[:take]), s.reuse, self.generator)
+                passed = [m for m in s.milestones if c.frames < m <= c.frames + take]
+                reports = (c.frames + take) // s.report_every - c.frames // s.report_every
+                c.frames += take
+                self._train(c.frames >= s.frames, log)
+                c.seconds = seconds_before + time.perf_counter() - started
+                if reports or c.frames >= s.frames:
+                    self._report(log, (c.frames - frames_before) / max(1e-9, c.seconds - seconds_before))
+                for m in passed:
+                    milestone(m)
+                if c.frames >= s.frames:
+                    break
+                if time.perf_counter() - last_save >= 60 * s.save_minutes:
+                    save()
+                    last_save = time.perf_counter()
+            with torch.no_grad():
+                obs, _, dones, _ = self.env.step(self.teacher(obs).clamp(-clip, clip))
+            past[dones] = 0.0
+            fresh = self.env.sensors.new_frame
+            c.env_steps += n
+        save()
+        return {**(c.rows[-1] if c.rows else {}), "frames": c.frames, "updates": c.updates, "env_steps": c.env_steps,
+                "seconds": round(c.seconds, 1), "calibrated_rates": self.calibrated_rates, "final_learning_rate": self._rate()}
+
+    def _train(self, last: bool, log: Callable[[str], None]) -> None:
+        """Take batches while more draws are owed than the window keeps (all of them after the ``last`` frames)."""
+        s, c = self.s, self.counters
+        keep = 0 if last else s.window
+        if self.ring.pending < keep + s.batch and not (last and self.ring.pending):
+            return
+        if not c.calibrated:
+            c.calibrated = True
+            with torch.no_grad():
+                self.probe.bias.copy_(self.ring.target[:len(self.ring)].mean(0))  # a constant guess to start from
+            if self.student.cfg.spiking and s.firing_rate > 0:
+                frames = self.ring.frames[:min(s.batch, len(self.ring))]
+                self.calibrated_rates = calibrate_firing(self.student.encoder.net, self.student.code_frames(frames), s.firing_rate)
+                log(f"[distill] phase 0: encoder scaled to fire at {s.firing_rate:g}: rates "
+                    + " ".join(f"{r:.3f}" for r in self.calibrated_rates))
+        while self.ring.pending >= keep + s.batch or (last and self.ring.pending):
+            self._train_loss += self.update()
+            self._train_steps += 1
+
+    def _rate(self) -> float:
+        if not self.s.cosine:
+            return self.s.learning_rate
+        return 0.5 * self.s.learning_rate * (1.0 + math.cos(math.pi * min(1.0, self.counters.updates / self.s.total_updates)))
+
+    def update(self) -> float:
+        """One step of the encoder and probe on a batch drawn from the ring (half of it mirrored where ``mirror``)."""
+        self.student.encoder.train()
+        frames, target, _ = self.ring.take(self.s.batch, self.generator)
+        if self.mirror is not None:
+            flip = torch.rand(len(frames), generator=self.generator) < 0.5
+            frames = torch.where(flip[:, None], mirror_frames(frames), frames)
+            target = torch.where(flip[:, None], target[:, self.mirror], target)
+        estimate = self.probe(encoder_features(self.student, frames))
+        loss = raised_weighted_mse((estimate - target) ** 2, target, self.s.raised_weight, self.s.raised_height,
+                                   estimate if self.s.raised_on_estimate else None).mean()
+        for group in self.optimizer.param_groups:
+            group["lr"] = self._rate()
+        self.optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        nn.utils.clip_grad_norm_(self.params, 1.0)
+        self.optimizer.step()
+        self.counters.updates += 1
+        return loss.item()
+
+    def _report(self, log: Callable[[str], None], frames_per_s: float) -> None:
+        c = self.counters
+        n = len(self.holdout["target"])
+        fit = held_out_fit(self.student, self.probe, self.holdout, slice(0, n), self.s.batch, self.type_names)
+        row = {"frames": c.frames, "updates": c.updates, "env_steps": c.env_steps, "wall_s": round(c.seconds, 1),
+               "train_mse": self._train_loss / self._train_steps if self._train_steps else math.nan, **fit}
+        self._train_loss, self._train_steps = 0.0, 0
+        c.rows.append(row)
+        log(f"[distill] phase 0 frames {c.frames}/{self.s.frames}  updates {c.updates}  train mse {row['train_mse']:.4f}  "
+            f"held-out mse {fit['held_out_mse']:.4f} (R^2 {fit['held_out_r2']:.3f}"
+            + "".join(f", {k} {fit[f'held_out_{k}_r2']:.3f}" for k in self.type_names if f"held_out_{k}_r2" in fit)
+            + f")  {frames_per_s:.0f} frames/s  {c.seconds:.0f} s, about "
+            f"{(self.s.frames - c.frames) / max(frames_per_s, 1e-9):.0f} s left")
+
+    # ---- checkpoints ---------------------------------------------------------------------------------------------
+    def state_dict(self) -> dict:
+        """The probe, optimiser, counters and curve; the RNGs it draws from are its caller's to save (``rng_states``)."""
+        return {"probe": self.probe.state_dict(), "optimizer": self.optimizer.state_dict(), "counters": asdict(self.counters),
+                "calibrated_rates": self.calibrated_rates}
+
+    def load_state_dict(self, state: dict) -> None:
+        self.probe.load_state_dict(state["probe"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.counters = StreamCounters(**state["counters"])
+        self.calibrated_rates = list(state["calibrated_rates"])
+
