@@ -37,6 +37,7 @@ from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
 from esparkour.stages.common import config_snapshot, latest_checkpoint, required_teacher, run_dir, use_threads
+from esparkour.versions import versions
 
 COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss", "scan_loss",
            "scan_variance", "actor_loss", "vision_loss"]
@@ -178,7 +179,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         state = {"student_state_dict": student.state_dict(), "optimizer_state_dict": dagger.optimizer.state_dict(),
                  "iter": dagger.iteration - 1,
                  "infos": {"kind": KIND, **signature, "teacher": str(teacher_path), "env_steps": env_steps, "wall_s": wall,
-                           "config": config_snapshot(cfg)},
+                           "config": config_snapshot(cfg), "versions": versions()},
                  "rng_state": rng_states(dagger.generator, dagger.rng, env), **(extra or {})}
         save_atomic(state, out / name)
         if name != "latest.pt":
