@@ -59,3 +59,10 @@ def test_versions_name_every_package_that_moves_results_as_installed():
     found = versions()
     assert {name: found[name] for name in PINNED} == {name: metadata.version(name) for name in PINNED}
     assert found["esparkour"] == metadata.version("esparkour")
+
+
+def test_ci_runs_exactly_the_readmes_test_command_and_both_commands_install_from_the_lock():
+    block = (ROOT / "README.md").read_text().split("```bash\n", 1)[1].split("```", 1)[0]
+    commands = [line for line in block.splitlines() if line and not line.startswith("#")]
+    assert len(commands) == 2 and all("pip install -q -r requirements.lock" in c for c in commands)
+    assert commands[1] in (ROOT / ".ci" / "run").read_text()
