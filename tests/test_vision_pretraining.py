@@ -172,6 +172,7 @@ def test_distill_streams_phase_0_once_a_resume_starts_warm_up_and_more_frames_ex
     report = json.loads((run / "pretrain.json").read_text())
     assert report["frames"] == 24 and report["updates"] == 24 * 2 // 8 and report["env_steps"] > 0
     assert [int(r.split(",")[0]) for r in (run / "pretrain.csv").read_text().splitlines()[1:]] == [12, 24]
+    assert (run / "pretrain_curve.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     actor = json.loads((run / "actor_pretrain.json").read_text())
     assert actor["env_steps"] == 2 * 5 * 3 and len((run / "actor_pretrain.csv").read_text().splitlines()) == 1 + 2
     _, pretrained = load_student(run / "pretrained.pt")

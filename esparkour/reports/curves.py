@@ -64,3 +64,27 @@ def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
     fig.tight_layout()
     fig.savefig(out_png, dpi=100)
     plt.close(fig)
+
+
+def plot_phase_0_curve(pretrain_csv: Path, out_png: Path, type_names: list[str] | None = None) -> None:
+    """Phase 0's held-out fit against fresh frames (``pretrain.csv``): R^2 overall and per terrain type, log frames.
+    The worst type decides whether a student reaches its teacher, so each type gets its own line."""
+    rows = read_rows(pretrain_csv)
+    if not rows:
+        return
+    frames = [float(r["frames"]) for r in rows]
+    types = type_names or sorted({k[len("held_out_"):-len("_r2")] for k in rows[-1] if k.startswith("held_out_") and k.endswith("_r2")
+                                  and k != "held_out_r2"})
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    ax.semilogx(frames, _column(rows, "held_out_r2"), "k-o", lw=2, label="all in-view scandots")
+    for name in types:
+        if f"held_out_{name}_r2" in rows[-1]:
+            ax.semilogx(frames, _column(rows, f"held_out_{name}_r2"), "-o", ms=3, label=name)
+    ax.axhline(0.0, color="grey", lw=0.8, ls=":")
+    ax.set_xlabel("fresh teacher-driven frames")
+    ax.set_ylabel("held-out R^2 of the in-view scandots")
+    ax.set_title("phase 0: fit on held-out frames of a terrain it never trains on")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=110)
+    plt.close(fig)

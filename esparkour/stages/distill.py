@@ -34,7 +34,7 @@ from esparkour.errors import UserError
 from esparkour.policies.student import (HEAD_KEYS, KIND, RESUME_REQUIRED, Student, memory_changes, new_head_settings, new_heads,
                                         with_legacy_defaults)
 from esparkour.recording.recorder import sampled_recording
-from esparkour.reports.curves import plot_training_curves
+from esparkour.reports.curves import plot_phase_0_curve, plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
 from esparkour.stages.common import config_snapshot, latest_checkpoint, required_teacher, run_dir, use_threads
 from esparkour.versions import versions
@@ -230,6 +230,7 @@ def _phase_0(cfg: DictConfig, dcfg: DistillConfig, dagger: DAgger, teacher, stre
     def keep(name: str) -> None:
         save(name, *totals(), extra={"pretrain_state": stream.state_dict()})
         write_curve(stream.counters.rows, out / "pretrain.csv")
+        plot_phase_0_curve(out / "pretrain.csv", out / "pretrain_curve.png", list(dagger.env.type_names))
 
     result = stream.run(lambda: keep("latest.pt"), lambda frames: keep(f"pretrained_{frames}.pt"))
     (out / "pretrain.json").write_text(json.dumps(result, indent=1))
