@@ -61,12 +61,26 @@ def test_the_teacher_acts_first_then_the_actor_alone_and_only_the_actor_learns()
     assert any(not torch.equal(actor[k], v) for k, v in student.actor.state_dict().items())
 
 
-def test_the_actor_fits_the_teachers_labels():
+@pytest.fixture
+def deterministic_torch():
+    """One thread, deterministic kernels and a seeded initialisation: the fit's losses are the same on every run.
+    Why: the student drew its weights from whatever state earlier tests left torch's generator in, and one such draw
+    fitted to 0.51 of its first loss against the bound of 0.5 (these settings give 0.07-0.32 over seeds 0-11)."""
+    threads, deterministic = torch.get_num_threads(), torch.are_deterministic_algorithms_enabled()
+    torch.set_num_threads(1)
+    torch.use_deterministic_algorithms(True)
+    torch.manual_seed(0)
+    yield
+    torch.set_num_threads(threads)
+    torch.use_deterministic_algorithms(deterministic)
+
+
+def test_the_actor_fits_the_teachers_labels(deterministic_torch):
     env, student, cfg = _phase_a(iterations=15, mixing=15)
     rows: list[dict] = []
     pretrain_actor(env, ProportionalTeacher(), student, cfg, np.random.default_rng(0), torch.Generator().manual_seed(0), rows.append, log=lambda _: None)
     losses = [r["actor_loss"] for r in rows]
-    assert np.mean(losses[-3:]) < 0.5 * np.mean(losses[:3])
+    assert np.mean(losses[-3:]) < 0.5 * np.mean(losses[:3])  # seed 0 gives 0.12: four times below the bound
 
 
 def test_bad_phase_a_keys_are_refused_by_name():

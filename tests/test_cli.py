@@ -101,7 +101,7 @@ def test_a_two_job_sweep_runs_and_report_aggregates_it(tmp_path):
     assert rep.returncode == 0, rep.stderr
     rows = json.loads((sweep / "sweep.json").read_text())
     assert [r["overrides"].split()[0] for r in rows] == ["lighting=normal", "lighting=high_speed"]
-    assert all(0.0 <= r["success_gap"] <= 1.0 for r in rows)
+    assert all(0.0 <= r["success_gap"] <= 1.0 and r["episodes_gap"] == 1 for r in rows), "each rate with its episodes"
     assert (sweep / "sweep.png").is_file() and "success_gap" in (sweep / "sweep.md").read_text()
     corrupt = tmp_path / "corrupt.json"
     corrupt.write_text('{"terrains": ')

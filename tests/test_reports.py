@@ -190,3 +190,70 @@ def test_crossings_keep_each_passages_least_clearance_and_place_a_failure_agains
     assert summary["feet"]["FL"]["share_below_0.02"] == 0.5
     assert summary["failures_by_base_x_less_edge_m"]["fall"] == {"-inf..-0.20": 0, "-0.20..+0.00": 0, "+0.00..+0.20": 1,
                                                                   "+0.20..+0.45": 1, "+0.45..+inf": 0, "none within 1.5 m": 1}
+
+
+def test_a_rates_binomial_standard_error_is_checked_by_hand():
+    from esparkour.reports.metrics import binomial_standard_error
+
+    assert binomial_standard_error(0.5, 4) == pytest.approx(0.25)  # sqrt(0.5 * 0.5 / 4)
+    assert binomial_standard_error(0.75, 48) == pytest.approx(0.0625)  # sqrt(0.1875 / 48) = sqrt(1 / 256)
+    assert binomial_standard_error(1.0, 32) == 0.0
+    with pytest.raises(ValueError, match="0 episodes"):
+        binomial_standard_error(0.5, 0)
+
+
+RESULTS = {"policy": "teacher", "level": 3, "terrain_seed": 1000, "layouts": 1, "speed": 1.0, "lighting": "normal",
+           "terrains": {"flat": {"episodes": 4, "success_rate": 0.5, "success_rate_se": 0.25},
+                        "gap": {"episodes": 4, "success_rate": 1.0, "success_rate_se": 0.0}}}
+
+
+def test_results_files_carry_the_standard_error(tmp_path):
+    import csv
+
+    from esparkour.reports.tables import write_results
+
+    write_results(tmp_path, RESULTS)
+    assert json.loads((tmp_path / "results.json").read_text())["terrains"]["flat"]["success_rate_se"] == 0.25
+    rows = list(csv.DictReader((tmp_path / "results.csv").open()))
+    assert [r["success_rate_se"] for r in rows] == ["0.25", "0.0"]
+    md = (tmp_path / "results.md").read_text().splitlines()
+    assert md[2] == "| terrain | episodes | success_rate | success_rate_se |"
+    assert md[4] == "| flat | 4 | 0.500 | 0.250 |"
+
+
+def test_report_on_a_single_run_prints_its_table_and_its_shares(tmp_path, capsys):
+    from esparkour.reports.sweep import report
+
+    (tmp_path / "results.json").write_text(json.dumps(RESULTS))
+    reference = tmp_path / "reference.json"
+    reference.write_text(json.dumps({**RESULTS, "terrains": {"flat": {"success_rate": 1.0},
+                                                             "gap": {"success_rate": 0.8}}}))
+    assert report([str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "| flat | 4 | 0.500 | 0.250 |" in out and "no job directories" not in out
+    assert report([str(tmp_path), "--against", str(reference)]) == 0
+    assert "share_flat: 0.500, share_gap: 1.250, worst_share: 0.500" in capsys.readouterr().out
+    assert not (tmp_path / "sweep.md").exists(), "a single run is read, not written to"
+
+
+def test_report_on_a_folder_with_neither_jobs_nor_results_says_so(tmp_path, capsys):
+    from esparkour.reports.sweep import report
+
+    assert report([str(tmp_path)]) == 2
+    assert "no job directories" in capsys.readouterr().err
+
+
+def test_a_stage_line_goes_to_the_console_once_and_to_the_jobs_log_file(tmp_path, capsys):
+    import logging
+
+    from esparkour.stages.common import log_line
+
+    handler = logging.FileHandler(tmp_path / "cli.log")  # what Hydra's job logging puts on the root logger
+    logging.getLogger().addHandler(handler)
+    try:
+        log_line("[evaluate] results: here")
+    finally:
+        logging.getLogger().removeHandler(handler)
+        handler.close()
+    assert capsys.readouterr().out == "[evaluate] results: here\n"
+    assert (tmp_path / "cli.log").read_text() == "[evaluate] results: here\n"

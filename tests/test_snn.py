@@ -89,6 +89,27 @@ def test_energy_of_a_hand_computed_two_layer_network():
     assert ann["macs"] == 18 and ann["energy_mj"] == pytest.approx(18 * E_MAC_PJ * 1e-9)
 
 
+def test_a_spike_fed_stem_is_sops_by_input_and_macs_by_the_papers_formula_by_hand():
+    net = nn.Sequential(MultiStep(nn.Linear(4, 3, bias=False)), SpikingNeuron(NeuronConfig(v_threshold=0.5)),
+                        MultiStep(nn.Linear(3, 2, bias=False)))
+    with torch.no_grad():
+        net[0].layer.weight.copy_(torch.tensor([[1.0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]))
+    counter = OpCounter(net)
+    net(torch.tensor([[1.0, 0, 0, 0]]).expand(4, 1, 4))  # a binary input (one spike of 4) over T = 4
+    layers = list(counter.layers.values())
+    # layer 1: fr = 1/4, 12 MACs a step -> 1/4 * 4 * 12 = 12 SOPs by input, or 12 MACs once by the paper's formula;
+    # layer 2: neuron 0 fires every step, fr = 1/3 -> 1/3 * 4 * 6 = 8 SOPs either way; the ANN: 18 MACs
+    by_input = energy_table(layers, 4, spiking=True)
+    paper = energy_table(layers, 4, spiking=True, mac_layers={first_layer(net)})
+    assert (by_input["macs"], by_input["sops"]) == (0, pytest.approx(20.0))
+    assert (paper["macs"], paper["sops"]) == (12, pytest.approx(8.0))
+    assert by_input["energy_mj"] == pytest.approx(20 * 0.9e-9)  # 18 pJ
+    assert paper["energy_mj"] == pytest.approx((12 * 4.6 + 8 * 0.9) * 1e-9)  # 62.4 pJ
+    ann = energy_table(layers, 4, spiking=False)["energy_mj"]
+    assert by_input["energy_mj"] / ann == pytest.approx(18 / 82.8)  # 21.7 % by input
+    assert paper["energy_mj"] / ann == pytest.approx(62.4 / 82.8)  # 75.4 % by the paper's formula
+
+
 @pytest.mark.parametrize("name, params, macs, first, energy_mj", [
     ("resnet18", 11.19e6, 2.04e8, 8.00e6, 0.94),  # paper Tables II and III
     ("mlp", 8.01e6, 3.31e7, 7.17e6, 0.15),
@@ -152,7 +173,7 @@ def test_time_bin_coding_puts_the_stem_on_spikes_and_below_the_count_coding_floo
     from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
     from esparkour.policies.student import Student, StudentConfig
     from esparkour.sensors.suite import SensorConfig
-    from esparkour.stages.energy_report import measure, report
+    from esparkour.stages.energy_report import markdown, measure, report
     from esparkour.world.physics import SimConfig
     from esparkour.world.robot import RobotConfig
     from esparkour.world.terrain import TerrainConfig
@@ -164,6 +185,44 @@ def test_time_bin_coding_puts_the_stem_on_spikes_and_below_the_count_coding_floo
     enc = r["modules"]["encoder"]
     assert enc["snn"]["layers"][0]["input"] == "spikes" and enc["snn"]["macs"] == 0
     assert enc["energy_ratio"] < 4.6 * 7.17e6 / (4.6 * 3.31e7), "below the 21.7 % floor of count coding"
+    stem = enc["snn_paper"]["layers"][0]
+    assert stem["macs"] == stem["macs_per_step"] == pytest.approx(7.17e6, rel=0.01) and stem["sops"] == 0
+    assert enc["snn_paper"]["sops"] == pytest.approx(enc["snn"]["sops"] - enc["snn"]["layers"][0]["sops"])
+    for name in ("fusion", "actor"):  # no stem of their own: one count under both conventions
+        assert r["modules"][name]["snn_paper"]["energy_mj"] == r["modules"][name]["snn"]["energy_mj"]
+    total = r["total"]
+    for key, column in (("ann_mj", "ann"), ("snn_mj", "snn"), ("snn_paper_mj", "snn_paper")):
+        assert total[key] == pytest.approx(sum(m[column]["energy_mj"] for m in r["modules"].values()))
+    assert total["energy_ratio_paper"] == pytest.approx(total["snn_paper_mj"] / total["ann_mj"])
+    table = markdown(r)
+    assert "| total |" in table and "Paper's formula (Sec. III-C, what the paper uses)" in table
+
+
+def _energy_config(*overrides: str):
+    from esparkour.config import compose_stage
+
+    return compose_stage("energy-report", ["terrain.types=[step]", "evaluate.layouts=1", "threads=1", *overrides])
+
+
+def test_energy_report_measures_the_shipped_student_unless_told_otherwise():
+    from esparkour.stages.common import DEFAULT_STUDENT
+    from esparkour.stages.energy_report import load
+
+    student, _, checkpoint = load(_energy_config())
+    assert checkpoint == DEFAULT_STUDENT and student.cfg.input_coding == "time_bins"
+    _, _, untrained = load(_energy_config("checkpoint=none"))
+    assert untrained is None
+
+
+def test_two_energy_reports_of_an_untrained_student_print_the_same_numbers(tmp_path, capsys):
+    from esparkour.stages.energy_report import run
+
+    tables = []
+    for k in range(2):
+        torch.manual_seed(k)  # whatever state the generator is in, the seed decides the weights
+        run(_energy_config("checkpoint=none", "seed=3"), tmp_path / str(k))
+        tables.append(capsys.readouterr().out.replace(str(tmp_path / str(k)), "OUT"))
+    assert tables[0] == tables[1] and "untrained, seed 3" in tables[0] and "| total |" in tables[0]
 
 
 # avg-pool, max-pool over spikes, and ResNet blocks (BatchNorm folded, residual adds as summed edges)

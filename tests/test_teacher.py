@@ -126,6 +126,29 @@ def test_a_robot_that_cannot_move_scores_zero():
         assert row["time_outs"] == row["episodes"] == 2
 
 
+def test_evaluation_reports_its_progress_with_time_left_and_every_rates_standard_error():
+    env = make_test_env(num_envs=4, types=("flat", "gap"), randomize=False)
+    env.max_episode_length = 20  # 20 policy steps: every robot times out together
+    lines: list[str] = []
+    outcome = run_episodes(env, lambda obs: torch.zeros(obs.batch_size[0], 12), env.max_episode_length, lines.append)
+    assert [line.split()[2] for line in lines[:-1]] == [f"{k}/20" for k in range(2, 20, 2)], "a line at each tenth"
+    assert all(line.endswith(" s left") and "0 of 4 episodes finished" in line for line in lines[:-1])
+    assert lines[-1].startswith("[evaluate] all 4 episodes finished after 20 steps in ")
+    assert outcome["type"].tolist() == ["flat", "gap", "flat", "gap"]
+    outcome["success"][:] = [True, True, False, True]  # flat: 1 of 2, gap: 2 of 2
+    table = summarise(outcome)
+    assert table["flat"]["success_rate_se"] == pytest.approx(0.125 ** 0.5)  # sqrt(0.5 * 0.5 / 2)
+    assert table["gap"]["success_rate_se"] == 0.0
+
+
+def test_fewer_than_32_episodes_a_type_are_warned_of_with_their_noise():
+    from esparkour.stages.evaluate import few_episodes_warning
+
+    assert "standard error reaches 25 percentage points" in few_episodes_warning(4)  # sqrt(0.25 / 4) = 0.25
+    assert "1 episode a terrain type" in few_episodes_warning(1)
+    assert few_episodes_warning(32) is None
+
+
 def test_evaluation_spreads_each_terrain_types_episodes_evenly_over_its_tracks():
     from esparkour.config import compose_stage
     from esparkour.envs.factory import make_env

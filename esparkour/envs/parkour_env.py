@@ -81,6 +81,7 @@ class ParkourEnv(VecEnv):
         self.model = build_scene(robot, self.layout, sim.dt)
         self.physics = BatchedPhysics(self.model, num_envs, nthread=sim.nthread)
         self.xpos = self.physics.batch.bind("xpos")
+        self.xquat = self.physics.batch.bind("xquat")
         self._index_model()
 
         self.default_pose = robot.default_pose()
@@ -189,6 +190,7 @@ class ParkourEnv(VecEnv):
         if len(done_ids):
             extras["log"] = self._episode_log(done_ids, fell, success)
             extras["episode_end"] = self._episode_outcome(done_ids, fell, success, time_out)
+            extras["final_state"] = self._final_state(done_ids)
             self._finish_episodes(done_ids, fell)
             self._reset_envs(done_ids)
             ep_len[done_ids] = 0
@@ -244,6 +246,13 @@ class ParkourEnv(VecEnv):
                 "distance_m": self.distance_travelled(ids), "motor_energy_j": self.motor_energy[ids].copy(),
                 "length_s": self.episode_length_buf.numpy()[ids] * self.dt, "type": np.asarray(self.layout.types)[self.curriculum.col[ids]],
                 "level": self.curriculum.level[ids].copy()}
+
+    def _final_state(self, ids: np.ndarray) -> dict[str, np.ndarray]:
+        """The physics state robots ``ids`` ended their episode in, which their reset overwrites before the step hooks
+        run: a recording's last frame of an episode (a fall, say) must show it, not the next episode's start."""
+        p = self.physics
+        return {"ids": ids, "xpos": self.xpos[ids].copy(), "xquat": self.xquat[ids].copy(), "qpos": p.qpos[ids].copy(),
+                "qvel": p.qvel[ids].copy(), "ctrl": p.ctrl[ids].copy(), "torques": self.torques[ids].copy()}
 
     def _finish_episodes(self, ids: np.ndarray, fell: np.ndarray) -> None:
         expected = np.minimum(self.goals.speed[ids] * self.sim_cfg.episode_length_s, self.course_length(ids))

@@ -5,6 +5,8 @@ Topics (per file, one robot): /tf (foxglove.FrameTransforms, world -> each robot
 /camera/depth and /camera/events (foxglove.RawImage, 32FC1 metres and rgb8 red/blue),
 /camera/event_stream (esparkour.EventWindow), /joints, /action, /reward, /episode.
 The run's config is an attachment (config.yaml) and the run's identity a metadata record.
+A topic is declared with its first message, so a file declares only what it holds: a teacher's, without a camera,
+has no camera topics, and a recording without an episode end no /episode.
 Chunks are flushed every ``flush_every`` steps, so a killed run stays readable up to its last flush
 (read it with ``mcap.stream_reader.StreamReader`` or a non-seeking reader).
 """
@@ -27,6 +29,11 @@ from esparkour.recording.snapshot import Scene, Step, joint_names
 from esparkour.reports.sensor_strip import event_rgb
 
 
+TOPICS = {"/tf": FrameTransforms, "/scene": SceneUpdate, "/camera/depth": RawImage, "/camera/events": RawImage,
+          "/camera/event_stream": PB["EventWindow"], "/joints": PB["JointState"], "/action": PB["Action"],
+          "/reward": PB["Reward"], "/episode": PB["EpisodeEvent"]}
+
+
 def _pose(pose, pos, quat) -> None:
     pose.position.x, pose.position.y, pose.position.z = map(float, pos)
     pose.orientation.w, pose.orientation.x, pose.orientation.y, pose.orientation.z = map(float, quat)
@@ -43,17 +50,15 @@ class McapLog:
                                    data=config_yaml.encode())
         self.scene, self.flush_every, self.steps = scene, flush_every, 0
         self._schemas: dict[str, int] = {}
-        self.channels = {topic: self._channel(topic, cls) for topic, cls in (
-            ("/tf", FrameTransforms), ("/scene", SceneUpdate), ("/camera/depth", RawImage), ("/camera/events", RawImage),
-            ("/camera/event_stream", PB["EventWindow"]), ("/joints", PB["JointState"]), ("/action", PB["Action"]),
-            ("/reward", PB["Reward"]), ("/episode", PB["EpisodeEvent"]))}
+        self.channels: dict[str, int] = {}  # topic -> channel id, for the topics written so far
         self._scene_sent = False
         self._transforms = FrameTransforms()
         for name in scene.bodies:
             self._transforms.transforms.add(parent_frame_id="world", child_frame_id=name)
         self._stamp = Timestamp()
 
-    def _channel(self, topic: str, cls) -> int:
+    def _channel(self, topic: str) -> int:
+        cls = TOPICS[topic]
         name = cls.DESCRIPTOR.full_name
         if name not in self._schemas:
             self._schemas[name] = self.writer.register_schema(name=name, encoding="protobuf",
@@ -61,7 +66,10 @@ class McapLog:
         return self.writer.register_channel(topic, "protobuf", self._schemas[name])
 
     def _add(self, topic: str, msg, t_ns: int) -> None:
-        self.writer.add_message(self.channels[topic], log_time=t_ns, publish_time=t_ns, data=msg.SerializeToString())
+        channel = self.channels.get(topic)
+        if channel is None:
+            channel = self.channels[topic] = self._channel(topic)
+        self.writer.add_message(channel, log_time=t_ns, publish_time=t_ns, data=msg.SerializeToString())
 
     def _scene_update(self, t_ns: int) -> SceneUpdate:
         update = SceneUpdate()

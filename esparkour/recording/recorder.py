@@ -50,19 +50,24 @@ def pick_robots(types_of_env: list[str], count: int) -> list[int]:
 
 
 class RolloutRecorder:
-    def __init__(self, cfg: RecordConfig, env, out_dir: Path, config_yaml: str, run_name: str, ids: list[int] | None = None):
+    """One pair of files per recorded robot. With ``episodes``, a robot's files close once it has ended that many
+    episodes: evaluate scores each robot's first episode only, so what it does after that is no part of the run."""
+
+    def __init__(self, cfg: RecordConfig, env, out_dir: Path, config_yaml: str, run_name: str,
+                 ids: list[int] | None = None, episodes: int | None = None):
         from esparkour.recording.mcap_log import McapLog
         from esparkour.recording.rerun_log import RerunLog
 
-        self.cfg, self.env = cfg, env
+        self.cfg, self.env, self.episode_limit = cfg, env, episodes
         types = [env.layout.types[c] for c in env.curriculum.col]
         self.ids = ids if ids is not None else pick_robots(types, cfg.robots)
         if not self.ids:
             raise ValueError("RolloutRecorder needs at least one robot to record (record.robots >= 1)")
-        self.xquat = env.physics.batch.bind("xquat")
         self.rng = np.random.default_rng(0)
         out_dir = Path(out_dir) / "recordings"
         out_dir.mkdir(parents=True, exist_ok=True)
+        sensors = env.sensors
+        cameras = [name for name in ("depth", "events") if sensors is not None and getattr(sensors.cfg, name)]
         self.logs: dict[int, list] = {}
         self.paths: list[Path] = []
         self.steps = 0
@@ -77,7 +82,7 @@ class RolloutRecorder:
                 self.paths.append(path)
             if cfg.rerun:
                 path = unique_path(out_dir / f"{stem}.rrd")
-                logs.append(RerunLog(path, scene, f"{run_name}-robot{i}", cfg.flush_every))
+                logs.append(RerunLog(path, scene, f"{run_name}-robot{i}", cfg.flush_every, cameras))
                 self.paths.append(path)
             self.logs[i] = logs
         self.scene_bodies = scene.body_ids
@@ -89,23 +94,21 @@ class RolloutRecorder:
         self.steps += 1
         sensors = env.sensors
         frame = sensors is not None and sensors.new_frame
-        ends = {}
-        end = extras.get("episode_end")
-        if end is not None:
-            for k, i in enumerate(end["ids"]):
-                outcome = "success" if end["success"][k] else ("fall" if end["fall"][k] else "time_out")
-                ends[int(i)] = {"outcome": outcome, "goals_reached": int(end["goals_reached"][k]), "distance_m": float(end["distance_m"][k]),
-                                "motor_energy_j": float(end["motor_energy_j"][k]), "length_s": float(end["length_s"][k])}
+        ends = episode_ends(extras)
         terms = env.last_reward_terms
         due = (self.steps - 1) % max(1, self.cfg.every_steps) == 0 or frame
-        for i, logs in self.logs.items():
-            if not (due or i in ends):
+        for i, logs in list(self.logs.items()):
+            end = ends.get(i)
+            if not (due or end is not None):
                 continue
-            step = Step(time_s=t, body_pos=env.xpos[i, self.scene_bodies].copy(), body_quat=self.xquat[i, self.scene_bodies].copy(),
-                        joint_pos=env.physics.qpos[i, 7:].copy(), joint_vel=env.physics.qvel[i, 6:].copy(), torque=env.torques[i].copy(),
-                        action=actions[i].copy(), target=env.physics.ctrl[i].copy(), reward=float(reward[i]),
-                        reward_terms={k: float(v[i]) for k, v in terms.items()}, terrain_level=int(env.curriculum.level[i]))
-            if frame:
+            state = end["state"] if end is not None else self._live_state(i)
+            bodies = self.scene_bodies
+            step = Step(time_s=t, body_pos=state["xpos"][bodies], body_quat=state["xquat"][bodies],
+                        joint_pos=state["qpos"][7:].copy(), joint_vel=state["qvel"][6:].copy(),
+                        torque=state["torques"].copy(), action=actions[i].copy(), target=state["ctrl"].copy(),
+                        reward=float(reward[i]), reward_terms={k: float(v[i]) for k, v in terms.items()},
+                        terrain_level=end["level"] if end is not None else int(env.curriculum.level[i]))
+            if frame and end is None:  # an ended robot's frame is already the next episode's first
                 window = sensors.cfg.event_camera.window_s
                 if sensors.cfg.depth:
                     step.depth = sensors.depth_frame[i]
@@ -113,16 +116,43 @@ class RolloutRecorder:
                     step.events = sensors.event_frame[i]
                     step.event_list = event_list(step.events, t - window, window, self.rng)
                     step.extra["window_start_s"] = t - window
-            if i in ends:
-                step.episode_end = {"episode": self.episodes[i], **ends[i]}
+            if end is not None:
+                step.episode_end = {"episode": self.episodes[i], **end["summary"]}
                 self.episodes[i] += 1
             for log in logs:
                 log.write(step)
+            if self.episode_limit is not None and self.episodes[i] >= self.episode_limit:
+                for log in self.logs.pop(i):
+                    log.close()
+
+    def _live_state(self, i: int) -> dict[str, np.ndarray]:
+        """Robot ``i``'s bodies, joints, targets and torques as they are now (views into the env)."""
+        env = self.env
+        return {"xpos": env.xpos[i], "xquat": env.xquat[i], "qpos": env.physics.qpos[i], "qvel": env.physics.qvel[i],
+                "ctrl": env.physics.ctrl[i], "torques": env.torques[i]}
 
     def close(self) -> None:
         for logs in self.logs.values():
             for log in logs:
                 log.close()
+        self.logs.clear()
+
+
+def episode_ends(extras: dict) -> dict[int, dict]:
+    """Robot id -> the episode it just ended: its outcome (``summary``), level and the state it ended in (the env's
+    ``final_state``: the env has reset the robot before its step hooks run)."""
+    end, final = extras.get("episode_end"), extras.get("final_state")
+    if end is None:
+        return {}
+    ends = {}
+    for k, i in enumerate(end["ids"]):
+        outcome = "success" if end["success"][k] else ("fall" if end["fall"][k] else "time_out")
+        summary = {"outcome": outcome, "goals_reached": int(end["goals_reached"][k]),
+                   "distance_m": float(end["distance_m"][k]), "motor_energy_j": float(end["motor_energy_j"][k]),
+                   "length_s": float(end["length_s"][k])}
+        state = {name: values[k] for name, values in final.items() if name != "ids"}
+        ends[int(i)] = {"summary": summary, "level": int(end["level"][k]), "state": state}
+    return ends
 
 
 @contextmanager

@@ -3,13 +3,15 @@
 Entities: world/terrain (Boxes3D, static), world/robot/BODY (Transform3D per step, with its shapes
 logged once), camera/depth (DepthImage), camera/events (Image, red +, blue -), joints/*, reward,
 terrain_level, success (Scalars). Timelines: ``step`` and ``sim_time``. The blueprint opens on the
-3D view, the two camera images and the plots. ``flush()`` every ``flush_every`` steps keeps a
-killed run readable up to its last flush (``rerun rrd merge`` writes the missing footer).
+3D view (its eye on the robot's track), the camera images the run records (none for a teacher) and the plots.
+``flush()`` every ``flush_every`` steps keeps a killed run readable up to its last flush (``rerun rrd merge``
+writes the missing footer).
 """
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Sequence
 
 import numpy as np
 import rerun as rr
@@ -23,21 +25,27 @@ def _xyzw(wxyz: np.ndarray) -> np.ndarray:
     return np.concatenate([wxyz[..., 1:], wxyz[..., :1]], axis=-1)
 
 
-def blueprint() -> rrb.Blueprint:
-    return rrb.Blueprint(
-        rrb.Horizontal(
-            rrb.Spatial3DView(name="robot and terrain", origin="world"),
-            rrb.Vertical(rrb.Spatial2DView(name="depth", origin="camera/depth"), rrb.Spatial2DView(name="events", origin="camera/events")),
-            rrb.Vertical(rrb.TimeSeriesView(name="reward", origin="reward"), rrb.TimeSeriesView(name="joint torques", origin="joints/torque"),
-                         rrb.TimeSeriesView(name="terrain level and success", contents=["terrain_level", "success"])),
-            column_shares=[3, 2, 2]),
-        collapse_panels=True)
+def blueprint(start: np.ndarray, cameras: Sequence[str] = ("depth", "events")) -> rrb.Blueprint:
+    """The default layout: the 3D view, a column with one view per recorded camera image (no empty panels for a
+    teacher, which has no camera), and the plots. The 3D view's eye stands behind and left of the robot's spawn point
+    ``start``, looking down its track: framed on all the terrain boxes, the 0.4 m robot was out of sight or a few
+    pixels (the eye tracking the trunk lost it in Rerun 0.41's web viewer)."""
+    plots = rrb.Vertical(rrb.TimeSeriesView(name="reward", origin="reward"),
+                         rrb.TimeSeriesView(name="joint torques", origin="joints/torque"),
+                         rrb.TimeSeriesView(name="terrain level and success", contents=["terrain_level", "success"]))
+    eye = rrb.EyeControls3D(position=start + [-3.0, -4.0, 3.0], look_target=start + [5.0, 0.0, 0.0])
+    columns = [rrb.Spatial3DView(name="robot and terrain", origin="world", eye_controls=eye)]
+    if cameras:
+        columns.append(rrb.Vertical(*[rrb.Spatial2DView(name=name, origin=f"camera/{name}") for name in cameras]))
+    columns.append(plots)
+    return rrb.Blueprint(rrb.Horizontal(*columns, column_shares=[3, 2, 2] if cameras else [3, 2]), collapse_panels=True)
 
 
 class RerunLog:
-    def __init__(self, path: Path, scene: Scene, run_name: str, flush_every: int = 50):
+    def __init__(self, path: Path, scene: Scene, run_name: str, flush_every: int = 50,
+                 cameras: Sequence[str] = ("depth", "events")):
         self.rec = rr.RecordingStream("esparkour", recording_id=run_name)
-        self.rec.save(str(path), default_blueprint=blueprint())
+        self.rec.save(str(path), default_blueprint=blueprint(scene.start, cameras))
         self.scene, self.flush_every, self.steps = scene, flush_every, 0
         self._buffer: dict[str, list] = {k: [] for k in ("step", "time", "pos", "quat", "joints/position", "joints/velocity",
                                                           "joints/torque", "reward", "terrain_level")}

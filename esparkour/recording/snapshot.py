@@ -31,6 +31,7 @@ class Scene:
     terrain_center: np.ndarray  # (M, 3) boxes of the robot's track and its surroundings
     terrain_half: np.ndarray
     terrain_roll: np.ndarray
+    start: np.ndarray  # (3,) the robot's spawn point on its track: where a viewer's eye first looks
 
 
 @dataclass
@@ -63,9 +64,10 @@ def robot_scene(model: mujoco.MjModel, layout, env_origin: np.ndarray) -> Scene:
         bodies.append(name)
         ids.append(b)
     for g in range(model.ngeom):
-        if model.geom_group[g] == TERRAIN_GROUP or model.geom_bodyid[g] == 0 or model.geom_type[g] not in SHAPES:
+        geom_type = int(model.geom_type[g])  # a numpy int32 never equals an mjtGeom key: uncast, no shape was kept
+        if model.geom_group[g] == TERRAIN_GROUP or model.geom_bodyid[g] == 0 or geom_type not in SHAPES:
             continue
-        kind, s = SHAPES[model.geom_type[g]], model.geom_size[g]
+        kind, s = SHAPES[geom_type], model.geom_size[g]
         size = {"box": 2 * s, "sphere": np.full(3, 2 * s[0]), "capsule": np.array([2 * s[0], 2 * s[0], 2 * s[1] + 2 * s[0]]),
                 "cylinder": np.array([2 * s[0], 2 * s[0], 2 * s[1]])}[kind]
         shapes.append(Shape(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g]), kind, size,
@@ -74,7 +76,8 @@ def robot_scene(model: mujoco.MjModel, layout, env_origin: np.ndarray) -> Scene:
     lo = np.array([env_origin[0] - 2.0, env_origin[1] - cfg.width / 2 - 1.0])
     hi = np.array([env_origin[0] + cfg.length, env_origin[1] + cfg.width / 2 + 1.0])
     near = np.all((b.center[:, :2] > lo) & (b.center[:, :2] < hi), axis=1) & (b.half[:, 0] < cfg.length)
-    return Scene(bodies, np.asarray(ids), shapes, b.center[near], b.half[near], b.roll[near])
+    return Scene(bodies, np.asarray(ids), shapes, b.center[near], b.half[near], b.roll[near],
+                 np.array(env_origin, dtype=float))
 
 
 def joint_names() -> list[str]:

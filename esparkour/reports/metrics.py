@@ -1,10 +1,20 @@
-"""Per-iteration training logs as CSV (a fixed header, so every row lines up), and their JSON copy."""
+"""Per-iteration training logs as CSV (a fixed header, so every row lines up), their JSON copy, and the standard
+error of a rate measured over episodes."""
 
 from __future__ import annotations
 
 import csv
 import json
+import math
 from pathlib import Path
+
+
+def binomial_standard_error(rate: float, episodes: int) -> float:
+    """sqrt(p (1 - p) / n): how far a success rate measured over ``episodes`` independent episodes typically is from
+    the policy's true rate (0.088 at p = 0.5 over 32 episodes, 0.5 over one)."""
+    if episodes < 1:
+        raise ValueError(f"a rate over {episodes} episodes has no standard error")
+    return math.sqrt(rate * (1.0 - rate) / episodes)
 
 
 def read_rows(path: Path) -> list[dict]:

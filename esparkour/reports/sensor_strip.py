@@ -24,12 +24,13 @@ def plot_sensor_strip(rows: dict[str, tuple[np.ndarray, np.ndarray]], out_png: P
     cmap = plt.get_cmap("viridis_r").copy()
     cmap.set_bad("black")  # depth holes (0) show black
     frames = rows[names[0]][0].shape[0]
-    fig, axes = plt.subplots(2 * len(names), frames, figsize=(1.9 * frames, 1.45 * 2 * len(names)), squeeze=False)
+    fig, axes = plt.subplots(2 * len(names), frames, figsize=(1.9 * frames + 0.8, 1.45 * 2 * len(names)), squeeze=False,
+                             layout="constrained")
     for r, name in enumerate(names):
         depth, events = rows[name]
         for t in range(frames):
             ax_d, ax_e = axes[2 * r, t], axes[2 * r + 1, t]
-            ax_d.imshow(np.ma.masked_equal(depth[t], 0.0), cmap=cmap, vmin=0.0, vmax=max_depth)
+            depth_image = ax_d.imshow(np.ma.masked_equal(depth[t], 0.0), cmap=cmap, vmin=0.0, vmax=max_depth)
             ax_e.imshow(event_rgb(events[t]))
             for ax in (ax_d, ax_e):
                 ax.set_xticks([])
@@ -39,7 +40,8 @@ def plot_sensor_strip(rows: dict[str, tuple[np.ndarray, np.ndarray]], out_png: P
                 ax_e.set_ylabel(f"{name}\nevents", fontsize=8)
             if r == 0:
                 ax_d.set_title(f"t = {t * 0.1:.1f} s", fontsize=8)
+    fig.colorbar(depth_image, ax=axes[0::2, :].ravel().tolist(), shrink=0.8, aspect=30,
+                 label="depth (m) of the depth rows")
     fig.suptitle(f"{title}\ndepth 0-{max_depth:g} m (near yellow, far blue, holes black); events red +, blue -", fontsize=9)
-    fig.tight_layout()
     fig.savefig(out_png, dpi=110)
     plt.close(fig)

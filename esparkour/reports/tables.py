@@ -12,17 +12,29 @@ def write_results(out_dir: Path, results: dict, row_key: str = "terrains") -> No
     out_dir = Path(out_dir)
     (out_dir / "results.json").write_text(json.dumps(results, indent=2))
     rows = results[row_key]
-    columns = list(next(iter(rows.values())).keys()) if rows else []
+    columns = _columns(rows)
     with (out_dir / "results.csv").open("w", newline="") as f:
         w = csv.writer(f)
         w.writerow([row_key[:-1], *columns])
         for name, row in rows.items():
             w.writerow([name, *[row[c] for c in columns]])
+    (out_dir / "results.md").write_text(results_markdown(results, row_key))
+
+
+def results_markdown(results: dict, row_key: str = "terrains") -> str:
+    """The header line (every key but ``row_key``) and one table row per ``results[row_key]`` entry: results.md, and
+    what ``esparkour report`` prints of a single run."""
+    rows = results[row_key]
+    columns = _columns(rows)
     header = {k: v for k, v in results.items() if k != row_key}
     lines = [" | ".join(f"{k}: {v}" for k, v in header.items()), "",
              "| " + " | ".join([row_key[:-1], *columns]) + " |", "|" + "---|" * (len(columns) + 1)]
     lines += ["| " + " | ".join([name, *[_fmt(row[c]) for c in columns]]) + " |" for name, row in rows.items()]
-    (out_dir / "results.md").write_text("\n".join(lines) + "\n")
+    return "\n".join(lines) + "\n"
+
+
+def _columns(rows: dict[str, dict]) -> list[str]:
+    return list(next(iter(rows.values())).keys()) if rows else []
 
 
 def _fmt(v) -> str:

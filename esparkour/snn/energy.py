@@ -7,10 +7,15 @@
 A layer whose input is not binary (the stem fed count frames repeated over T, a layer fed membrane
 potentials) is counted as MACs, once: its input is the same at every step. E_MAC = 4.6 pJ and
 E_AC = 0.9 pJ (32-bit float, 45 nm; Horowitz 2014). "FLOPs" in the paper means MACs.
+
+Two conventions differ where the stem is fed binary spikes (T time-bin event maps): counted by its input, as above,
+the stem's operations are SOPs; the paper's formula, E = E_MAC x MACs(first conv) + E_AC x SOPs(the other layers),
+counts the first conv as MACs whatever it is fed (``mac_layers``).
 """
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, field
 
 import torch
@@ -78,13 +83,12 @@ def first_layer(model: nn.Module) -> str:
     return next(name for name, mod in model.named_modules() if isinstance(mod, (nn.Conv2d, nn.Linear)))
 
 
-def energy_table(layers: list[LayerOps], timesteps: int, spiking: bool) -> dict:
-    """Per-layer MACs/SOPs/energy and totals (energy in mJ per inference)."""
+def energy_table(layers: list[LayerOps], timesteps: int, spiking: bool, mac_layers: Collection[str] = ()) -> dict:
+    """Per-layer MACs/SOPs/energy and totals (energy in mJ per inference). Layers named in ``mac_layers`` count as
+    MACs, once, whatever their input: the paper's formula counts its first conv so."""
     rows, total_macs, total_sops, energy_pj = [], 0.0, 0.0, 0.0
     for rec in layers:
-        if not spiking:
-            macs, sops, e = rec.macs, 0.0, E_MAC_PJ * rec.macs
-        elif rec.input_binary:
+        if spiking and rec.input_binary and rec.name not in mac_layers:
             macs, sops = 0.0, rec.firing_rate * timesteps * rec.macs
             e = E_AC_PJ * sops
         else:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 from hydra.core.hydra_config import HydraConfig
@@ -19,6 +20,17 @@ def use_threads(threads: int) -> None:
         raise UserError(f"threads={threads}; it must be at least 1")
     torch.set_num_threads(threads)
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
+
+
+def log_line(text: str) -> None:
+    """Print ``text`` and write it to the job's log file too (Hydra's ``cli.log`` in the run directory), which a
+    stage's prints alone leave empty; through the file handlers only, as Hydra's console handler would print it
+    twice. Outside a Hydra job (a test calling ``run``) there is no file, and it only prints."""
+    print(text, flush=True)
+    record = logging.LogRecord("esparkour", logging.INFO, __file__, 0, text, None, None)
+    for handler in logging.getLogger().handlers:
+        if isinstance(handler, logging.FileHandler):
+            handler.handle(record)
 
 
 def run_dir() -> Path:

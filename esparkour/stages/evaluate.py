@@ -1,12 +1,15 @@
 """``esparkour evaluate``: one episode per robot at a fixed level and speed, per terrain type, no curriculum.
 
 Runs on ``evaluate.terrain_seed``, a terrain the teacher never trained on, and writes
-``results.json`` (plus ``results.md`` and ``results.csv``) to the run directory.
+``results.json`` (plus ``results.md`` and ``results.csv``) to the run directory: per terrain type, the success rate
+with its binomial standard error. What it prints also goes to the run's ``cli.log``.
 """
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import torch
@@ -17,11 +20,12 @@ from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import load_student
+from esparkour.recording.progress import Progress
 from esparkour.recording.recorder import RolloutRecorder, is_recording
-from esparkour.stages.distill import as_distilled
+from esparkour.reports.metrics import binomial_standard_error
 from esparkour.reports.tables import write_results
-from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, required_teacher, run_dir, use_threads
-
+from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, log_line, required_teacher, run_dir, use_threads
+from esparkour.stages.distill import as_distilled
 
 
 def tracks_per_type(ev: DictConfig) -> int:
@@ -87,18 +91,31 @@ def camera_differences(payload: dict, camera: DictConfig) -> list[str]:
     return [f"sensors.camera.{k}={now[k]} (distilled: {v})" for k, v in saved.items() if k in now and now[k] != v]
 
 
-PROGRESS_EVERY = 250  # policy steps (5 s of simulated time) between progress lines
+# episodes a type below which a success rate's standard error (up to 0.5 / sqrt(n)) passes 9 percentage points
+FEW_EPISODES = 32
 
 
-def run_episodes(env, policy, max_steps: int) -> dict[str, np.ndarray]:
-    """Step until every robot has finished its first episode; returns each robot's outcome."""
+def few_episodes_warning(episodes: int) -> str | None:
+    """The warning for fewer than ``FEW_EPISODES`` episodes a terrain type, whose figures are too noisy to compare
+    policies by; None from there up."""
+    if episodes >= FEW_EPISODES:
+        return None
+    worst, enough = binomial_standard_error(0.5, episodes), binomial_standard_error(0.5, FEW_EPISODES)
+    return (f"[evaluate] warning: {episodes} episode{'s' if episodes > 1 else ''} a terrain type: a success rate's "
+            f"standard error reaches {100 * worst:.0f} percentage points, so these figures are noisy; "
+            f"evaluate.episodes={FEW_EPISODES} or more keep it under {100 * enough:.0f}")
+
+
+def run_episodes(env, policy, max_steps: int, log: Callable[[str], None] = print) -> dict[str, np.ndarray]:
+    """Step until every robot has finished its first episode; returns each robot's outcome. Progress lines give the
+    time so far and an estimate of what is left (an upper bound: every episode has ended by ``max_steps``)."""
     outcome: dict[str, np.ndarray] = {}
     recorded = np.zeros(env.num_envs, dtype=bool)
     obs = env.get_observations()
+    progress = Progress("[evaluate] step", max_steps, log)
     with torch.no_grad():
         for step in range(max_steps + 1):
-            if step % PROGRESS_EVERY == 0 and step:
-                print(f"[evaluate] step {step}/{max_steps}: {int(recorded.sum())} of {env.num_envs} episodes finished", flush=True)
+            progress.update(step, f"{int(recorded.sum())} of {env.num_envs} episodes finished")
             obs, _, _, extras = env.step(policy(obs))
             end = extras.get("episode_end")
             if end is not None:
@@ -110,6 +127,8 @@ def run_episodes(env, policy, max_steps: int) -> dict[str, np.ndarray]:
                 break
     if not recorded.all():
         raise RuntimeError("some episodes did not end within the episode length")
+    elapsed = time.perf_counter() - progress.started
+    log(f"[evaluate] all {env.num_envs} episodes finished after {step + 1} steps in {elapsed:.0f} s")
     return outcome
 
 
@@ -118,9 +137,11 @@ def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
     for kind in sorted(set(outcome["type"].tolist())):
         m = outcome["type"] == kind
         dist, energy = outcome["distance_m"][m], outcome["motor_energy_j"][m]
+        episodes, success = int(m.sum()), float(outcome["success"][m].mean())
         table[kind] = {
-            "episodes": int(m.sum()),
-            "success_rate": float(outcome["success"][m].mean()),
+            "episodes": episodes,
+            "success_rate": success,
+            "success_rate_se": binomial_standard_error(success, episodes),
             "goals_reached": float(outcome["goals_reached"][m].mean()),
             "distance_m": float(dist.mean()),
             "falls": int(outcome["fall"][m].sum()),
@@ -167,7 +188,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         cfg = as_distilled(cfg, payload)
         differences = camera_differences(payload, cfg.sensors.camera)
         if differences:
-            print(f"[evaluate] note: {checkpoint} was distilled with another camera: {', '.join(differences)}", flush=True)
+            log_line(f"[evaluate] note: {checkpoint} was distilled with another camera: {', '.join(differences)}")
     cfg = evaluation_config(cfg)
     num_types = len(cfg.terrain.types)
     env = make_env(cfg, num_envs=ev.episodes * num_types)
@@ -184,18 +205,22 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         env.step_hooks.append(policy.after_step)
         name = student.cfg.name if ev.student_oracle == "none" else f"{student.cfg.name}+oracle_{ev.student_oracle}"
         name += "+teacher_actor" if actor is not None else ""
-    print(f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types "
-          f"on {cfg.terrain.columns_per_type} tracks each at "
-          f"{ev.speed * cfg.lighting.speed_scale} m/s, lighting {cfg.lighting.name}", flush=True)
+    log_line(f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types "
+             f"on {cfg.terrain.columns_per_type} tracks each at "
+             f"{ev.speed * cfg.lighting.speed_scale} m/s, lighting {cfg.lighting.name}")
+    warning = few_episodes_warning(int(ev.episodes))
+    if warning:
+        log_line(warning)
     out = out or run_dir()
     out.mkdir(parents=True, exist_ok=True)
     recorder = None
-    if is_recording(cfg.record):
-        recorder = RolloutRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg), f"evaluate-{out.name}")
+    if is_recording(cfg.record):  # each robot's first episode, the one scored
+        recorder = RolloutRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg),
+                                   f"evaluate-{out.name}", episodes=1)
         env.step_hooks.append(recorder)
     try:
         with torch.no_grad():
-            outcome = run_episodes(env, policy, env.max_episode_length)
+            outcome = run_episodes(env, policy, env.max_episode_length, log_line)
     finally:
         if recorder is not None:
             recorder.close()
@@ -206,7 +231,10 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
                **({"student_memory": memory} if memory else {}),
                "terrains": summarise(outcome)}
     write_results(out, results)
-    print((out / "results.md").read_text(), flush=True)
+    log_line((out / "results.md").read_text())
+    if warning:
+        log_line(warning)
+    log_line(f"[evaluate] results: {out / 'results.json'}, {out / 'results.md'}, {out / 'results.csv'}")
     if recorder is not None:
-        print("[evaluate] recordings: " + ", ".join(str(p) for p in recorder.paths), flush=True)
+        log_line("[evaluate] recordings: " + ", ".join(str(p) for p in recorder.paths))
     return results
