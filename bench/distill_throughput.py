@@ -17,6 +17,7 @@ import argparse
 import json
 import time
 
+import esparkour  # noqa: F401  (first: it sets torch's OpenMP wait policy, which torch reads as it loads)
 import torch
 from omegaconf import OmegaConf
 

@@ -42,3 +42,6 @@ def _commit() -> str | None:
     except (OSError, subprocess.SubprocessError):
         return None
     return head.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "") if head.returncode == 0 else None
+
+
+versions()  # at import, as a run starts: the commit it runs, not the one checked out when it first saves
