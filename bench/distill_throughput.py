@@ -17,19 +17,24 @@ import argparse
 import json
 import time
 
-import esparkour  # noqa: F401  (first: it sets torch's OpenMP wait policy, which torch reads as it loads)
 import torch
 from omegaconf import OmegaConf
 
-from esparkour.algorithms.distillation import DAgger, StudentPolicy, estimate_errors, scandots_in_view
+import esparkour  # noqa: F401  (first: it sets torch's OpenMP wait policy, which torch reads as it loads)
+from esparkour.algorithms.distillation import DAgger
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.algorithms.vision_pretraining import collect_frames
 from esparkour.config import compose_stage
 from esparkour.envs.factory import make_env
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.student import YAW_SLICE, Student
+from esparkour.policies.student_policy import (
+    StudentPolicy,
+    estimate_errors,
+    scandots_in_view,
+    student_sensors,
+)
 from esparkour.stages.common import DEFAULT_TEACHER, use_threads
-from esparkour.stages.distill import student_sensors
 
 
 def timed(call, repeats: int) -> float:
@@ -42,35 +47,62 @@ def timed(call, repeats: int) -> float:
 
 
 def build(threads: int, overrides: list[str]):
-    cfg = compose_stage("distill", ["lighting=randomized", "student.scan_raised_class=true", f"threads={threads}",
-                                    f"sim.nthread={threads}", "record.mcap=false", "record.rerun=false", *overrides])
+    cfg = compose_stage(
+        "distill",
+        [
+            "lighting=randomized",
+            "student.scan_raised_class=true",
+            f"threads={threads}",
+            f"sim.nthread={threads}",
+            "record.mcap=false",
+            "record.rerun=false",
+            *overrides,
+        ],
+    )
     use_threads(threads)
     cfg = student_sensors(cfg)
     env = make_env(cfg)
     obs = env.get_observations()
     teacher, _ = load_teacher_policy(DEFAULT_TEACHER, {k: int(v.shape[1]) for k, v in obs.items()}, env.num_actions)
-    student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep), env.num_actions)
+    student = Student(
+        OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep), env.num_actions
+    )
     return cfg, env, teacher, student
 
 
 def phase_0(threads: int, frames: int, repeats: int) -> dict:
-    cfg, env, teacher, student = build(threads, ["distill.pretrain_frames=1", "distill.pretrain_reuse=1"])
+    stream_keys = ("pretrain_frames", "pretrain_ring", "pretrain_report_every")
+    cfg, env, teacher, student = build(
+        threads, ["distill.pretrain_reuse=1", *(f"distill.{k}={frames}" for k in stream_keys)]
+    )
     dcfg = OmegaConf.to_object(cfg.distill)
-    dcfg.pretrain_frames, dcfg.pretrain_ring, dcfg.pretrain_report_every = frames, frames, frames
     dagger = DAgger(env, teacher, student, dcfg, int(cfg.seed))
     n, period, clip = env.num_envs, env.sensors.cfg.camera.period_steps, env.robot_cfg.action_clip
     holdout, _ = collect_frames(env, teacher, "events", scandots_in_view(env), dcfg.vision_batch, log=lambda line: None)
     obs = env.get_observations()
     targets = env.physics.ctrl.copy()
     with torch.no_grad():
-        physics = timed(lambda: [env.physics.step(targets, env.sim_cfg.decimation, env.sim_cfg.exact_motor_energy)
-                                 for _ in range(period)], repeats) / n
+        physics = (
+            timed(
+                lambda: [
+                    env.physics.step(targets, env.sim_cfg.decimation, env.sim_cfg.exact_motor_energy)
+                    for _ in range(period)
+                ],
+                repeats,
+            )
+            / n
+        )
         sensing = timed(lambda: [env.sensors.step(env.state) for _ in range(period)], repeats) / n
         forward = timed(lambda: [teacher(obs).clamp(-clip, clip) for _ in range(period)], repeats) / n
     stream = dagger.phase_0(holdout)
     for _ in range(max(1, 2 * dcfg.vision_batch // n)):  # frames for the bare update to draw from, 64 draws each
-        stream.ring.add(obs["events"], torch.zeros(n, stream.ring.target.shape[1]), torch.zeros(n, dtype=torch.long), 64.0,
-                        dagger.generator)
+        stream.ring.add(
+            obs["events"],
+            torch.zeros(n, stream.ring.target.shape[1]),
+            torch.zeros(n, dtype=torch.long),
+            64.0,
+            dagger.generator,
+        )
     update = timed(stream.update, max(3, repeats // 2)) / dcfg.vision_batch
     stream = dagger.phase_0(holdout)  # a fresh ring and counters for the measured run
     started = time.perf_counter()
@@ -78,9 +110,14 @@ def phase_0(threads: int, frames: int, repeats: int) -> dict:
     rate = frames / (time.perf_counter() - started)
     parts = {"physics": physics, "sensing": sensing, "teacher_forward": forward, "encoder_update": update}
     slowest = max(parts, key=parts.get)
-    return {"phase0_parts_ms_per_frame": {k: round(1e3 * v, 3) for k, v in parts.items()}, "phase0_slowest_part": slowest,
-            "phase0_frames_per_s": round(rate, 1), "phase0_limit_frames_per_s": round(1.0 / parts[slowest], 1),
-            "phase0_ratio": round(rate * parts[slowest], 3), "phase0_frames": frames}
+    return {
+        "phase0_parts_ms_per_frame": {k: round(1e3 * v, 3) for k, v in parts.items()},
+        "phase0_slowest_part": slowest,
+        "phase0_frames_per_s": round(rate, 1),
+        "phase0_limit_frames_per_s": round(1.0 / parts[slowest], 1),
+        "phase0_ratio": round(rate * parts[slowest], 3),
+        "phase0_frames": frames,
+    }
 
 
 def dagger_parts(threads: int, iterations: int) -> dict:
@@ -99,7 +136,7 @@ def dagger_parts(threads: int, iterations: int) -> dict:
 
     def window() -> None:  # the student through one window, a camera frame every period, then its backward
         loss = torch.zeros(())
-        truth = student.privileged_target(obs["policy"])
+        truth = obs["policy"]
         for t in range(dcfg.num_steps_per_env):
             policy.fresh = t % env.sensors.cfg.camera.period_steps == 0
             actions = policy(obs)
@@ -111,12 +148,22 @@ def dagger_parts(threads: int, iterations: int) -> dict:
     student_pass = timed(window, iterations)
     actor = timed(dagger._actor_update, iterations) * dcfg.actor_updates
     vision = timed(dagger._vision_update, iterations) * dcfg.vision_updates
-    parts = {"env_steps": stepping, "teacher_labels": labels, "student_forward_backward": student_pass,
-             "actor_updates": actor, "vision_updates": vision}
+    parts = {
+        "env_steps": stepping,
+        "teacher_labels": labels,
+        "student_forward_backward": student_pass,
+        "actor_updates": actor,
+        "vision_updates": vision,
+    }
     limit = steps / sum(parts.values())
-    return {"dagger_parts_s_per_iteration": {k: round(v, 3) for k, v in parts.items()}, "dagger_iteration_s": round(measured, 3),
-            "dagger_env_steps_per_s": round(steps / measured, 1), "dagger_limit_env_steps_per_s": round(limit, 1),
-            "dagger_bare_stepping_env_steps_per_s": round(steps / stepping, 1), "dagger_ratio": round(steps / measured / limit, 3)}
+    return {
+        "dagger_parts_s_per_iteration": {k: round(v, 3) for k, v in parts.items()},
+        "dagger_iteration_s": round(measured, 3),
+        "dagger_env_steps_per_s": round(steps / measured, 1),
+        "dagger_limit_env_steps_per_s": round(limit, 1),
+        "dagger_bare_stepping_env_steps_per_s": round(steps / stepping, 1),
+        "dagger_ratio": round(steps / measured / limit, 3),
+    }
 
 
 def main() -> None:
@@ -126,7 +173,11 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=8, help="camera periods per bare timing")
     p.add_argument("--threads", type=int, default=2)
     args = p.parse_args()
-    result = {"bench": "distill_throughput", "threads": args.threads, **phase_0(args.threads, args.frames, args.repeats)}
+    result = {
+        "bench": "distill_throughput",
+        "threads": args.threads,
+        **phase_0(args.threads, args.frames, args.repeats),
+    }
     print(json.dumps(result), flush=True)
     result.update(dagger_parts(args.threads, args.iterations))
     print(json.dumps(result))

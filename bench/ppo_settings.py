@@ -21,20 +21,24 @@ import numpy as np
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
+from esparkour.algorithms.config import PPOConfig, TeacherConfig
 from esparkour.algorithms.teacher import runner_config
-from esparkour.config import PPOConfig, TeacherConfig
-from esparkour.envs.curriculum import CurriculumConfig
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.envs.config import CurriculumConfig, EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
 EVAL_ENVS = 256
 
 
 def world(num_envs: int, seed: int) -> ParkourEnv:
-    return ParkourEnv(num_envs, EnvConfig(curriculum=CurriculumConfig(max_init_level=0)), RobotConfig(), TerrainConfig(num_levels=4),
-                      SimConfig(), seed=seed)
+    return ParkourEnv(
+        num_envs,
+        EnvConfig(curriculum=CurriculumConfig(max_init_level=0)),
+        RobotConfig(),
+        TerrainConfig(num_levels=4),
+        SimConfig(),
+        seed=seed,
+    )
 
 
 def train_and_score(envs: int, epochs: int, minibatches: int, seconds: float, eval_steps: int, seed: int) -> dict:
@@ -61,10 +65,15 @@ def train_and_score(envs: int, epochs: int, minibatches: int, seconds: float, ev
             if end is not None:
                 falls += int(np.sum(end["fall"]))
     steps = iterations * envs * cfg.num_steps_per_env
-    return {"setting": f"{envs}x{epochs}x{minibatches}", "iterations": iterations, "env_steps": steps,
-            "train_env_steps_per_s": round(steps / elapsed, 1), "terrain_level": round(level, 3),
-            "eval_reward_per_step": round(reward_sum / (eval_steps * EVAL_ENVS), 5),
-            "eval_falls_per_1000_steps": round(1000 * falls / (eval_steps * EVAL_ENVS), 3)}
+    return {
+        "setting": f"{envs}x{epochs}x{minibatches}",
+        "iterations": iterations,
+        "env_steps": steps,
+        "train_env_steps_per_s": round(steps / elapsed, 1),
+        "terrain_level": round(level, 3),
+        "eval_reward_per_step": round(reward_sum / (eval_steps * EVAL_ENVS), 5),
+        "eval_falls_per_1000_steps": round(1000 * falls / (eval_steps * EVAL_ENVS), 3),
+    }
 
 
 def main() -> None:

@@ -20,21 +20,28 @@ import torch
 from omegaconf import OmegaConf
 
 from esparkour.config import config_dir
-from esparkour.envs.curriculum import CurriculumConfig
-from esparkour.envs.goals import CommandConfig
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.recording.recorder import RecordConfig, RolloutRecorder
-from esparkour.sensors.suite import SensorConfig
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.envs.config import CommandConfig, CurriculumConfig, EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.recording.config import RecordConfig
+from esparkour.recording.recorder import RolloutRecorder
+from esparkour.sensors.config import SensorConfig
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
 
 def measure(num_envs: int, steps: int, rounds: int, sensors: bool, record_dir: Path) -> tuple[float, float]:
     """Alternate chunks of ``steps`` steps without and with the recorder on one env; total times of each."""
-    env = ParkourEnv(num_envs, EnvConfig(curriculum=CurriculumConfig(fixed_level=3), commands=CommandConfig(fixed_speed=1.0)),
-                     RobotConfig(), TerrainConfig(seed=1000), SimConfig(), seed=0, sensors=SensorConfig(depth=sensors, events=sensors))
-    record = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(RecordConfig), OmegaConf.load(config_dir() / "evaluate.yaml").record))
+    env = ParkourEnv(
+        num_envs,
+        EnvConfig(curriculum=CurriculumConfig(fixed_level=3), commands=CommandConfig(fixed_speed=1.0)),
+        RobotConfig(),
+        TerrainConfig(seed=1000),
+        SimConfig(),
+        seed=0,
+        sensors=SensorConfig(depth=sensors, events=sensors),
+    )
+    record = OmegaConf.to_object(
+        OmegaConf.merge(OmegaConf.structured(RecordConfig), OmegaConf.load(config_dir() / "evaluate.yaml").record)
+    )
     recorder = RolloutRecorder(record, env, record_dir, "bench: true\n", "bench")
     gen = torch.Generator().manual_seed(0)
     bare = recorded = 0.0
@@ -66,9 +73,19 @@ def main() -> None:
     n = args.episodes * 5
     with tempfile.TemporaryDirectory() as tmp:
         bare, recorded = measure(n, args.steps, args.rounds, args.sensors, Path(tmp))
-    print(json.dumps({"bench": "recording_overhead", "envs": n, "steps": args.steps, "sensors": args.sensors,
-                      "bare_s": round(bare, 3), "recording_s": round(recorded, 3),
-                      "ratio": round(recorded / bare - 1, 4)}))
+    print(
+        json.dumps(
+            {
+                "bench": "recording_overhead",
+                "envs": n,
+                "steps": args.steps,
+                "sensors": args.sensors,
+                "bare_s": round(bare, 3),
+                "recording_s": round(recorded, 3),
+                "ratio": round(recorded / bare - 1, 4),
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

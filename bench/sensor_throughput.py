@@ -18,13 +18,11 @@ import torch
 from omegaconf import OmegaConf
 
 from esparkour.config import config_dir
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.sensors.events import EventCameraConfig
-from esparkour.sensors.lighting import LightingConfig
-from esparkour.sensors.suite import SensorConfig, SensorSuite
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.envs.config import EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.sensors.config import EventCameraConfig, LightingConfig, SensorConfig
+from esparkour.sensors.suite import SensorSuite
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
 
 def measure(num_envs: int, rounds: int, model: str, lighting: LightingConfig) -> dict:
@@ -48,9 +46,14 @@ def measure(num_envs: int, rounds: int, model: str, lighting: LightingConfig) ->
         for _ in range(period):
             env.physics.step(targets, env.sim_cfg.decimation, env.sim_cfg.exact_motor_energy)
         phys_t += time.perf_counter() - t
-    return {"envs": num_envs, "event_model": model, "lighting": lighting.name,
-            "frame_ms": round(1e3 * sense_t / rounds, 2), "physics_ms": round(1e3 * phys_t / rounds, 2),
-            "ratio": round(sense_t / phys_t, 3)}
+    return {
+        "envs": num_envs,
+        "event_model": model,
+        "lighting": lighting.name,
+        "frame_ms": round(1e3 * sense_t / rounds, 2),
+        "physics_ms": round(1e3 * phys_t / rounds, 2),
+        "ratio": round(sense_t / phys_t, 3),
+    }
 
 
 def main() -> None:
@@ -60,7 +63,9 @@ def main() -> None:
     p.add_argument("--lighting", default="normal")
     args = p.parse_args()
     torch.set_num_threads(1)
-    lighting = LightingConfig(**OmegaConf.to_container(OmegaConf.load(config_dir() / "lighting" / f"{args.lighting}.yaml")))
+    lighting = LightingConfig(
+        **OmegaConf.to_container(OmegaConf.load(config_dir() / "lighting" / f"{args.lighting}.yaml"))
+    )
     results = []
     for model in ("linearized", "frame_diff"):
         r = measure(args.envs, args.rounds, model, lighting)

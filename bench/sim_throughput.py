@@ -15,10 +15,9 @@ import time
 import mujoco.batch
 import torch
 
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TERRAIN_TYPES, TerrainConfig
+from esparkour.envs.config import EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.world.config import TERRAIN_TYPES, RobotConfig, SimConfig, TerrainConfig
 
 
 def measure(num_envs: int, steps: int, chunks: int, types: list[str]) -> dict:
@@ -47,8 +46,12 @@ def measure(num_envs: int, steps: int, chunks: int, types: list[str]) -> dict:
             raw.step(nstep=sim.decimation)
         raw_t += time.perf_counter() - t
     n = per_chunk * chunks * num_envs
-    return {"envs": num_envs, "env_steps_per_s": round(n / env_t, 1), "raw_steps_per_s": round(n / raw_t, 1),
-            "ratio": round(raw_t / env_t, 3)}
+    return {
+        "envs": num_envs,
+        "env_steps_per_s": round(n / env_t, 1),
+        "raw_steps_per_s": round(n / raw_t, 1),
+        "ratio": round(raw_t / env_t, 3),
+    }
 
 
 def main() -> None:

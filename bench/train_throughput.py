@@ -16,12 +16,11 @@ import time
 import torch
 from rsl_rl.runners import OnPolicyRunner
 
+from esparkour.algorithms.config import PPOConfig, TeacherConfig
 from esparkour.algorithms.teacher import runner_config
-from esparkour.config import PPOConfig, TeacherConfig
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.envs.config import EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
 
 def main() -> None:
@@ -34,8 +33,12 @@ def main() -> None:
     p.add_argument("--rounds", type=int, default=3)
     args = p.parse_args()
     torch.set_num_threads(2)
-    cfg = TeacherConfig(num_steps_per_env=args.steps, actor_hidden=args.hidden, critic_hidden=args.hidden,
-                        ppo=PPOConfig(num_learning_epochs=args.epochs, num_mini_batches=args.minibatches))
+    cfg = TeacherConfig(
+        num_steps_per_env=args.steps,
+        actor_hidden=args.hidden,
+        critic_hidden=args.hidden,
+        ppo=PPOConfig(num_learning_epochs=args.epochs, num_mini_batches=args.minibatches),
+    )
     env = ParkourEnv(args.envs, EnvConfig(), RobotConfig(), TerrainConfig(), SimConfig(), seed=0)
     runner = OnPolicyRunner(env, runner_config(cfg), log_dir=None, device="cpu")
     runner.learn(1)  # warm up (allocations, first update)
@@ -63,10 +66,19 @@ def main() -> None:
         iter_t += time.perf_counter() - t
     n = args.rounds
     samples = args.envs * args.steps
-    result = {"envs": args.envs, "steps_per_env": args.steps, "epochs": args.epochs, "minibatches": args.minibatches,
-              "bare_step_s": round(step_t / n, 3), "bare_update_s": round(update_t / n, 3), "iteration_s": round(iter_t / n, 3),
-              "update_us_per_sample": round(1e6 * update_t / n / samples, 1), "step_us_per_sample": round(1e6 * step_t / n / samples, 1),
-              "train_env_steps_per_s": round(samples / (iter_t / n), 1), "ratio": round((step_t + update_t) / iter_t, 3)}
+    result = {
+        "envs": args.envs,
+        "steps_per_env": args.steps,
+        "epochs": args.epochs,
+        "minibatches": args.minibatches,
+        "bare_step_s": round(step_t / n, 3),
+        "bare_update_s": round(update_t / n, 3),
+        "iteration_s": round(iter_t / n, 3),
+        "update_us_per_sample": round(1e6 * update_t / n / samples, 1),
+        "step_us_per_sample": round(1e6 * step_t / n / samples, 1),
+        "train_env_steps_per_s": round(samples / (iter_t / n), 1),
+        "ratio": round((step_t + update_t) / iter_t, 3),
+    }
     print(json.dumps(result))
 
 

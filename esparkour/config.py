@@ -1,7 +1,10 @@
 """Typed configuration schema: one dataclass tree for every stage, registered with Hydra's ConfigStore.
 
-YAML files in ``conf/`` fill it in; the schema makes Hydra reject unknown keys and badly typed
-values at composition time, before any work starts.
+YAML files in ``conf/`` fill it in; the schema makes Hydra reject unknown keys and badly typed values at composition
+time, and each dataclass refuses values that cannot be right (``__post_init__``), before any work starts. Every
+dataclass of the tree lives in a light ``config`` module beside its concept (``world/config.py``, ``envs/config.py``
+...), which imports nothing heavy: the command line reads and checks a config without loading torch, MuJoCo or numba.
+This module holds the root, the keys of ``evaluate`` and ``pipeline``, and the ways to compose a stage's config.
 """
 
 from __future__ import annotations
@@ -11,80 +14,94 @@ from importlib import resources
 from pathlib import Path
 from typing import List, Optional, get_type_hints
 
+from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
+from omegaconf import DictConfig
 
-from esparkour.algorithms.distillation import DistillConfig
-from esparkour.envs.parkour_env import EnvConfig
-from esparkour.policies.student import MEMORY_KEYS, StudentConfig
-from esparkour.snn.neurons import NeuronConfig
-from esparkour.recording.recorder import RecordConfig
-from esparkour.sensors.lighting import LightingConfig
-from esparkour.sensors.suite import SensorConfig
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.algorithms.config import DistillConfig, TeacherConfig
+from esparkour.envs.config import EnvConfig
+from esparkour.policies.config import MEMORY_KEYS, ORACLES, StudentConfig
+from esparkour.recording.config import RecordConfig
+from esparkour.sensors.config import LightingConfig, SensorConfig
+from esparkour.snn.config import NeuronConfig
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
-
-@dataclass
-class PPOConfig:
-    """rsl-rl PPO keyword arguments; DESIGN section 4 defaults."""
-
-    learning_rate: float = 2.0e-4
-    schedule: str = "adaptive"
-    desired_kl: float = 0.01
-    clip_param: float = 0.2
-    entropy_coef: float = 0.01
-    num_learning_epochs: int = 5
-    num_mini_batches: int = 4
-    gamma: float = 0.99
-    lam: float = 0.95
-    value_loss_coef: float = 1.0
-    max_grad_norm: float = 1.0
-    use_clipped_value_loss: bool = True
-
-
-@dataclass
-class TeacherConfig:
-    """The privileged ANN teacher and how train-teacher trains it."""
-
-    iterations: int = 3000
-    num_steps_per_env: int = 24
-    save_interval: int = 20
-    actor_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
-    critic_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])
-    activation: str = "elu"
-    init_noise_std: float = 0.5  # 1.0 (Extreme Parkour) drowns every reward in the action-rate penalty at our batch size
-    # a ceiling on the action noise's std (rsl-rl's std_range); a resumed policy's larger std is lowered to it.
-    # Why: with entropy_coef 0.01 the std grew from 0.5 to 1.27 by iteration 6860, and the noisy training
-    # policy cleared 30-40 % of the gap tracks at level 2.5 that its deterministic self cleared at level 3 every
-    # time, so the curriculum kept it off the wide gaps
-    max_noise_std: Optional[float] = None
-    obs_normalization: bool = True
-    ppo: PPOConfig = field(default_factory=PPOConfig)
-
-
-# a student's ``memory_*`` keys (``policies.student.StudentConfig``), each optional: None keeps the checkpoint's
+# a student's ``memory_*`` keys (``policies.config.StudentConfig``), each optional: None keeps the checkpoint's
 _STUDENT_TYPES = get_type_hints(StudentConfig)
-StudentMemoryConfig = make_dataclass("StudentMemoryConfig", [
-    (name, Optional[_STUDENT_TYPES[name]], None) for name in MEMORY_KEYS])
+StudentMemoryConfig = make_dataclass(
+    "StudentMemoryConfig",
+    [
+        (
+            name,
+            Optional[_STUDENT_TYPES[name]],
+            field(
+                default=None,
+                metadata={"help": f"override the student's `{name}` for this evaluation (null: the checkpoint's)"},
+            ),
+        )
+        for name in MEMORY_KEYS
+    ],
+)
+StudentMemoryConfig.__doc__ = "A student's scan-memory keys for one evaluation; null keeps the checkpoint's."
+POLICIES = ("teacher", "student")
+STUDENT_ACTORS = ("student", "teacher")
 
 
 @dataclass
 class EvaluateConfig:
-    policy: str = "teacher"
-    level: int = 3
-    episodes: int = 32  # per terrain type
-    speed: float = 1.0  # commanded m/s
-    terrain_seed: int = 1000  # a terrain not used in training
-    # tracks per terrain type, each driven by episodes / layouts robots: one layout is one draw of gap widths and
-    # spacings, and on one track per type the teacher's level-3 gap success was 100 % on terrain 1000, 72 % on 2000
-    layouts: int = 4
-    # the student's scan-memory keys for this evaluation, where set: the memory is geometry, not learned, so it can
-    # change without retraining (e.g. evaluate.student_memory.memory_decay=0.8)
+    """How `evaluate` runs its episodes (``stages/evaluate.py``). See docs/evaluation.md."""
+
+    policy: str = "teacher"  # `teacher` or `student`
+    level: int = 3  # terrain level of every episode (same obstacles in every profile)
+    episodes: int = 32  # episodes per terrain type (a multiple of `layouts`)
+    speed: float = 1.0  # commanded speed (m/s)
+    terrain_seed: int = 1000  # terrain seed, never trained on (1000; 2000, 3000, 4000 for checks)
+    # one layout is one draw of gap widths and spacings, and on one track per type the teacher's level-3 gap success
+    # was 100 % on terrain 1000, 72 % on 2000
+    layouts: int = 4  # tracks per terrain type, each its own draw of obstacle sizes and spacings
+    # the memory is geometry, not learned, so it can change without retraining (e.g.
+    # evaluate.student_memory.memory_decay=0.8)
     student_memory: StudentMemoryConfig = field(default_factory=StudentMemoryConfig)
-    student_oracle: str = "none"  # diagnostic: yaw | yaw_scandots give a student the privileged yaw (and scandots); yaw_view_scandots the yaw and a scan memory fed the true scandots in view; track_axis the yaw down the track
-    # diagnostic: teacher has the teacher's actor (``teacher=``, default the shipped one) act on the student's estimates
-    student_actor: str = "student"
+    student_oracle: str = "none"
+    """diagnostic: `none`, `yaw`, `yaw_scandots`, `yaw_view_scandots`, `track_axis` (privileged inputs in place of
+    estimates)"""
+    student_actor: str = "student"  # `student`, or `teacher`: the teacher's actor acts on the student's estimates
+
+    def __post_init__(self) -> None:
+        if self.policy not in POLICIES:
+            raise ValueError(f"evaluate.policy={self.policy!r}; choose teacher or student")
+        if self.layouts < 1 or self.episodes < 1:
+            raise ValueError(f"evaluate.episodes={self.episodes}, evaluate.layouts={self.layouts}: choose both >= 1")
+        if self.episodes % self.tracks:
+            raise ValueError(
+                f"evaluate.episodes={self.episodes} does not split evenly over evaluate.layouts={self.layouts} tracks "
+                f"per terrain type: choose episodes that are a multiple of layouts"
+            )
+        if self.student_oracle not in ORACLES:
+            raise ValueError(f"evaluate.student_oracle={self.student_oracle!r}; choose from {ORACLES}")
+        if self.student_actor not in STUDENT_ACTORS:
+            raise ValueError(f"evaluate.student_actor={self.student_actor!r}; choose student or teacher")
+        if self.student_actor == "teacher" and self.policy != "student":
+            raise ValueError(
+                "evaluate.student_actor=teacher hands the teacher a student's estimates: it needs "
+                "evaluate.policy=student"
+            )
+        memory = self.memory_overrides()
+        if memory and self.policy != "student":
+            raise ValueError(
+                f"evaluate.student_memory sets {', '.join(memory)}, but evaluate.policy={self.policy} has no scan "
+                "memory"
+            )
+
+    @property
+    def tracks(self) -> int:
+        """How many tracks of each terrain type evaluation spreads its episodes over: ``layouts``, or one per episode
+        where there are fewer episodes; each track gets the same number of robots."""
+        return min(self.layouts, self.episodes)
+
+    def memory_overrides(self) -> dict:
+        """The scan-memory keys ``student_memory`` sets (those left None keep the checkpoint's)."""
+        return {k: getattr(self.student_memory, k) for k in MEMORY_KEYS if getattr(self.student_memory, k) is not None}
 
 
 CONDITIONS = ["normal", "overexposed", "underexposed", "high_speed"]
@@ -92,24 +109,33 @@ CONDITIONS = ["normal", "overexposed", "underexposed", "high_speed"]
 
 @dataclass
 class PipelineConfig:
-    students: List[str] = field(default_factory=lambda: ["event_snn", "event_ann", "depth_ann"])
-    lightings: List[str] = field(default_factory=lambda: list(CONDITIONS))
-    robustness: List[str] = field(default_factory=lambda: ["event_snn", "depth_ann"])  # evaluated under every lighting
-    stage_overrides: List[str] = field(default_factory=list)  # passed to every stage, e.g. ["evaluate.episodes=8"]
+    """What `esparkour pipeline` runs (``stages/pipeline.py``)."""
+
+    students: List[str] = field(default_factory=lambda: ["event_snn", "event_ann", "depth_ann"])  # students to distil
+    lightings: List[str] = field(
+        default_factory=lambda: list(CONDITIONS)
+    )  # lighting conditions of the robustness table
+    robustness: List[str] = field(
+        default_factory=lambda: ["event_snn", "depth_ann"]
+    )  # students evaluated under every lighting
+    stage_overrides: List[str] = field(default_factory=list)
+    """overrides passed to every child stage, e.g. `[evaluate.episodes=16]`"""
 
 
 @dataclass
 class ExperimentConfig:
-    """Root of every stage's config: the world, the models and what the stage should do."""
+    """Keys at the root of the tree."""
 
-    stage: str = "???"
-    profile: str = "full"
-    seed: int = 0
-    num_envs: int = 512
-    timestep: int = 4  # SNN time steps T
-    threads: int = 2  # CPU threads of torch and of the sensors' numba loops: 1 per job when two jobs share 2 cores
-    checkpoint: Optional[str] = None
-    resume: bool = False
+    stage: str = "???"  # which stage runs; each `conf/STAGE.yaml` sets it (do not set it by hand)
+    profile: str = "full"  # run size: `full` (long CPU runs) or `quick` (minutes on 2 cores); `pipeline` uses `quick`
+    seed: int = 0  # random seed of the run (terrain layout, robots, networks)
+    num_envs: int = 512  # number of robots stepped in parallel
+    timestep: int = 4
+    """the SNN's number of time steps T, and the number of event time bins a `time_bins` student sees (ANN students
+    run with T = 1)"""
+    threads: int = 2  # CPU threads of torch and of the sensors' numba loops; give each of two side-by-side jobs 1
+    checkpoint: Optional[str] = None  # checkpoint to continue (training stages) or to run (`evaluate`, `energy-report`)
+    resume: bool = False  # continue the newest run of this stage (`runs/STAGE/**/latest.pt`)
     terrain: TerrainConfig = field(default_factory=TerrainConfig)
     robot: RobotConfig = field(default_factory=RobotConfig)
     sim: SimConfig = field(default_factory=SimConfig)
@@ -117,13 +143,19 @@ class ExperimentConfig:
     sensors: SensorConfig = field(default_factory=SensorConfig)
     lighting: LightingConfig = field(default_factory=LightingConfig)
     record: RecordConfig = field(default_factory=RecordConfig)
-    teacher: Optional[str] = None  # distill: the teacher checkpoint (default models/teacher/model.pt)
+    teacher: Optional[str] = None
+    """teacher checkpoint that `distill` and `pipeline` learn from and `evaluate.student_actor=teacher` acts with
+    (empty: `models/teacher/model.pt`)"""
     teacher_training: TeacherConfig = field(default_factory=TeacherConfig)
     student: StudentConfig = field(default_factory=StudentConfig)
     neuron: NeuronConfig = field(default_factory=NeuronConfig)
     distill: DistillConfig = field(default_factory=DistillConfig)
     pipeline: PipelineConfig = field(default_factory=PipelineConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
+
+    def __post_init__(self) -> None:
+        if self.threads < 1:
+            raise ValueError(f"threads={self.threads}; it must be at least 1")
 
 
 def config_dir() -> Path:
@@ -135,10 +167,8 @@ def register_schema() -> None:
     ConfigStore.instance().store(name="experiment_schema", node=ExperimentConfig)
 
 
-def compose_stage(stage: str, overrides: list[str]):
-    """A stage's config with ``overrides``, outside ``esparkour``'s CLI (the diagnostics under ``reports``)."""
-    from hydra import compose, initialize_config_dir
-
+def compose_stage(stage: str, overrides: list[str]) -> DictConfig:
+    """A stage's config with ``overrides``, outside ``esparkour``'s CLI (the diagnostics, the help, the docs)."""
     register_schema()
     with initialize_config_dir(config_dir=str(config_dir()), version_base="1.3"):
         return compose(stage, overrides=overrides)

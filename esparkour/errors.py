@@ -17,6 +17,8 @@ def tool_path(tool: str, usage: str, args: list[str], want_dir: bool) -> Path | 
         return None
     path = Path(args[0])
     if not (path.is_dir() if want_dir else path.exists()):
-        print(f"esparkour {tool}: error: {path} {'is not a directory' if want_dir else 'does not exist'}", file=sys.stderr)
+        print(
+            f"esparkour {tool}: error: {path} {'is not a directory' if want_dir else 'does not exist'}", file=sys.stderr
+        )
         return None
     return path

@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import pytest
 
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.envs.config import EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
 
-def make_test_env(num_envs: int = 8, types=("flat",), levels: int = 2, seed: int = 0, randomize: bool = True, **env_kw) -> ParkourEnv:
+def make_test_env(
+    num_envs: int = 8, types=("flat",), levels: int = 2, seed: int = 0, randomize: bool = True, **env_kw
+) -> ParkourEnv:
     env_cfg = EnvConfig(**env_kw)
     if not randomize:
         r = env_cfg.randomization
@@ -23,6 +24,6 @@ def make_test_env(num_envs: int = 8, types=("flat",), levels: int = 2, seed: int
 @pytest.fixture
 def flat_env() -> ParkourEnv:
     """Flat ground, nominal physics, and no stall termination: a robot may stand as long as it likes."""
-    from esparkour.envs.parkour_env import TerminationConfig
+    from esparkour.envs.config import TerminationConfig
 
     return make_test_env(randomize=False, termination=TerminationConfig(stall_s=0.0))

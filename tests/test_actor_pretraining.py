@@ -5,14 +5,15 @@ import pytest
 import torch
 
 from esparkour.algorithms.actor_pretraining import pretrain_actor
-from esparkour.algorithms.distillation import DAgger, DistillConfig
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.policies.student import Student, StudentConfig
-from esparkour.sensors.suite import SensorConfig
-from esparkour.snn.neurons import NeuronConfig
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.algorithms.config import DistillConfig
+from esparkour.algorithms.distillation import DAgger
+from esparkour.envs.config import EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.policies.config import StudentConfig
+from esparkour.policies.student import Student
+from esparkour.sensors.config import SensorConfig
+from esparkour.snn.config import NeuronConfig
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
 
 class ProportionalTeacher(torch.nn.Module):
@@ -23,10 +24,20 @@ class ProportionalTeacher(torch.nn.Module):
 
 
 def _phase_a(iterations: int, mixing: int, **keys):
-    env = ParkourEnv(4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1))
+    env = ParkourEnv(
+        4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1)
+    )
     student = Student(StudentConfig(hidden=16, actor_hidden=[32, 32]), NeuronConfig(), timesteps=2)
-    cfg = DistillConfig(num_steps_per_env=3, learning_rate=3e-3, actor_pretrain_iterations=iterations, actor_pretrain_mixing=mixing,
-                        actor_pretrain_updates=4, actor_pretrain_batch=12, actor_pretrain_buffer=2, **keys)
+    cfg = DistillConfig(
+        num_steps_per_env=3,
+        learning_rate=3e-3,
+        actor_pretrain_iterations=iterations,
+        actor_pretrain_mixing=mixing,
+        actor_pretrain_updates=4,
+        actor_pretrain_batch=12,
+        actor_pretrain_buffer=2,
+        **keys,
+    )
     return env, student, cfg
 
 
@@ -49,7 +60,16 @@ def test_the_teacher_acts_first_then_the_actor_alone_and_only_the_actor_learns()
     student.actor_on = watched_actor
     encoder = {k: v.clone() for k, v in student.encoder.state_dict().items()}
     actor = {k: v.clone() for k, v in student.actor.state_dict().items()}
-    result = pretrain_actor(env, teacher, student, cfg, np.random.default_rng(0), torch.Generator().manual_seed(0), rows.append, log=lambda _: None)
+    result = pretrain_actor(
+        env,
+        teacher,
+        student,
+        cfg,
+        np.random.default_rng(0),
+        torch.Generator().manual_seed(0),
+        rows.append,
+        log=lambda _: None,
+    )
     assert [r["beta"] for r in rows] == [1.0, 0.0, 0.0] and [r["teacher_fraction"] for r in rows] == [1.0, 0.0, 0.0]
     for step in range(3):  # iteration 0: the teacher's actions ran
         assert np.allclose(executed[step], labels[step].numpy(), atol=1e-5)
@@ -78,15 +98,32 @@ def deterministic_torch():
 def test_the_actor_fits_the_teachers_labels(deterministic_torch):
     env, student, cfg = _phase_a(iterations=15, mixing=15)
     rows: list[dict] = []
-    pretrain_actor(env, ProportionalTeacher(), student, cfg, np.random.default_rng(0), torch.Generator().manual_seed(0), rows.append, log=lambda _: None)
+    pretrain_actor(
+        env,
+        ProportionalTeacher(),
+        student,
+        cfg,
+        np.random.default_rng(0),
+        torch.Generator().manual_seed(0),
+        rows.append,
+        log=lambda _: None,
+    )
     losses = [r["actor_loss"] for r in rows]
     assert np.mean(losses[-3:]) < 0.5 * np.mean(losses[:3])  # seed 0 gives 0.12: four times below the bound
 
 
 def test_bad_phase_a_keys_are_refused_by_name():
-    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat"], num_levels=1), SimConfig(nthread=1),
-                     sensors=SensorConfig(events=True))
+    env = ParkourEnv(
+        2,
+        EnvConfig(),
+        RobotConfig(),
+        TerrainConfig(types=["flat"], num_levels=1),
+        SimConfig(nthread=1),
+        sensors=SensorConfig(events=True),
+    )
     student = Student(StudentConfig(hidden=16, actor_hidden=[16]), NeuronConfig(), 1)
     with pytest.raises(ValueError, match="actor_pretrain_envs=0"):
         DAgger(env, ProportionalTeacher(), student, DistillConfig(actor_pretrain_iterations=5, actor_pretrain_envs=0))
-    DAgger(env, ProportionalTeacher(), student, DistillConfig(actor_pretrain_iterations=0, actor_pretrain_envs=0))  # off: not read
+    DAgger(
+        env, ProportionalTeacher(), student, DistillConfig(actor_pretrain_iterations=0, actor_pretrain_envs=0)
+    )  # off: not read

@@ -9,16 +9,27 @@ import numpy as np
 import pytest
 import torch
 
-from esparkour.algorithms.checkpoint import load_checkpoint
-from esparkour.algorithms.distillation import DAgger, DistillConfig
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.policies.student import KIND, LEGACY_DEFAULTS, REQUIRED, Student, StudentConfig, load_student, with_legacy_defaults
-from esparkour.sensors.suite import SensorConfig
-from esparkour.snn.neurons import NeuronConfig
+from esparkour.algorithms.config import DistillConfig
+from esparkour.algorithms.distillation import DAgger
+from esparkour.envs.config import EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.errors import UserError
+from esparkour.policies.checkpoint import load_checkpoint
+from esparkour.policies.config import StudentConfig
+from esparkour.policies.student import (
+    KIND,
+    LEGACY_DEFAULTS,
+    REMOVED_AFTER,
+    REMOVED_KEYS,
+    REQUIRED,
+    Student,
+    load_student,
+    with_legacy_defaults,
+)
+from esparkour.sensors.config import SensorConfig
+from esparkour.snn.config import NeuronConfig
 from esparkour.stages.common import DEFAULT_STUDENT
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
 
 class ConstantTeacher(torch.nn.Module):
@@ -32,13 +43,25 @@ class ConstantTeacher(torch.nn.Module):
         return torch.full((obs.batch_size[0], 12), self.value)
 
 
-def _dagger(warmup=1, mixing=1, teacher_action=0.7, teacher=None, scan_ceiling=1.0, frame_stack=1, time_bins=False,
-            student_keys=None, **distill):
-    env = ParkourEnv(4, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat", "gap"], num_levels=2), SimConfig(nthread=1),
-                     sensors=SensorConfig(events=True, event_bins=2 if time_bins else 0))
-    student = Student(StudentConfig(hidden=32, actor_hidden=[32, 32], scan_ceiling=scan_ceiling, frame_stack=frame_stack,
-                                    input_coding="time_bins" if time_bins else "counts", **(student_keys or {})),
-                      NeuronConfig(), timesteps=2)
+def _dagger(warmup=1, mixing=1, teacher_action=0.7, teacher=None, time_bins=False, student_keys=None, **distill):
+    env = ParkourEnv(
+        4,
+        EnvConfig(),
+        RobotConfig(),
+        TerrainConfig(types=["flat", "gap"], num_levels=2),
+        SimConfig(nthread=1),
+        sensors=SensorConfig(events=True, event_bins=2 if time_bins else 0),
+    )
+    student = Student(
+        StudentConfig(
+            hidden=32,
+            actor_hidden=[32, 32],
+            input_coding="time_bins" if time_bins else "counts",
+            **(student_keys or {}),
+        ),
+        NeuronConfig(),
+        timesteps=2,
+    )
     cfg = DistillConfig(warmup_iterations=warmup, mixing_iterations=mixing, num_steps_per_env=3, **distill)
     return env, DAgger(env, teacher or ConstantTeacher(teacher_action), student, cfg)
 
@@ -55,23 +78,6 @@ class WatchingTeacher(ConstantTeacher):
         return super().forward(obs)
 
 
-def test_a_scan_ceiling_caps_every_scandot_the_student_learns_from_while_the_teacher_sees_the_truth():
-    ceiling = -0.5  # below the flat ground's reading (about 0), so that every scandot is capped
-    teacher = WatchingTeacher()
-    env, dagger = _dagger(teacher=teacher, scan_ceiling=ceiling, actor_updates=1, vision_updates=1, vision_batch=4)
-    metrics = dagger.step()
-    assert min(float(s.min()) for s in teacher.seen) > ceiling, "the teacher acts on the true scandots"
-    assert torch.all(dagger.actor_memory.data["obs"][:12, 53:] == ceiling)
-    assert torch.all(dagger.vision_memory.data["scandots"][:len(dagger.vision_memory)] == ceiling)
-    assert metrics["scan_variance"] == 0.0, "the capped truth is one constant"
-    truth = env.get_observations()["policy"]
-    capped = dagger.student.privileged_target(truth)
-    assert torch.equal(capped[:, :53], truth[:, :53]) and torch.all(capped[:, 53:] == ceiling)
-    assert StudentConfig().scan_ceiling == 1.0 and Student(StudentConfig(hidden=8, actor_hidden=[8]), NeuronConfig(), 2).privileged_target(truth) is truth
-    with pytest.raises(ValueError, match="scan_ceiling"):
-        Student(StudentConfig(scan_ceiling=-1.0), NeuronConfig(), 2)
-
-
 def test_warmup_has_the_teacher_act_and_dagger_the_student():
     env, dagger = _dagger(warmup=1, mixing=1)
     seen = []
@@ -84,29 +90,39 @@ def test_warmup_has_the_teacher_act_and_dagger_the_student():
     executed, target, student_action, teacher_acts = dagger.last_executed
     assert m2["beta"] == 0.0 and m2["teacher_fraction"] == 0.0 and not teacher_acts.any()
     assert torch.allclose(executed, student_action) and not torch.allclose(executed, target)
-    assert torch.allclose(torch.from_numpy(seen[-1]).float(), student_action.clamp(-4.8, 4.8), atol=1e-6), "the env ran the student's actions"
+    assert torch.allclose(torch.from_numpy(seen[-1]).float(), student_action.clamp(-4.8, 4.8), atol=1e-6), (
+        "the env ran the student's actions"
+    )
 
 
 def test_labels_are_clipped_and_actor_updates_train_the_actor_alone_on_buffered_teacher_data():
-    env, dagger = _dagger(teacher_action=9.0, actor_updates=1, vision_updates=0, learning_rate=1e-2)  # beyond the env's |a| <= 4.8
+    env, dagger = _dagger(
+        teacher_action=9.0, actor_updates=1, vision_updates=0, learning_rate=1e-2
+    )  # beyond the env's |a| <= 4.8
     dagger.step()
     memory = dagger.actor_memory
     assert len(memory) == 3 * 4 and torch.all(memory.data["label"][:12] == env.robot_cfg.action_clip)
     teacher_view, own_view = memory.data["obs"][:12], memory.data["own"][:12]
     same = [i for i in range(53) if i not in (6, 7)]
     assert torch.equal(own_view[:, same], teacher_view[:, same]), "the student's input shares the proprioception"
-    assert not torch.allclose(own_view[:, 53:], teacher_view[:, 53:]), "but holds its estimated scandots, not the true ones"
+    assert not torch.allclose(own_view[:, 53:], teacher_view[:, 53:]), (
+        "but holds its estimated scandots, not the true ones"
+    )
     encoder = {k: v.clone() for k, v in dagger.student.encoder.state_dict().items()}
     actor = {k: v.clone() for k, v in dagger.student.actor.state_dict().items()}
     losses = [dagger._actor_update() for _ in range(40)]
     assert np.mean(losses[-5:]) < 0.5 * np.mean(losses[:5]), "actor-only steps fit the buffered labels"
-    assert all(torch.equal(encoder[k], v) for k, v in dagger.student.encoder.state_dict().items()), "the encoder stays put"
+    assert all(torch.equal(encoder[k], v) for k, v in dagger.student.encoder.state_dict().items()), (
+        "the encoder stays put"
+    )
     assert any(not torch.equal(actor[k], v) for k, v in dagger.student.actor.state_dict().items())
 
 
 @pytest.mark.parametrize("teacher_inputs, own_inputs", [(True, True), (True, False), (False, True)])
 def test_actor_updates_fit_the_labels_from_the_inputs_chosen(teacher_inputs, own_inputs):
-    env, dagger = _dagger(actor_updates=1, vision_updates=0, actor_teacher_inputs=teacher_inputs, actor_own_inputs=own_inputs)
+    env, dagger = _dagger(
+        actor_updates=1, vision_updates=0, actor_teacher_inputs=teacher_inputs, actor_own_inputs=own_inputs
+    )
     dagger.step()
     fitted = []
     actor_on = dagger.student.actor_on
@@ -128,14 +144,18 @@ def test_actor_updates_refuse_to_fit_no_input():
     _dagger(actor_updates=0, actor_teacher_inputs=False, actor_own_inputs=False)  # no actor steps: nothing to fit
 
 
-def test_vision_updates_fit_buffered_frames_to_scandots_and_yaw_leaving_the_actor_alone():
-    env, dagger = _dagger(actor_updates=0, vision_updates=1, learning_rate=3e-3)
+@pytest.mark.parametrize("time_bins", [False, True])
+def test_vision_updates_fit_buffered_frames_to_scandots_and_yaw_leaving_the_actor_alone(time_bins):
+    env, dagger = _dagger(actor_updates=0, vision_updates=1, learning_rate=3e-3, time_bins=time_bins)
     first = dagger.obs
     dagger.step()  # 3 steps: the first observation's frame and the camera's first render, of each of the 4 robots
     memory = dagger.vision_memory
     assert len(memory) == 8 and torch.equal(memory.data["scandots"][:4], first["policy"][:, 53:])
-    assert torch.equal(memory.data["yaw"][:4], first["policy"][:, 6:8]) and torch.equal(memory.data["heading"][:4], first["heading"])
-    assert torch.equal(memory.data["frame"][:4].float(), first["events"].half().float()), "the frame the student saw"
+    assert torch.equal(memory.data["yaw"][:4], first["policy"][:, 6:8]) and torch.equal(
+        memory.data["heading"][:4], first["heading"]
+    )
+    kept = memory.data["frame"][:4].float()  # time bins as bits, exactly; counts as float16
+    assert torch.equal(kept, first["events"].half().float()), "the frame the student saw"
     assert memory.data["h"][:4].abs().sum() == 0, "first frames arrive in a zero GRU state"
     actor = {k: v.clone() for k, v in dagger.student.actor.state_dict().items()}
     dagger.cfg.vision_batch = 4
@@ -144,117 +164,59 @@ def test_vision_updates_fit_buffered_frames_to_scandots_and_yaw_leaving_the_acto
     assert all(torch.equal(actor[k], v) for k, v in dagger.student.actor.state_dict().items()), "the actor stays put"
 
 
-def test_a_stacked_student_sees_each_frame_with_the_robots_previous_ones_and_forgets_them_at_an_episode_end():
-    student = Student(StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, scan_memory=False, frame_stack=3),
-                      NeuronConfig(), 1)
-    assert student.in_channels == 3 and student.encoder.net[0].layer.in_channels == 3
-    size = 58 * 87
-    frames = [torch.full((2, size), float(k)) for k in (1, 2, 3)]
-    state = student.initial_state(2)
-    proprio, heading = torch.zeros(2, 53), torch.zeros(2, 1)
-    seen = []
-    for frame in frames:
-        encoder_input, state = student.stack(frame, state)
-        seen.append(encoder_input[0].reshape(3, size)[:, 0].tolist())
-        with torch.no_grad():
-            state = student.see(encoder_input, proprio, heading, state)
-    assert seen == [[1, 0, 0], [2, 1, 0], [3, 2, 1]], "newest first, zeros before the first frame"
-    state = Student.reset_state(state, torch.tensor([True, False]))
-    encoder_input = student.stack(torch.full((2, size), 4.0), state)[0].reshape(2, 3, size)[:, :, 0]
-    assert encoder_input.tolist() == [[4, 0, 0], [4, 3, 2]], "robot 0's episode ended: its past frames are gone"
-    with pytest.raises(ValueError, match="frame_stack"):
-        Student(StudentConfig(frame_stack=0), NeuronConfig(), 2)
-
-
-def test_stacked_time_bins_reach_the_encoder_as_each_steps_frames_side_by_side():
-    student = Student(StudentConfig(hidden=16, actor_hidden=[16], input_coding="time_bins", frame_stack=2, scan_memory=False),
-                      NeuronConfig(), 3)
-    size = 2 * 58 * 87  # one time bin's two polarities
-    # frame k's time bin t, polarity c holds 100 k + 10 t + c everywhere
-    frame = lambda k: torch.cat([torch.full((1, size // 2), 100.0 * k + 10 * t + c) for t in range(3) for c in range(2)], 1)  # noqa: E731
-    stacked, state = student.stack(frame(0), student.initial_state(1))
-    stacked, state = student.stack(frame(1), state)
-    coded = student.code_frames(stacked)
-    assert coded.shape == (3, 1, 4, 58, 87)
-    assert coded[:, 0, :, 0, 0].tolist() == [[100 + 10 * t, 101 + 10 * t, 10 * t, 1 + 10 * t] for t in range(3)]
-
-
-@pytest.mark.parametrize("time_bins", [False, True])
-def test_the_vision_replay_keeps_what_a_stacked_encoder_saw(time_bins):
-    env, dagger = _dagger(actor_updates=0, vision_updates=1, frame_stack=2, time_bins=time_bins)
-    first = dagger.obs
-    dagger.step()  # each robot's first frame, then the camera's first render
-    memory, size = dagger.vision_memory.data["frame"], first["events"].shape[1]
-    assert memory.shape[1] == 2 * size
-    frames = memory[0:8].float()  # time bins are kept as bits, exactly; counts as float16
-    assert torch.equal(frames[:4, :size], first["events"].half().float()) and frames[:4, size:].abs().sum() == 0
-    assert torch.equal(frames[4:8, size:], frames[:4, :size]), "the second frame is stored with the first behind it"
-    assert frames[4:8, :size].abs().sum() > 0, "the camera's first render holds events"
-
-
-def test_replay_windows_are_one_robots_consecutive_rows_in_the_order_written():
-    from esparkour.algorithms.replay import ReplayBuffer
-
-    robots = 3
-    memory = ReplayBuffer(4 * robots, {"t": ((), torch.int64), "robot": ((), torch.int64)}, torch.Generator().manual_seed(0))
-    for t in range(6):  # six writes into room for four: the first two are overwritten
-        memory.add(t=torch.full((robots,), t), robot=torch.arange(robots))
-    window = memory.sample_windows(200, 3, robots)
-    assert window["t"].shape == (3, 200)
-    assert torch.all(window["robot"] == window["robot"][0]), "a window follows one robot"
-    assert torch.all(window["t"][1:] - window["t"][:-1] == 1), "through consecutive writes"
-    assert set(window["t"][0].tolist()) == {2, 3}, "starting only where the whole window is still held"
-    import pytest
-
-    with pytest.raises(ValueError, match="too few for a window of 5 rows"):
-        memory.sample_windows(1, 5, robots)
-
-
-def test_a_bits_column_replays_the_binary_frames_written_as_float32_in_a_sixteenth_of_float16s_memory():
+def test_a_bits_column_replays_its_binary_frames_as_float32_in_a_sixteenth_of_the_memory():
     from esparkour.algorithms.replay import BITS, ReplayBuffer
 
     robots, frames = 3, (torch.rand(12, 80, generator=torch.Generator().manual_seed(1)) < 0.3).float()
-    memory = ReplayBuffer(2 * robots, {"frame": ((80,), BITS), "row": ((), torch.int64)}, torch.Generator().manual_seed(0))
+    memory = ReplayBuffer(
+        2 * robots, {"frame": ((80,), BITS), "row": ((), torch.int64)}, torch.Generator().manual_seed(0)
+    )
     for t in range(4):  # four writes into room for two
-        memory.add(frame=frames[t * robots:(t + 1) * robots], row=torch.arange(t * robots, (t + 1) * robots))
+        memory.add(frame=frames[t * robots : (t + 1) * robots], row=torch.arange(t * robots, (t + 1) * robots))
     assert memory.data["frame"].nbytes == 2 * robots * 80 // 8
-    window = memory.sample_windows(50, 2, robots)
-    assert window["frame"].shape == (2, 50, 80) and window["frame"].dtype == torch.float32
-    assert torch.equal(window["frame"], frames[window["row"]]) and window["row"].min() >= 2 * robots
-
-
-def test_vision_windows_replay_the_gru_through_time_and_reset_it_where_an_episode_ended():
-    env, dagger = _dagger(actor_updates=0, vision_updates=1, vision_batch=4, vision_sequence=2, learning_rate=3e-3)
-    env.max_episode_length = 4  # every robot times out at its 4th step, between the camera's frames
-    for _ in range(4):
-        dagger.step()
-    memory = dagger.vision_memory
-    frames = len(memory) // env.num_envs
-    reset = memory.data["reset"][:len(memory)].reshape(frames, env.num_envs)
-    assert frames >= 3 and not reset[:2].any() and reset.any(), "frames after a time-out are marked, the first ones are not"
-    assert torch.all(reset == reset[:, :1]), "the robots timed out together"
-    after = int(torch.nonzero(reset[:, 0])[0])
-    assert memory.data["h"][after * env.num_envs:(after + 1) * env.num_envs].abs().sum() == 0, "their GRU state was zeroed"
-    losses = [dagger._vision_update() for _ in range(40)]
-    assert np.mean(losses[-5:]) < 0.5 * np.mean(losses[:5]), "windows of frames fit the stored targets"
-    import pytest
-
-    with pytest.raises(ValueError, match="vision_sequence=400 frames exceeds"):
-        _dagger(vision_batch=400, vision_sequence=400)
+    drawn = memory.sample(50)
+    assert drawn["frame"].shape == (50, 80) and drawn["frame"].dtype == torch.float32
+    assert torch.equal(drawn["frame"], frames[drawn["row"]]) and drawn["row"].min() >= 2 * robots, (
+        "only the rows still held"
+    )
 
 
 def test_a_latent_that_cannot_hold_the_scandots_is_refused():
     import pytest
 
-    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat"], num_levels=1), SimConfig(nthread=1),
-                     sensors=SensorConfig(depth=True))
-    student = Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False), NeuronConfig(), 1)
+    env = ParkourEnv(
+        2,
+        EnvConfig(),
+        RobotConfig(),
+        TerrainConfig(types=["flat"], num_levels=1),
+        SimConfig(nthread=1),
+        sensors=SensorConfig(depth=True),
+    )
+    student = Student(
+        StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False), NeuronConfig(), 1
+    )
     with pytest.raises(ValueError, match="'events' frames but the env makes none"):
-        DAgger(env, ConstantTeacher(), Student(StudentConfig(hidden=16, actor_hidden=[16]), NeuronConfig(), 1), DistillConfig())
+        DAgger(
+            env,
+            ConstantTeacher(),
+            Student(StudentConfig(hidden=16, actor_hidden=[16]), NeuronConfig(), 1),
+            DistillConfig(),
+        )
     with pytest.raises(ValueError, match="132 scandots"):
         DAgger(env, ConstantTeacher(), student, DistillConfig())
-    free_latent = Student(StudentConfig(hidden=16, actor_hidden=[16], latent_dim=32, input="depth", spiking=False, scan_weight=0.0, scan_memory=False),
-                          NeuronConfig(), 1)
+    free_latent = Student(
+        StudentConfig(
+            hidden=16,
+            actor_hidden=[16],
+            latent_dim=32,
+            input="depth",
+            spiking=False,
+            scan_weight=0.0,
+            scan_memory=False,
+        ),
+        NeuronConfig(),
+        1,
+    )
     with pytest.raises(ValueError, match="end_to_end=false needs student.scan_weight > 0"):
         DAgger(env, ConstantTeacher(), free_latent, DistillConfig(actor_updates=0))
     DAgger(env, ConstantTeacher(), free_latent, DistillConfig(actor_updates=0, end_to_end=True))  # the paper's loss
@@ -311,20 +273,26 @@ def test_the_yaw_to_a_goal_is_its_estimated_bearing_less_the_heading():
 
 
 def test_the_yaw_error_of_a_goal_bearing_is_measured_around_the_circle():
-    from esparkour.algorithms.distillation import estimate_errors
+    from esparkour.policies.student_policy import estimate_errors
 
     cfg = dict(hidden=16, actor_hidden=[16], input="depth", spiking=False)
     state = {"yaw": torch.tensor([[-3.1, 0.5]]), "heading": torch.zeros(1, 1)}
     bearing = Student(StudentConfig(**cfg), NeuronConfig(), 1)
     error = estimate_errors(bearing, state, torch.zeros(1, 1), torch.tensor([[3.1, 0.4]]), None)["yaw_mse"]
-    assert torch.allclose(error, torch.tensor([((2 * math.pi - 6.2) ** 2 + 0.1 ** 2) / 2]), atol=1e-5), "-3.1 is 0.083 from 3.1"
-    raw = Student(StudentConfig(heading=False, goal_bearing=False, **cfg), NeuronConfig(), 1)  # the actor reads this output as it is
+    assert torch.allclose(error, torch.tensor([((2 * math.pi - 6.2) ** 2 + 0.1**2) / 2]), atol=1e-5), (
+        "-3.1 is 0.083 from 3.1"
+    )
+    raw = Student(
+        StudentConfig(heading=False, goal_bearing=False, **cfg), NeuronConfig(), 1
+    )  # the actor reads this output as it is
     error = estimate_errors(raw, state, torch.zeros(1, 1), torch.tensor([[3.1, 0.4]]), None)["yaw_mse"]
-    assert torch.allclose(error, torch.tensor([(6.2 ** 2 + 0.1 ** 2) / 2]), atol=1e-5)
+    assert torch.allclose(error, torch.tensor([(6.2**2 + 0.1**2) / 2]), atol=1e-5)
 
 
 def test_the_heading_observation_is_the_robots_yaw_about_the_track():
-    env = ParkourEnv(6, EnvConfig(spawn_yaw_noise=0.3), RobotConfig(), TerrainConfig(types=["flat"], num_levels=2), SimConfig())
+    env = ParkourEnv(
+        6, EnvConfig(spawn_yaw_noise=0.3), RobotConfig(), TerrainConfig(types=["flat"], num_levels=2), SimConfig()
+    )
     heading = env.get_observations()["heading"]
     assert heading.shape == (6, 1) and torch.allclose(heading[:, 0], torch.from_numpy(env.state.yaw).float(), atol=1e-6)
     assert heading.abs().max() <= 0.3 and heading.std() > 0.01, "spawned with yaw noise, each robot its own heading"
@@ -335,9 +303,27 @@ def test_distill_checkpoint_round_trip(tmp_path):
 
     teacher = _tiny_teacher(tmp_path)
     run = tmp_path / "distill"
-    out = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
-                          "distill.warmup_iterations=1", "distill.dagger_iterations=1", "distill.num_steps_per_env=5", "distill.pretrain_frames=0",
-                          "distill.actor_pretrain_iterations=0", "student.hidden=32", "student.actor_hidden=[32]", f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "esparkour.cli",
+            "distill",
+            f"teacher={teacher}",
+            "num_envs=2",
+            "distill.warmup_iterations=1",
+            "distill.dagger_iterations=1",
+            "distill.num_steps_per_env=5",
+            "distill.pretrain_frames=0",
+            "distill.actor_pretrain_iterations=0",
+            "student.hidden=32",
+            "student.actor_hidden=[32]",
+            f"hydra.run.dir={run}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr
     student, payload = load_student(run / "latest.pt")
     assert payload["iter"] == 1 and payload["infos"]["student"]["hidden"] == 32
@@ -346,39 +332,107 @@ def test_distill_checkpoint_round_trip(tmp_path):
     shipped, weights_only = load_student(run / "model.pt")  # the file to ship: same weights, no optimiser
     assert "optimizer_state_dict" not in weights_only and weights_only["iter"] == 1
     assert all(torch.equal(shipped.state_dict()[k], v) for k, v in payload["student_state_dict"].items())
-    refused = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
-                              "student.hidden=32", "student.actor_hidden=[32]", f"checkpoint={run / 'model.pt'}",
-                              f"hydra.run.dir={tmp_path / 'no-optimiser'}"], capture_output=True, text=True, timeout=300)
+    refused = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "esparkour.cli",
+            "distill",
+            f"teacher={teacher}",
+            "num_envs=2",
+            "student.hidden=32",
+            "student.actor_hidden=[32]",
+            f"checkpoint={run / 'model.pt'}",
+            f"hydra.run.dir={tmp_path / 'no-optimiser'}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert refused.returncode == 2 and "lacks optimizer_state_dict" in refused.stderr
-    resumed = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
-                              "distill.warmup_iterations=1", "distill.dagger_iterations=2", "distill.num_steps_per_env=5",
-                              "student.hidden=32", "student.actor_hidden=[32]", "student.memory_decay=0.7", "student.scan_confidence=true", "student.scan_raised_class=true",
-                              "student.scan_pit_class=true", "student.answer_value_gain=10",
-                              f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'resumed'}"], capture_output=True, text=True, timeout=300)
+    resumed = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "esparkour.cli",
+            "distill",
+            f"teacher={teacher}",
+            "num_envs=2",
+            "distill.warmup_iterations=1",
+            "distill.dagger_iterations=2",
+            "distill.num_steps_per_env=5",
+            "student.hidden=32",
+            "student.actor_hidden=[32]",
+            "student.memory_decay=0.7",
+            "student.scan_raised_class=true",
+            f"checkpoint={run / 'latest.pt'}",
+            f"hydra.run.dir={tmp_path / 'resumed'}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert resumed.returncode == 0 and "resumed from" in resumed.stdout and "it     2" in resumed.stdout, resumed.stderr
-    assert "student.memory_decay=0.7 (checkpoint: 1.0)" in resumed.stdout, "the memory is geometry: a resume may change it"
-    assert "new heads, which the checkpoint has not: student.scan_confidence=true, student.scan_raised_class=true, " \
-           "student.scan_pit_class=true" in resumed.stdout
+    assert "student.memory_decay=0.7 (checkpoint: 1.0)" in resumed.stdout, (
+        "the memory is geometry: a resume may change it"
+    )
+    assert "new heads, which the checkpoint has not: student.scan_raised_class=true" in resumed.stdout
     grown, grown_payload = load_student(tmp_path / "resumed" / "latest.pt")
-    assert grown_payload["infos"]["student"]["memory_decay"] == 0.7 and grown_payload["infos"]["student"]["scan_confidence"]
-    assert {"confidence_head.weight", "raised_head.weight", "pit_head.weight"} <= set(grown_payload["student_state_dict"]) and len(grown_payload["optimizer_state_dict"]["state"]) == \
-        len(list(grown.parameters())), "the new head is trained and its optimiser state saved with the rest"
-    mismatch = subprocess.run([sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2",
-                               "student.hidden=64", f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'bad'}"],
-                              capture_output=True, text=True, timeout=300)
+    assert (
+        grown_payload["infos"]["student"]["memory_decay"] == 0.7
+        and grown_payload["infos"]["student"]["scan_raised_class"]
+    )
+    assert "raised_head.weight" in grown_payload["student_state_dict"]
+    assert len(grown_payload["optimizer_state_dict"]["state"]) == len(list(grown.parameters())), (
+        "the new head is trained and its optimiser state saved with the rest"
+    )
+    mismatch = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "esparkour.cli",
+            "distill",
+            f"teacher={teacher}",
+            "num_envs=2",
+            "student.hidden=64",
+            f"checkpoint={run / 'latest.pt'}",
+            f"hydra.run.dir={tmp_path / 'bad'}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert mismatch.returncode == 2 and "does not match" in mismatch.stderr
 
 
-def test_the_shipped_model_is_the_mean_of_the_last_checkpoints_and_a_resume_keeps_the_configs_learning_rate(tmp_path):
+def test_model_pt_is_the_mean_of_the_last_checkpoints_and_a_resume_keeps_the_learning_rate(tmp_path):
     from tests.test_recording import _tiny_teacher
 
     teacher = _tiny_teacher(tmp_path)
-    common = [sys.executable, "-m", "esparkour.cli", "distill", f"teacher={teacher}", "num_envs=2", "distill.warmup_iterations=1",
-              "distill.num_steps_per_env=5", "distill.pretrain_frames=0", "distill.actor_pretrain_iterations=0", "distill.save_interval=1",
-              "student.hidden=32", "student.actor_hidden=[32]", "record.mcap=false", "record.rerun=false"]
+    common = [
+        sys.executable,
+        "-m",
+        "esparkour.cli",
+        "distill",
+        f"teacher={teacher}",
+        "num_envs=2",
+        "distill.warmup_iterations=1",
+        "distill.num_steps_per_env=5",
+        "distill.pretrain_frames=0",
+        "distill.actor_pretrain_iterations=0",
+        "distill.save_interval=1",
+        "student.hidden=32",
+        "student.actor_hidden=[32]",
+        "record.mcap=false",
+        "record.rerun=false",
+    ]
     run = tmp_path / "averaged"
-    done = subprocess.run(common + ["distill.dagger_iterations=3", "distill.average_fraction=0.75", f"hydra.run.dir={run}"],
-                          capture_output=True, text=True, timeout=300)
+    done = subprocess.run(
+        common + ["distill.dagger_iterations=3", "distill.average_fraction=0.75", f"hydra.run.dir={run}"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert done.returncode == 0, done.stderr
     saved = [torch.load(run / f"model_{i}.pt", weights_only=False)["student_state_dict"] for i in (1, 2, 3)]
     shipped = torch.load(run / "model.pt", weights_only=False)
@@ -388,19 +442,49 @@ def test_the_shipped_model_is_the_mean_of_the_last_checkpoints_and_a_resume_keep
     assert any(not torch.equal(saved[0][k], saved[2][k]) for k in weights), "training moved the weights"
     for k in weights:
         assert torch.allclose(shipped["student_state_dict"][k], sum(s[k] for s in saved) / 3, atol=1e-6), k
-    everything = subprocess.run(common + ["distill.dagger_iterations=3", "distill.average_fraction=1", f"hydra.run.dir={tmp_path / 'all'}"],
-                                capture_output=True, text=True, timeout=300)
+    everything = subprocess.run(
+        common + ["distill.dagger_iterations=3", "distill.average_fraction=1", f"hydra.run.dir={tmp_path / 'all'}"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert everything.returncode == 2 and "distill.average_fraction=1.0: choose 0" in everything.stderr
     assert not (tmp_path / "all" / "model_0.pt").exists(), "refused before training"
     alone = tmp_path / "alone"
     alone.mkdir()
-    (alone / "model_2.pt").write_bytes((run / "model_2.pt").read_bytes())  # its run's earlier checkpoints are not beside it
-    orphan = subprocess.run(common + ["distill.dagger_iterations=4", "distill.average_fraction=0.8", f"checkpoint={alone / 'model_2.pt'}",
-                                      f"hydra.run.dir={tmp_path / 'orphan'}"], capture_output=True, text=True, timeout=300)
-    assert orphan.returncode == 2 and f"needs {alone / 'model_2.pt'}" not in orphan.stderr and f"needs {alone / 'model_1.pt'}" in orphan.stderr
+    (alone / "model_2.pt").write_bytes(
+        (run / "model_2.pt").read_bytes()
+    )  # its run's earlier checkpoints are not beside it
+    orphan = subprocess.run(
+        common
+        + [
+            "distill.dagger_iterations=4",
+            "distill.average_fraction=0.8",
+            f"checkpoint={alone / 'model_2.pt'}",
+            f"hydra.run.dir={tmp_path / 'orphan'}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert (
+        orphan.returncode == 2
+        and f"needs {alone / 'model_2.pt'}" not in orphan.stderr
+        and f"needs {alone / 'model_1.pt'}" in orphan.stderr
+    )
     slower = tmp_path / "slower"
-    resumed = subprocess.run(common + ["distill.dagger_iterations=4", "distill.learning_rate=0.0002", f"checkpoint={run / 'model_3.pt'}",
-                                       f"hydra.run.dir={slower}"], capture_output=True, text=True, timeout=300)
+    resumed = subprocess.run(
+        common
+        + [
+            "distill.dagger_iterations=4",
+            "distill.learning_rate=0.0002",
+            f"checkpoint={run / 'model_3.pt'}",
+            f"hydra.run.dir={slower}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert resumed.returncode == 0, resumed.stderr
     groups = torch.load(slower / "latest.pt", weights_only=False)["optimizer_state_dict"]["param_groups"]
     assert [g["lr"] for g in groups] == [0.0002] * len(groups), "the override holds, not the saved 1e-3"
@@ -409,21 +493,37 @@ def test_the_shipped_model_is_the_mean_of_the_last_checkpoints_and_a_resume_keep
 def test_a_checkpoint_from_before_a_student_key_existed_matches_the_student_it_was_built_as():
     built = asdict(StudentConfig(**LEGACY_DEFAULTS))  # the student those checkpoints hold
     saved = {k: v for k, v in built.items() if k not in LEGACY_DEFAULTS}
-    assert with_legacy_defaults({"student": saved})["student"] == built, "resume and evaluate see the student as it was"
+    assert with_legacy_defaults({"student": saved}, "old.pt")["student"] == built, (
+        "resume and evaluate see the student as it was"
+    )
     assert set(LEGACY_DEFAULTS) <= set(built) and "memory_decay" in LEGACY_DEFAULTS
 
 
+def test_a_dropped_experiments_key_loads_where_off_and_is_refused_in_one_line_where_on():
+    built = asdict(StudentConfig())
+    with_removed = {**built, **REMOVED_KEYS}  # a checkpoint saved while the experiments' code was there, each one off
+    assert with_legacy_defaults({"student": with_removed}, "old.pt")["student"] == built
+    for key, off in REMOVED_KEYS.items():
+        on = not off if isinstance(off, bool) else off + 1
+        with pytest.raises(UserError) as refused:
+            with_legacy_defaults({"student": {**built, key: on}}, "old.pt")
+        message = str(refused.value)
+        assert f"student.{key}={on}" in message and REMOVED_AFTER in message and "\n" not in message
+    assert not set(REMOVED_KEYS) & set(built), "a removed key is no key of the student any more"
+
+
 @pytest.mark.parametrize("name", ["model.pt", "pretrained.pt"])
-def test_the_shipped_student_checkpoints_name_every_student_key_once_legacy_defaults_fill_the_newer(name):
+def test_the_shipped_students_name_every_student_key_once_legacy_defaults_fill_the_newer(name):
     infos = load_checkpoint(DEFAULT_STUDENT.parent / name, KIND, REQUIRED)["infos"]
-    assert set(with_legacy_defaults(infos)["student"]) == set(asdict(StudentConfig())), \
+    assert set(with_legacy_defaults(infos, name)["student"]) == set(asdict(StudentConfig())), (
         "a student key added since needs its LEGACY_DEFAULTS entry, or resuming from this checkpoint is refused"
+    )
 
 
 def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
     import pytest
 
-    from esparkour.algorithms.distillation import StudentPolicy
+    from esparkour.policies.student_policy import StudentPolicy
 
     env, dagger = _dagger()
     student, obs = dagger.student.eval(), env.get_observations()
@@ -438,15 +538,21 @@ def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
         view(obs)
     none, yaw, both, axis, memory = seen
     assert not torch.allclose(none[:, 6:8], torch.tensor(2.5)), "by default the actor sees the predicted yaw"
-    assert torch.all(yaw[:, 6:8] == 2.5) and torch.equal(yaw[:, 53:], none[:, 53:]), "yaw: privileged yaw, estimated scandots"
+    assert torch.all(yaw[:, 6:8] == 2.5) and torch.equal(yaw[:, 53:], none[:, 53:]), (
+        "yaw: privileged yaw, estimated scandots"
+    )
     assert torch.equal(both, obs["policy"]), "yaw_scandots: the teacher's own observation"
-    assert torch.allclose(axis[:, 6:8], -obs["heading"].expand(-1, 2)) and torch.equal(axis[:, 53:], none[:, 53:]), \
+    assert torch.allclose(axis[:, 6:8], -obs["heading"].expand(-1, 2)) and torch.equal(axis[:, 53:], none[:, 53:]), (
         "track_axis: the yaw to goals straight down the track, estimated scandots"
+    )
     in_view = view.student.scan_in_view
-    stored = view.state["memory_values"][:, :int(in_view.sum())]
-    assert torch.equal(stored, obs["policy"][:, 53:][:, in_view]), "yaw_view_scandots: the memory stores the true scandots in view"
-    assert torch.all(memory[:, 6:8] == 2.5) and torch.equal(memory[:, 53:], Student.scan(view.state)), \
+    stored = view.state["memory_values"][:, : int(in_view.sum())]
+    assert torch.equal(stored, obs["policy"][:, 53:][:, in_view]), (
+        "yaw_view_scandots: the memory stores the true scandots in view"
+    )
+    assert torch.all(memory[:, 6:8] == 2.5) and torch.equal(memory[:, 53:], Student.scan(view.state)), (
         "yaw_view_scandots: privileged yaw, the memory's scandots"
+    )
     assert not torch.allclose(memory[:, 53:], none[:, 53:]), "the memory reads the stored truth, not the estimate"
     assert obs["heading"].abs().max() > 0, "a heading that tells the yaw from zero"
     with pytest.raises(ValueError, match="student_oracle"):
@@ -454,7 +560,7 @@ def test_evaluation_oracles_hand_the_actor_the_privileged_yaw_and_scandots():
 
 
 def test_a_stand_in_actor_acts_on_the_student_actors_own_input():
-    from esparkour.algorithms.distillation import StudentPolicy
+    from esparkour.policies.student_policy import StudentPolicy
 
     env, dagger = _dagger()
     student, obs = dagger.student.eval(), env.get_observations()
@@ -469,14 +575,16 @@ def test_a_stand_in_actor_acts_on_the_student_actors_own_input():
 
 
 def test_evaluation_reports_each_episodes_mean_estimate_errors():
-    from esparkour.algorithms.distillation import StudentPolicy
+    from esparkour.policies.student_policy import StudentPolicy
 
     env, dagger = _dagger()
     student = dagger.student.eval()
     policy = StudentPolicy(student, env, track_errors=True)
     expected_yaw, expected_scan, expected_unseen = np.zeros(4), np.zeros(4), np.zeros(4)
     unseen = policy.unseen
-    assert 0 < int(unseen.sum()) < 132 and not unseen[-11:].any(), "the farthest row of scandots is in view, some are not"
+    assert 0 < int(unseen.sum()) < 132 and not unseen[-11:].any(), (
+        "the farthest row of scandots is in view, some are not"
+    )
     obs = env.get_observations()
     with torch.no_grad():
         for step in range(3):
@@ -492,61 +600,7 @@ def test_evaluation_reports_each_episodes_mean_estimate_errors():
     policy.after_step(None, rewards, {"episode_end": end})  # robots 1 and 3 end after 3 steps
     assert np.allclose(end["yaw_mse"], expected_yaw[[1, 3]]) and np.allclose(end["scandot_mse"], expected_scan[[1, 3]])
     assert np.allclose(end["scandot_mse_unseen"], expected_unseen[[1, 3]])
-    assert expected_scan.min() > 0 and policy.error_steps.tolist() == [3, 0, 3, 0], "their sums restart with their next episode"
+    assert expected_scan.min() > 0 and policy.error_steps.tolist() == [3, 0, 3, 0], (
+        "their sums restart with their next episode"
+    )
     assert policy.error_sums["yaw_mse"][[1, 3]].sum() == 0 and policy.error_sums["yaw_mse"][[0, 2]].min() > 0
-
-
-class ScanSumTeacher(torch.nn.Module):
-    """A teacher whose every action is the sum of its scandots: it reacts to the terrain and to nothing else."""
-
-    def forward(self, obs):
-        return obs["policy"][:, 53:].sum(1, keepdim=True).expand(-1, 12)
-
-
-def test_obstacle_sway_and_its_weights_against_hand_computed_values():
-    from tensordict import TensorDict
-
-    from esparkour.algorithms.distillation import obstacle_sway, sway_weights
-
-    policy = torch.zeros(2, 53 + 132)
-    policy[1, 53:56] = -0.2  # robot 1: three scandots on a bar, the rest flat at 0
-    obs = TensorDict({"policy": policy}, batch_size=[2])
-    teacher = ScanSumTeacher()
-    sway = obstacle_sway(teacher, obs, teacher(obs), clip=4.8)
-    assert torch.allclose(sway, torch.tensor([0.0, 0.36])), "flattened to the median 0, robot 1's actions move by 0.6"
-    assert torch.allclose(sway_weights(torch.tensor([0.0, 1.0, 3.0]), 2.0), torch.tensor([1 / 3, 5 / 6, 11 / 6]))
-    assert torch.allclose(sway_weights(torch.zeros(3), 2.0), torch.ones(3)), "no sway anywhere: every step alike"
-
-
-def test_dagger_buffers_each_steps_sway_for_the_weighted_actor_steps():
-    env, dagger = _dagger(actor_obstacle_weight=2.0, actor_updates=2)
-    metrics = dagger.step()
-    assert "sway" in dagger.actor_memory.data and np.isfinite(metrics["actor_loss"])
-    with pytest.raises(ValueError, match="actor_obstacle_weight"):
-        _dagger(actor_obstacle_weight=-1.0)
-
-
-def test_an_l1_action_loss_fits_the_likelier_of_two_labels_where_the_mse_fits_their_mean():
-    from esparkour.algorithms.distillation import action_error
-
-    labels = torch.tensor([[1.0]] * 4 + [[0.0]] * 6)  # the teacher jumps in 4 of 10 states the student cannot tell apart
-    fitted = {}
-    for kind in ("mse", "l1"):
-        action = torch.zeros(1, requires_grad=True)
-        optimiser = torch.optim.Adam([action], lr=0.01)
-        for _ in range(500):
-            optimiser.zero_grad()
-            action_error(action.expand(10, 1), labels, kind).mean().backward()
-            optimiser.step()
-        fitted[kind] = action.item()
-    assert fitted["mse"] == pytest.approx(0.4, abs=0.02), "a half jump"
-    assert abs(fitted["l1"]) < 0.02, "no jump, the likelier label"
-    assert torch.equal(action_error(torch.tensor([0.5]), torch.tensor([1.5]), "l1"), torch.tensor([1.0]))
-
-
-def test_dagger_steps_with_an_l1_action_loss_and_refuses_an_unknown_one():
-    env, dagger = _dagger(action_loss="l1", actor_updates=2)
-    metrics = dagger.step()
-    assert np.isfinite(metrics["action_loss"]) and np.isfinite(metrics["actor_loss"])
-    with pytest.raises(ValueError, match="distill.action_loss='huber'; choose from"):
-        _dagger(action_loss="huber")

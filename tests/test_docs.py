@@ -5,39 +5,16 @@ Fast: reads the config dataclasses and the Markdown files only; builds no env.
 
 from __future__ import annotations
 
-import dataclasses
 import re
-import typing
 from pathlib import Path
 
 import pytest
 
-from esparkour.config import ExperimentConfig
+from esparkour.config_help import KEYS_HEADING, config_keys, configuration_keys, sections
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG_DOC = ROOT / "docs" / "configuration.md"
 README_MAX_LINES = 220
-
-
-def config_keys(cls: type = ExperimentConfig, prefix: str = "") -> list[str]:
-    """Every leaf key of the config tree, dotted (``distill.pretrain_frames``): nested dataclasses are walked."""
-    hints = typing.get_type_hints(cls)
-    keys = []
-    for f in dataclasses.fields(cls):
-        kind = hints[f.name]
-        if f.default is not dataclasses.MISSING:
-            value = f.default
-        elif f.default_factory is not dataclasses.MISSING:
-            value = f.default_factory()
-        else:
-            value = None
-        if isinstance(kind, type) and dataclasses.is_dataclass(kind):
-            keys += config_keys(kind, f"{prefix}{f.name}.")
-        elif dataclasses.is_dataclass(value) and not isinstance(value, type):
-            keys += config_keys(type(value), f"{prefix}{f.name}.")
-        else:
-            keys.append(prefix + f.name)
-    return keys
 
 
 def documented_keys(text: str) -> set[str]:
@@ -50,16 +27,37 @@ def documented_keys(text: str) -> set[str]:
 
 
 def test_the_walk_finds_nested_keys():
-    keys = config_keys()
+    keys = [k.name for k in config_keys()]
     assert "seed" in keys and "distill.pretrain_frames" in keys
     assert "teacher_training.ppo.entropy_coef" in keys and "evaluate.student_memory.memory_decay" in keys
     assert len(keys) == len(set(keys))
+    assert all(k.meaning for k in config_keys()), [k.name for k in config_keys() if not k.meaning]
 
 
 def test_every_config_key_is_documented():
     documented = documented_keys(CONFIG_DOC.read_text())
-    missing = [k for k in config_keys() if k not in documented]
+    missing = [k.name for k in config_keys() if k.name not in documented]
     assert not missing, f"docs/configuration.md lacks these config keys (add a table row each): {missing}"
+
+
+def test_the_key_tables_are_written_from_the_dataclasses():
+    text = CONFIG_DOC.read_text()
+    assert text[text.index(KEYS_HEADING) :] == configuration_keys(), (
+        "docs/configuration.md's key tables are stale: run python -m esparkour.config_help docs/configuration.md"
+    )
+
+
+def test_every_key_the_configuration_page_names_exists():
+    """A key removed from the config must leave the page too: every dotted name there that starts with a section of
+    the tree is a key or a section of keys."""
+    keys = {k.name for k in config_keys()}
+    known = keys | {k.rsplit(".", n)[0] for k in keys for n in range(1, k.count(".") + 1)}
+    named = {
+        k
+        for k in documented_keys(CONFIG_DOC.read_text())
+        if re.fullmatch(r"[a-z_]+(\.[a-z_0-9]+)+", k) and k.split(".")[0] in sections()
+    }
+    assert not named - known, f"docs/configuration.md names keys that no longer exist: {sorted(named - known)}"
 
 
 def test_readme_is_short():
@@ -87,7 +85,9 @@ def relative_links(text: str) -> list[str]:
 
 
 def test_link_parser():
-    text = "[a](docs/x.md) ![p](img.png) [u](https://e.org) [h](#top) [s](y.md#part) `[c](no.md)`\n```\n[d](no2.md)\n```\n"
+    text = (
+        "[a](docs/x.md) ![p](img.png) [u](https://e.org) [h](#top) [s](y.md#part) `[c](no.md)`\n```\n[d](no2.md)\n```\n"
+    )
     assert relative_links(text) == ["docs/x.md", "img.png", "y.md"]
 
 

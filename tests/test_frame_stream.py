@@ -10,8 +10,9 @@ import numpy as np
 import pytest
 import torch
 
-from esparkour.algorithms.checkpoint import restore_rng_states, rng_states
+from esparkour.algorithms.config import DistillConfig
 from esparkour.algorithms.frame_stream import FrameRing, StreamSettings
+from esparkour.policies.checkpoint import restore_rng_states, rng_states
 
 
 def _frames(first: int, count: int, size: int = 16) -> torch.Tensor:
@@ -56,12 +57,20 @@ def test_a_fractional_reuse_draws_a_frame_that_often_on_average():
     assert ring.pending == pytest.approx(6000, abs=150)  # binomial: sd sqrt(4000 / 4) = 32
 
 
-def test_stream_settings_refuse_what_cannot_stream():
+def test_the_phase_0_keys_refuse_what_cannot_stream():
     good = dict(frames=256, reuse=1.0, ring=128, batch=32, learning_rate=1e-3, firing_rate=0.1, report_every=64)
     assert StreamSettings(**good).window == 32 and StreamSettings(**good).total_updates == 8
-    for key, value in [("reuse", 0.0), ("ring", 16), ("frames", 8), ("report_every", 0)]:
-        with pytest.raises(ValueError, match="distill.pretrain_"):
-            StreamSettings(**{**good, key: value})
+    keys = dict(pretrain_frames=256, pretrain_reuse=1.0, pretrain_ring=128, vision_batch=32, pretrain_report_every=64)
+    DistillConfig(**keys)
+    for key, value in [
+        ("pretrain_reuse", 0.0),
+        ("pretrain_ring", 16),
+        ("pretrain_frames", 8),
+        ("pretrain_report_every", 0),
+    ]:
+        with pytest.raises(ValueError, match=f"distill.{key}"):
+            DistillConfig(**{**keys, key: value})
+    DistillConfig(**{**keys, "pretrain_frames": 0, "pretrain_ring": 16})  # without phase 0 its keys are unused
 
 
 def test_restored_rng_states_repeat_the_draws_that_followed_the_save():
@@ -86,12 +95,31 @@ def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_
     from tests.test_recording import _tiny_teacher
 
     run = tmp_path / "run"
-    command = [sys.executable, "-m", "esparkour.cli", "distill", f"teacher={_tiny_teacher(tmp_path)}", "num_envs=2",
-               "threads=1", "sim.nthread=1", "distill.warmup_iterations=1", "distill.dagger_iterations=0",
-               "distill.num_steps_per_env=5", "distill.vision_batch=8", "student.hidden=32", "student.actor_hidden=[32]",
-               "record.mcap=false", "record.rerun=false", "distill.actor_pretrain_iterations=0", "distill.pretrain_frames=600",
-               "distill.pretrain_ring=64", "distill.pretrain_holdout=16", "distill.pretrain_report_every=100",
-               "distill.pretrain_save_minutes=0.0017", f"hydra.run.dir={run}"]
+    command = [
+        sys.executable,
+        "-m",
+        "esparkour.cli",
+        "distill",
+        f"teacher={_tiny_teacher(tmp_path)}",
+        "num_envs=2",
+        "threads=1",
+        "sim.nthread=1",
+        "distill.warmup_iterations=1",
+        "distill.dagger_iterations=0",
+        "distill.num_steps_per_env=5",
+        "distill.vision_batch=8",
+        "student.hidden=32",
+        "student.actor_hidden=[32]",
+        "record.mcap=false",
+        "record.rerun=false",
+        "distill.actor_pretrain_iterations=0",
+        "distill.pretrain_frames=600",
+        "distill.pretrain_ring=64",
+        "distill.pretrain_holdout=16",
+        "distill.pretrain_report_every=100",
+        "distill.pretrain_save_minutes=0.0017",
+        f"hydra.run.dir={run}",
+    ]
     job = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline:
@@ -115,4 +143,4 @@ def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_
     done = _phase_0_state(run / "pretrained.pt")["counters"]
     assert done["frames"] == 600 and done["updates"] > updates
     assert [r["frames"] for r in done["rows"]] == list(range(100, 601, 100)), "one curve across the kill"
-    assert done["rows"][:len(saved["counters"]["rows"])] == saved["counters"]["rows"]
+    assert done["rows"][: len(saved["counters"]["rows"])] == saved["counters"]["rows"]

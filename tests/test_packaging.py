@@ -33,13 +33,17 @@ def test_every_config_and_asset_file_ships_in_a_listed_package():
 
 
 def _lock() -> dict[str, str]:
-    rows = [line.split("==") for line in (ROOT / "requirements.lock").read_text().splitlines() if line and not line.startswith("#")]
+    rows = [
+        line.split("==")
+        for line in (ROOT / "requirements.lock").read_text().splitlines()
+        if line and not line.startswith("#")
+    ]
     return {name.lower(): version for name, version in rows}
 
 
 def test_the_lock_file_pins_every_package_that_moves_results_as_pyproject_does():
-    """The README's commands install from requirements.lock; a pin there that differs from pyproject.toml's, or a package
-    that moves results left unpinned, would make a fresh install measure other figures than the model cards."""
+    """The README's commands install from requirements.lock; a pin there that differs from pyproject.toml's, or a
+    package that moves results left unpinned, would make a fresh install measure other figures than the model cards."""
     from esparkour.versions import PINNED
 
     lock = _lock()
@@ -47,7 +51,9 @@ def test_the_lock_file_pins_every_package_that_moves_results_as_pyproject_does()
     for spec in tomllib.loads((ROOT / "pyproject.toml").read_text())["project"]["dependencies"]:
         if "==" in spec:
             name, version = spec.split("==")
-            assert lock[name.strip().lower()].split("+")[0] == version.strip(), f"{name}: pyproject {version}, lock {lock[name.lower()]}"
+            assert lock[name.strip().lower()].split("+")[0] == version.strip(), (
+                f"{name}: pyproject {version}, lock {lock[name.lower()]}"
+            )
     assert all(name in lock for name in PINNED), [name for name in PINNED if name not in lock]
 
 

@@ -15,8 +15,17 @@ def _lines(total: int, updates: list[int]) -> list[str]:
 
 def test_a_line_at_each_tenth_first_reached():
     lines = _lines(1000, list(range(0, 1001, 32)))
-    assert [line.split()[2] for line in lines] == ["128/1000", "224/1000", "320/1000", "416/1000", "512/1000",
-                                                   "608/1000", "704/1000", "800/1000", "928/1000"]
+    assert [line.split()[2] for line in lines] == [
+        "128/1000",
+        "224/1000",
+        "320/1000",
+        "416/1000",
+        "512/1000",
+        "608/1000",
+        "704/1000",
+        "800/1000",
+        "928/1000",
+    ]
     assert lines[0].startswith("[test] frames 128/1000 (13 %)  mse 0.5  ") and lines[0].endswith(" s left")
 
 

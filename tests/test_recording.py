@@ -12,18 +12,18 @@ import numpy as np
 import pytest
 import torch
 from mcap.reader import make_reader
-from mcap.stream_reader import StreamReader
 from mcap.records import Message
+from mcap.stream_reader import StreamReader
 from mcap_protobuf.decoder import DecoderFactory
 
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.recording.recorder import RecordConfig, RolloutRecorder, unique_path
+from esparkour.envs.config import EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.recording.config import RecordConfig
+from esparkour.recording.recorder import RolloutRecorder, unique_path
 from esparkour.recording.schemas import pack_events, unpack_events
+from esparkour.sensors.config import SensorConfig
 from esparkour.sensors.events import event_list
-from esparkour.sensors.suite import SensorConfig
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
 STEPS = 40
 
@@ -31,8 +31,14 @@ STEPS = 40
 @pytest.fixture(scope="module")
 def recorded(tmp_path_factory):
     out = tmp_path_factory.mktemp("rec")
-    env = ParkourEnv(3, EnvConfig(), RobotConfig(), TerrainConfig(types=["gap", "step"], num_levels=2), SimConfig(nthread=1),
-                     sensors=SensorConfig(depth=True, events=True))
+    env = ParkourEnv(
+        3,
+        EnvConfig(),
+        RobotConfig(),
+        TerrainConfig(types=["gap", "step"], num_levels=2),
+        SimConfig(nthread=1),
+        sensors=SensorConfig(depth=True, events=True),
+    )
     rec = RolloutRecorder(RecordConfig(mcap=True, rerun=True, robots=2, flush_every=10), env, out, "seed: 0\n", "test")
     env.step_hooks.append(rec)
     event_totals = []
@@ -49,8 +55,13 @@ def test_mcap_has_foxglove_schemas_and_one_message_per_step(recorded):
     path = next(p for p in rec.paths if p.suffix == ".mcap")
     reader = make_reader(path.open("rb"), decoder_factories=[DecoderFactory()])
     summary = reader.get_summary()
-    assert {"foxglove.FrameTransforms", "foxglove.RawImage", "foxglove.SceneUpdate", "esparkour.JointState",
-            "esparkour.EventWindow"} <= {s.name for s in summary.schemas.values()}
+    assert {
+        "foxglove.FrameTransforms",
+        "foxglove.RawImage",
+        "foxglove.SceneUpdate",
+        "esparkour.JointState",
+        "esparkour.EventWindow",
+    } <= {s.name for s in summary.schemas.values()}
     counts, windows = Counter(), []
     for _, channel, _, decoded in reader.iter_decoded_messages():
         counts[channel.topic] += 1
@@ -71,8 +82,10 @@ def _declared_and_counts(path: Path) -> tuple[set[str], Counter]:
     """The topics an MCAP file declares, and how many messages each holds (from its summary)."""
     summary = make_reader(path.open("rb")).get_summary()
     counts = summary.statistics.channel_message_counts
-    return ({c.topic for c in summary.channels.values()},
-            Counter({c.topic: counts.get(c.id, 0) for c in summary.channels.values()}))
+    return (
+        {c.topic for c in summary.channels.values()},
+        Counter({c.topic: counts.get(c.id, 0) for c in summary.channels.values()}),
+    )
 
 
 def test_both_files_draw_the_robot_in_every_body_frame(recorded):
@@ -81,12 +94,18 @@ def test_both_files_draw_the_robot_in_every_body_frame(recorded):
     rec, _, _ = recorded
     mcap = next(p for p in rec.paths if p.suffix == ".mcap")
     scene = next(msg for topic, msg in _mcap_messages(mcap) if topic == "/scene")
-    robot = {e.frame_id: len(e.cubes) + len(e.spheres) + len(e.cylinders)
-             for e in scene.entities if e.id.startswith("robot/")}
+    robot = {
+        e.frame_id: len(e.cubes) + len(e.spheres) + len(e.cylinders)
+        for e in scene.entities
+        if e.id.startswith("robot/")
+    }
     assert "trunk" in robot and len(robot) == 17 and all(robot.values()), "a shape in the trunk and each leg link"
     rrd = next(p for p in rec.paths if p.suffix == ".rrd")
-    shapes = {str(c.entity_path).split("/")[3] for c in rrc.RrdReader(str(rrd)).stream().to_chunks()
-              if "/shape" in str(c.entity_path)}
+    shapes = {
+        str(c.entity_path).split("/")[3]
+        for c in rrc.RrdReader(str(rrd)).stream().to_chunks()
+        if "/shape" in str(c.entity_path)
+    }
     assert shapes == set(robot)
 
 
@@ -106,13 +125,19 @@ COLLAPSE = [0.0, 4.8, -4.8] * 4  # thighs forward and knees folded to their limi
 def fallen(tmp_path_factory):
     """Two teacher-like robots (no camera) on flat ground, robot 0 collapsing (a fall at step 11), robot 1 standing;
     recorded for one episode each, as evaluate records, and the trunk's height before every step."""
-    from esparkour.envs.parkour_env import TerminationConfig
+    from esparkour.envs.config import TerminationConfig
 
     out = tmp_path_factory.mktemp("fall")
-    env = ParkourEnv(2, EnvConfig(termination=TerminationConfig(stall_s=0.0)), RobotConfig(),
-                     TerrainConfig(types=["flat"], num_levels=1), SimConfig(nthread=1))
-    rec = RolloutRecorder(RecordConfig(mcap=True, rerun=True, flush_every=5), env, out, "", "fall", ids=[0, 1],
-                          episodes=1)
+    env = ParkourEnv(
+        2,
+        EnvConfig(termination=TerminationConfig(stall_s=0.0)),
+        RobotConfig(),
+        TerrainConfig(types=["flat"], num_levels=1),
+        SimConfig(nthread=1),
+    )
+    rec = RolloutRecorder(
+        RecordConfig(mcap=True, rerun=True, flush_every=5), env, out, "", "fall", ids=[0, 1], episodes=1
+    )
     env.step_hooks.append(rec)
     actions = torch.zeros(2, 12)
     actions[0] = torch.tensor(COLLAPSE)
@@ -136,8 +161,11 @@ def test_the_last_frame_of_a_fall_shows_the_fall_and_the_recording_stops_there(f
     rec, end, start_z = fallen
     steps = int(round(end["length_s"][0] / 0.02))  # the steps of robot 0's episode
     messages = _mcap_messages(next(p for p in rec.paths if p.name == "flat-robot0.mcap"))
-    trunk = [next(tf.translation.z for tf in msg.transforms if tf.child_frame_id == "trunk")
-             for topic, msg in messages if topic == "/tf"]
+    trunk = [
+        next(tf.translation.z for tf in msg.transforms if tf.child_frame_id == "trunk")
+        for topic, msg in messages
+        if topic == "/tf"
+    ]
     assert len(trunk) == steps < FALL_STEPS, "the robot's recording ends with its episode"
     assert messages[-1][0] == "/episode" and messages[-1][1].outcome == "fall"
     assert trunk[-1] < 0.15 < start_z[0] - 0.1, "the last frame shows the trunk down, not the next episode's spawn"
@@ -165,7 +193,7 @@ def test_the_rerun_file_of_a_fall_ends_at_the_fall_too(fallen):
 
     rec, end, _ = fallen
     steps = int(round(end["length_s"][0] / 0.02))
-    rows, success = Counter(), []
+    rows = Counter()
     for chunk in rrc.RrdReader(str(next(p for p in rec.paths if p.name == "flat-robot0.rrd"))).stream().to_chunks():
         rows[str(chunk.entity_path)] += chunk.num_rows
     assert rows["/world/robot/trunk"] == steps and rows["/success"] == 1
@@ -175,7 +203,9 @@ def test_event_stream_round_trips_exactly():
     rng = np.random.default_rng(0)
     counts = rng.poisson(0.5, (2, 58, 87)).astype(np.float32)
     events = event_list(counts, 1.2, 0.1, rng)
-    cols = unpack_events(type(pack_events(events, 1.2, 87, 58)).FromString(pack_events(events, 1.2, 87, 58).SerializeToString()))
+    cols = unpack_events(
+        type(pack_events(events, 1.2, 87, 58)).FromString(pack_events(events, 1.2, 87, 58).SerializeToString())
+    )
     assert np.array_equal(cols["x"], events["x"]) and np.array_equal(cols["y"], events["y"])
     assert np.array_equal(cols["p"], events["p"])
     assert np.array_equal(cols["dt_us"], np.round((events["t"] - 1.2) * 1e6).astype(np.uint32))
@@ -194,8 +224,12 @@ def test_rerun_file_reads_back_and_verifies(recorded):
     assert rows["/world/robot/trunk"] == STEPS and rows["/camera/depth"] == STEPS // 5
     assert rows["/world/terrain"] == 1 and rows["/reward"] == STEPS
     assert reader.blueprints(), "the default blueprint travels in the file"
-    out = subprocess.run([str(Path(sys.executable).with_name("rerun")), "rrd", "verify", str(path)], capture_output=True, text=True,
-                         env={**os.environ, "XDG_CONFIG_HOME": str(path.parent), "XDG_DATA_HOME": str(path.parent)})
+    out = subprocess.run(
+        [str(Path(sys.executable).with_name("rerun")), "rrd", "verify", str(path)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "XDG_CONFIG_HOME": str(path.parent), "XDG_DATA_HOME": str(path.parent)},
+    )
     assert out.returncode == 0, out.stderr
 
 
@@ -240,11 +274,11 @@ def test_a_rerun_never_overwrites_a_recording(tmp_path):
 
 KILLED_WRITER = """
 import sys, torch
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.recording.recorder import RecordConfig, RolloutRecorder
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.envs.config import EnvConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.recording.config import RecordConfig
+from esparkour.recording.recorder import RolloutRecorder
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 env = ParkourEnv(1, EnvConfig(), RobotConfig(), TerrainConfig(types=["flat"], num_levels=1), SimConfig(nthread=1))
 rec = RolloutRecorder(RecordConfig(mcap=True, flush_every=10), env, sys.argv[1], "", "killed")
 env.step_hooks.append(rec)
@@ -280,12 +314,16 @@ def test_a_killed_run_leaves_a_readable_recording(tmp_path):
 
 def _tiny_teacher(tmp_path: Path) -> Path:
     """A real (one-iteration, 16-unit) teacher checkpoint written by the project's runner."""
+    from esparkour.algorithms.config import TeacherConfig
     from esparkour.algorithms.teacher import TeacherRunner
-    from esparkour.config import TeacherConfig
     from tests.conftest import make_test_env
 
-    runner = TeacherRunner(make_test_env(num_envs=2), TeacherConfig(num_steps_per_env=2, actor_hidden=[16], critic_hidden=[16],
-                                                                    save_interval=1), tmp_path / "teacher", {})
+    runner = TeacherRunner(
+        make_test_env(num_envs=2),
+        TeacherConfig(num_steps_per_env=2, actor_hidden=[16], critic_hidden=[16], save_interval=1),
+        tmp_path / "teacher",
+        {},
+    )
     runner.learn(1)
     return tmp_path / "teacher" / "latest.pt"
 
@@ -293,9 +331,23 @@ def _tiny_teacher(tmp_path: Path) -> Path:
 def test_evaluate_records_files_that_rerun_verifies(tmp_path):
     teacher = _tiny_teacher(tmp_path)
     run = tmp_path / "eval"
-    out = subprocess.run([sys.executable, "-m", "esparkour.cli", "evaluate", f"checkpoint={teacher}",
-                          "evaluate.episodes=1", "evaluate.level=1", "terrain.num_levels=2", "sim.episode_length_s=0.5",
-                          f"hydra.run.dir={run}"], capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "esparkour.cli",
+            "evaluate",
+            f"checkpoint={teacher}",
+            "evaluate.episodes=1",
+            "evaluate.level=1",
+            "terrain.num_levels=2",
+            "sim.episode_length_s=0.5",
+            f"hydra.run.dir={run}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr
     assert (run / "results.json").is_file()
     assert "warning: 1 episode a terrain type" in out.stdout
@@ -308,17 +360,38 @@ def test_evaluate_records_files_that_rerun_verifies(tmp_path):
     for mcap in mcaps:  # each robot's scored episode, and nothing after it
         topics = [topic for topic, _ in _mcap_messages(mcap)]
         assert topics.count("/episode") == 1 and topics[-1] == "/episode", mcap.name
-    verify = subprocess.run([str(Path(sys.executable).with_name("rerun")), "rrd", "verify", *map(str, rrds)], capture_output=True, text=True,
-                            env={**os.environ, "XDG_CONFIG_HOME": str(tmp_path), "XDG_DATA_HOME": str(tmp_path)})
+    verify = subprocess.run(
+        [str(Path(sys.executable).with_name("rerun")), "rrd", "verify", *map(str, rrds)],
+        capture_output=True,
+        text=True,
+        env={**os.environ, "XDG_CONFIG_HOME": str(tmp_path), "XDG_DATA_HOME": str(tmp_path)},
+    )
     assert verify.returncode == 0, verify.stdout + verify.stderr
 
 
 def test_training_records_sampled_rollouts(tmp_path):
     run = tmp_path / "train"
-    out = subprocess.run([sys.executable, "-m", "esparkour.cli", "train-teacher", "terrain=flat", "terrain.num_levels=1", "num_envs=2",
-                          "teacher_training.iterations=2", "teacher_training.num_steps_per_env=4", "teacher_training.actor_hidden=[16]",
-                          "teacher_training.critic_hidden=[16]", "record.every_iterations=1", "record.steps=3", f"hydra.run.dir={run}"],
-                         capture_output=True, text=True, timeout=300)
+    out = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "esparkour.cli",
+            "train-teacher",
+            "terrain=flat",
+            "terrain.num_levels=1",
+            "num_envs=2",
+            "teacher_training.iterations=2",
+            "teacher_training.num_steps_per_env=4",
+            "teacher_training.actor_hidden=[16]",
+            "teacher_training.critic_hidden=[16]",
+            "record.every_iterations=1",
+            "record.steps=3",
+            f"hydra.run.dir={run}",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     mcaps = sorted(p.name for p in run.glob("recordings/*.mcap"))
     assert mcaps == ["flat-robot0-1.mcap", "flat-robot0.mcap"], "one sampled rollout per iteration, never overwritten"

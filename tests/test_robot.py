@@ -4,7 +4,8 @@ import mujoco
 import numpy as np
 import torch
 
-from esparkour.world.robot import JOINTS, RobotConfig, robot_spec
+from esparkour.world.config import RobotConfig
+from esparkour.world.robot import JOINTS, robot_spec
 from tests.conftest import make_test_env
 
 
@@ -30,7 +31,7 @@ def test_joint_and_torque_limits_hold_under_random_actions():
     """Torques are clipped exactly; MuJoCo joint limits are soft, so allow a small transient overshoot."""
     env = make_test_env(num_envs=16, randomize=False)
     cfg = RobotConfig()
-    torque_limit = cfg.per_joint(cfg.torque_limits)
+    torque_limit = np.tile(cfg.torque_limits, 4)  # hip, thigh, calf of each leg
     m = env.model
     ranges = np.array([m.jnt_range[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, j)] for j in JOINTS])
     gen = torch.Generator().manual_seed(0)

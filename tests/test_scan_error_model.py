@@ -1,16 +1,19 @@
-"""env.scan_noise.model: a student's scandot errors fitted as a linear-Gaussian model, and drawn for the teacher's actor."""
+"""env.scan_noise.model: a student's scandot errors fitted as a linear-Gaussian model, and drawn for the teacher's
+actor."""
 
 import numpy as np
 import pytest
 import torch
 
+from esparkour.envs.config import EnvConfig, ScanNoiseConfig
 from esparkour.envs.observations import PROPRIO_DIM
-from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-from esparkour.envs.scan_error_model import FittedScanErrors, ScanErrorModel, fit_error_model
-from esparkour.envs.scan_noise import ScanNoiseConfig
-from esparkour.world.physics import SimConfig
-from esparkour.world.robot import RobotConfig
-from esparkour.world.terrain import TerrainConfig
+from esparkour.envs.parkour_env import ParkourEnv
+from esparkour.envs.scan_error_model import (
+    FittedScanErrors,
+    ScanErrorModel,
+    fit_error_model,
+)
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
 D = 3
 GAIN = np.array([[0.6, 0.2, 0.0], [0.0, 0.5, 0.0], [0.1, 0.0, 0.3]])  # spread, shrunk
@@ -29,7 +32,7 @@ def _rollouts(steps: int, robots: int, rng: np.random.Generator) -> tuple[np.nda
         if t == steps // 2:  # a new episode: an independent residual
             r = rng.standard_normal((robots, D)) @ chol.T
         residual.append(r)
-        r = RHO * r + np.sqrt(1 - RHO ** 2) * rng.standard_normal((robots, D)) @ chol.T
+        r = RHO * r + np.sqrt(1 - RHO**2) * rng.standard_normal((robots, D)) @ chol.T
     fresh = np.zeros((steps, robots), dtype=bool)
     fresh[0] = fresh[steps // 2] = True
     return truth, truth @ GAIN.T + BIAS + np.stack(residual), fresh
@@ -58,7 +61,9 @@ def test_the_types_are_fitted_apart():
 
 
 def test_drawn_errors_keep_the_fitted_covariance_and_persistence_and_leave_clean_robots_alone():
-    model = ScanErrorModel(("gap",), GAIN[None], BIAS[None], np.array([RHO]), np.linalg.cholesky(COV)[None], np.array([0.5]))
+    model = ScanErrorModel(
+        ("gap",), GAIN[None], BIAS[None], np.array([RHO]), np.linalg.cholesky(COV)[None], np.array([0.5])
+    )
     robots = 4000
     errors = FittedScanErrors(model, ["gap"], robots, np.random.default_rng(2))
     errors.reset(np.arange(robots), np.zeros(robots, dtype=int))
@@ -75,19 +80,32 @@ def test_drawn_errors_keep_the_fitted_covariance_and_persistence_and_leave_clean
 
 def _model(types=("hurdle", "step"), gain=0.5, bias=0.1) -> ScanErrorModel:
     k, d = len(types), 132
-    return ScanErrorModel(tuple(types), np.broadcast_to(gain * np.eye(d), (k, d, d)).copy(), np.full((k, d), bias),
-                          np.zeros(k), np.zeros((k, d, d)), np.zeros(k), source="test")
+    return ScanErrorModel(
+        tuple(types),
+        np.broadcast_to(gain * np.eye(d), (k, d, d)).copy(),
+        np.full((k, d), bias),
+        np.zeros(k),
+        np.zeros((k, d, d)),
+        np.zeros(k),
+        source="test",
+    )
 
 
 def test_the_env_hands_the_actor_the_models_estimate_and_the_critic_the_truth(tmp_path):
     path = tmp_path / "errors.npz"
     _model().save(path)
-    env = ParkourEnv(4, EnvConfig(scan_noise=ScanNoiseConfig(episode_fraction=1.0, model=str(path))), RobotConfig(),
-                     TerrainConfig(types=["hurdle", "step"], num_levels=2), SimConfig(nthread=1), seed=3)
+    env = ParkourEnv(
+        4,
+        EnvConfig(scan_noise=ScanNoiseConfig(episode_fraction=1.0, model=str(path))),
+        RobotConfig(),
+        TerrainConfig(types=["hurdle", "step"], num_levels=2),
+        SimConfig(nthread=1),
+        seed=3,
+    )
     env.physics.qpos[:, 0] += 2.0  # obstacles in the grid
     env.state = env._read_state()
     obs = env._observations()
-    seen, truth = obs["policy"][:, PROPRIO_DIM:], obs["critic"][:, PROPRIO_DIM:PROPRIO_DIM + 132]
+    seen, truth = obs["policy"][:, PROPRIO_DIM:], obs["critic"][:, PROPRIO_DIM : PROPRIO_DIM + 132]
     assert truth.std() > 0.02, "relief in the grid, so the test can fail"
     assert torch.allclose(seen, (0.5 * truth + 0.1).clamp(max=env.env_cfg.observations.scandot_ceiling), atol=1e-5)
 
@@ -95,8 +113,12 @@ def test_the_env_hands_the_actor_the_models_estimate_and_the_critic_the_truth(tm
 def test_a_missing_type_a_missing_file_and_a_corrupt_file_are_refused_by_name(tmp_path):
     path = tmp_path / "errors.npz"
     _model(types=("hurdle",)).save(path)
-    make = lambda model: ParkourEnv(2, EnvConfig(scan_noise=ScanNoiseConfig(episode_fraction=1.0, model=model)),  # noqa: E731
-                                    RobotConfig(), TerrainConfig(types=["hurdle", "step"], num_levels=2), SimConfig(nthread=1))
+
+    def make(model: str) -> ParkourEnv:
+        noise = ScanNoiseConfig(episode_fraction=1.0, model=model)
+        terrain = TerrainConfig(types=["hurdle", "step"], num_levels=2)
+        return ParkourEnv(2, EnvConfig(scan_noise=noise), RobotConfig(), terrain, SimConfig(nthread=1))
+
     with pytest.raises(ValueError, match="env.scan_noise.model=.*no errors for terrain type.*step"):
         make(str(path))
     with pytest.raises(ValueError, match="scan error model not found"):
@@ -105,7 +127,15 @@ def test_a_missing_type_a_missing_file_and_a_corrupt_file_are_refused_by_name(tm
     bad.write_bytes(path.read_bytes()[:200])
     with pytest.raises(ValueError, match="is not a scan error model"):
         ScanErrorModel.load(bad)
-    np.savez(bad, types=np.array(["hurdle"]), gain=np.zeros((1, 3, 3)), bias=np.zeros((1, 2)), rho=np.zeros(1),
-             chol=np.zeros((1, 3, 3)), fit_r2=np.zeros(1), source=np.array(""))
+    np.savez(
+        bad,
+        types=np.array(["hurdle"]),
+        gain=np.zeros((1, 3, 3)),
+        bias=np.zeros((1, 2)),
+        rho=np.zeros(1),
+        chol=np.zeros((1, 3, 3)),
+        fit_r2=np.zeros(1),
+        source=np.array(""),
+    )
     with pytest.raises(ValueError, match="gain has shape"):
         ScanErrorModel.load(bad)

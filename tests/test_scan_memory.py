@@ -8,18 +8,22 @@ from dataclasses import asdict
 import numpy as np
 import pytest
 import torch
+from omegaconf import OmegaConf
 
 from esparkour.config import compose_stage
 from esparkour.errors import UserError
 from esparkour.policies import scan_memory
-from esparkour.policies.student import Student, StudentConfig, load_student
-from esparkour.snn.neurons import NeuronConfig
+from esparkour.policies.config import StudentConfig
+from esparkour.policies.student import Student, load_student
+from esparkour.snn.config import NeuronConfig
 from esparkour.stages.evaluate import run as evaluate
 
 
 def test_a_point_seen_ahead_is_read_under_the_robot_after_it_walks_there_and_rises():
     memory = scan_memory.initial_memory(2, points_per_frame=1, frames=3)
-    memory = scan_memory.write(memory, torch.tensor([[0.6, 0.0]]), torch.tensor([[0.5], [-0.2]]))  # a pit / a block ahead
+    memory = scan_memory.write(
+        memory, torch.tensor([[0.6, 0.0]]), torch.tensor([[0.5], [-0.2]])
+    )  # a pit / a block ahead
     for _ in range(30):  # 0.6 m forward in 30 steps, climbing 0.1 m
         memory = scan_memory.move(memory, torch.tensor([[0.02, 0.0, 0.1 / 30]] * 2), torch.zeros(2))
     grid = scan_memory.ScanGrid.of(torch.tensor([[0.0, 0.0], [0.6, 0.0]]))
@@ -32,7 +36,9 @@ def test_a_point_seen_ahead_is_read_under_the_robot_after_it_walks_there_and_ris
 def test_memory_turns_with_the_robot_and_forgets_the_oldest_frame():
     memory = scan_memory.initial_memory(1, points_per_frame=1, frames=2)
     memory = scan_memory.write(memory, torch.tensor([[1.0, 0.0]]), torch.tensor([[0.3]]))
-    memory = scan_memory.move(memory, torch.zeros(1, 3), torch.tensor([math.pi / 2]))  # a left turn: ahead is now to the right
+    memory = scan_memory.move(
+        memory, torch.zeros(1, 3), torch.tensor([math.pi / 2])
+    )  # a left turn: ahead is now to the right
     assert torch.allclose(memory["memory_points"][0, 0], torch.tensor([0.0, -1.0]), atol=1e-6)
     for value in (0.1, 0.2):
         memory = scan_memory.write(memory, torch.tensor([[0.0, 0.0]]), torch.tensor([[value]]))
@@ -52,7 +58,9 @@ def test_student_memory_moves_with_odometry_and_is_zeroed_at_an_episode_end():
         seen_ahead = state["latent"][:, 2].clone()
         for _ in range(30):
             state = student.move(state, torch.tensor([[0.02, 0.0, 0.0]] * 2), heading)
-    expected = (seen_ahead + cfg.memory_prior * state["latent"][:, 0]) / (1 + cfg.memory_prior)  # one stored point on the spot
+    expected = (seen_ahead + cfg.memory_prior * state["latent"][:, 0]) / (
+        1 + cfg.memory_prior
+    )  # one stored point on the spot
     assert torch.allclose(student.scan(state)[:, 0], expected, atol=1e-4), "0.6 m later the point is under the robot"
     state = Student.reset_state(state, torch.tensor([True, False]))
     assert state["memory_weight"][0].sum() == 0 and state["memory_weight"][1].sum() == 1
@@ -68,45 +76,19 @@ def test_with_a_decay_a_point_k_frames_old_weighs_decay_to_the_k_in_the_mean():
     assert math.isclose(float(estimate[0, 0]), (1.0 * 0.6 + 0.5 * 0.0 + 0.25 * 0.3) / 1.75, rel_tol=1e-5)
 
 
-def test_a_point_weighs_its_confidence_and_a_student_learns_its_confidence_from_the_memorys_scan_loss():
-    memory = scan_memory.initial_memory(1, points_per_frame=1, frames=2)
-    for value, confidence in ((0.0, 3.0), (0.4, 1.0)):  # the same spot seen twice: trusted, then not
-        memory = scan_memory.write(memory, torch.tensor([[0.0, 0.0]]), torch.tensor([[value]]), confidence=torch.tensor([[confidence]]))
-    grid = scan_memory.ScanGrid.of(torch.tensor([[0.0, 0.0], [0.6, 0.0]]))
-    estimate = scan_memory.read(memory, grid, torch.zeros(1, 2), radius=0.05, prior_weight=1e-6)
-    assert math.isclose(float(estimate[0, 0]), (3.0 * 0.0 + 1.0 * 0.4) / 4.0, rel_tol=1e-5)
-
-    def student(confidence: bool) -> Student:
-        torch.manual_seed(0)
-        cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_confidence=confidence)
-        s = Student(cfg, NeuronConfig(), 1)
-        s.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([False, True, True]))
-        return s
-
-    plain, weighed = student(False), student(True)
-    torch.manual_seed(1)
-    frames = torch.rand(2, 2, 58 * 87)
-    states = [s.initial_state(2) for s in (plain, weighed)]
-    for frame in frames:  # two frames, the robot 0.3 m on between them: the middle cell is seen from two places
-        states = [s.move(s.see(frame, torch.zeros(2, 53), torch.zeros(2, 1), st), torch.tensor([[0.3, 0.0, 0.0]] * 2), torch.zeros(2, 1))
-                  for s, st in zip((plain, weighed), states)]
-    assert torch.allclose(plain.scan(states[0]), weighed.scan(states[1])), "a new confidence head starts as the plain memory"
-    (weighed.scan(states[1]) ** 2).sum().backward()
-    assert weighed.confidence_head.weight.grad.abs().sum() > 0, "the memory's scan loss reaches the confidence head"
-    assert set(weighed.heads()) == {"vision_head", "confidence_head"} and set(plain.heads()) == {"vision_head"}
-    with pytest.raises(ValueError, match="scan_confidence=true.*needs student.scan_memory=true"):
-        Student(StudentConfig(scan_confidence=True, scan_memory=False), NeuronConfig(), 1)
-
-
-def test_a_new_raised_ground_head_stores_the_plain_estimate_and_a_raised_answer_stores_its_raised_value():
+def test_a_new_raised_head_stores_the_plain_estimate_and_a_raised_answer_its_raised_value():
     torch.manual_seed(0)
-    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_raised_class=True)
+    cfg = StudentConfig(
+        hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_raised_class=True
+    )
     student = Student(cfg, NeuronConfig(), 1)
     student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([True, True, True]))
     frame = torch.rand(2, 58 * 87)
     with torch.no_grad():
         seen = student.see(frame, torch.zeros(2, 53), torch.zeros(2, 1), student.initial_state(2))
-        assert torch.equal(seen["memory_values"][:, :3], seen["latent"]), "it starts answering 'not raised' with the plain estimate"
+        assert torch.equal(seen["memory_values"][:, :3], seen["latent"]), (
+            "it starts answering 'not raised' with the plain estimate"
+        )
         student.raised_head.bias[:3] = torch.tensor([5.0, -5.0, 5.0])  # scandots 0 and 2 answered raised
         student.raised_head.bias[3:6] = -0.2  # raised values 0.2 m up from the plain estimate
         seen = student.see(frame, torch.zeros(2, 53), torch.zeros(2, 1), student.initial_state(2))
@@ -116,54 +98,35 @@ def test_a_new_raised_ground_head_stores_the_plain_estimate_and_a_raised_answer_
         Student(StudentConfig(scan_raised_class=True, scan_memory=False), NeuronConfig(), 1)
 
 
-def test_a_new_pit_head_keeps_the_raised_answers_and_the_likeliest_of_three_answers_is_stored():
-    torch.manual_seed(0)
-    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_raised_class=True,
-                        scan_pit_class=True)
-    student = Student(cfg, NeuronConfig(), 1)
-    student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([True, True, True]))
-    frame = torch.rand(2, 58 * 87)
-    see = lambda: student.see(frame, torch.zeros(2, 53), torch.zeros(2, 1), student.initial_state(2))  # noqa: E731
-    with torch.no_grad():
-        student.raised_head.bias[:3] = torch.tensor([5.0, -5.0, 1.0])  # scandots 0 and 2 answered raised
-        student.raised_head.bias[3:6] = -0.2  # raised values 0.2 m up from the plain estimate
-        seen = see()
-        assert torch.allclose(seen["memory_values"][:, :3] - seen["latent"], torch.tensor([[-0.2, 0.0, -0.2]] * 2)), \
-            "a new pit head ('no pit' everywhere) leaves the raised answers as they were"
-        student.pit_head.bias[:3] = torch.tensor([4.0, 2.0, 2.0])  # a pit is likelier than raised at 2, not at 0
-        student.pit_head.bias[3:6] = 0.5  # pit values 0.5 m deeper
-        seen = see()
-    assert torch.allclose(seen["memory_values"][:, :3] - seen["latent"], torch.tensor([[-0.2, 0.5, 0.5]] * 2))
-    logits, values = student.answers(seen)
-    assert logits.shape == values.shape == (2, 3, 3) and torch.equal(logits[..., 0], torch.zeros(2, 3)), "the ground's logit is 0"
-    assert set(student.heads()) == {"vision_head", "raised_head", "pit_head"}
-    student.cfg.answer_value_gain = 10.0  # the values move off the plain estimate ten times as far
-    with torch.no_grad():
-        seen = see()
-    assert torch.allclose(seen["memory_values"][:, :3] - seen["latent"], torch.tensor([[-2.0, 5.0, 5.0]] * 2))
-    with pytest.raises(ValueError, match="answer_value_gain=0"):
-        Student(StudentConfig(answer_value_gain=0.0), NeuronConfig(), 1)
-    with pytest.raises(ValueError, match="scan_pit_class=true.*needs student.scan_raised_class=true"):
-        Student(StudentConfig(scan_pit_class=True), NeuronConfig(), 1)
-
-
-def test_a_cell_whose_views_mostly_answer_alike_reads_their_mean_and_a_student_stores_its_answers():
+def test_a_cell_whose_views_mostly_answer_alike_reads_their_mean():
     memory = scan_memory.initial_memory(1, points_per_frame=2, frames=3)
-    # cell 0 seen three times: raised twice (a 0.2 m bar, read -0.2), ground once; cell 1: a pit once, ground twice
-    for values, answers in (([-0.2, 0.5], [1, 2]), ([-0.2, 0.0], [1, 0]), ([0.1, 0.0], [0, 0])):
-        memory = scan_memory.write(memory, torch.tensor([[0.0, 0.0], [0.6, 0.0]]), torch.tensor([values]),
-                                   answers=torch.tensor([answers]))
-    assert memory["memory_answer"][0].tolist() == [0, 0, 1, 0, 1, 2], "newest first, each point under its answer"
+    # cell 0 seen three times: raised twice (a 0.2 m bar, read -0.2), ground once; cell 1: raised once, ground twice
+    for values, answers in (([-0.2, -0.3], [1, 1]), ([-0.2, 0.0], [1, 0]), ([0.1, 0.0], [0, 0])):
+        memory = scan_memory.write(
+            memory, torch.tensor([[0.0, 0.0], [0.6, 0.0]]), torch.tensor([values]), answers=torch.tensor([answers])
+        )
+    assert memory["memory_answer"][0].tolist() == [0, 0, 1, 0, 1, 1], "newest first, each point under its answer"
     grid = scan_memory.ScanGrid.of(torch.tensor([[0.0, 0.0], [0.6, 0.0]]))
-    read = lambda share: scan_memory.read(memory, grid, torch.zeros(1, 2), 0.05, 1e-6, share, answers=3)[0]  # noqa: E731
-    plain = torch.tensor([(-0.2 - 0.2 + 0.1) / 3, 0.5 / 3])
+    read = lambda share: scan_memory.read(memory, grid, torch.zeros(1, 2), 0.05, 1e-6, share)[0]  # noqa: E731
+    plain = torch.tensor([(-0.2 - 0.2 + 0.1) / 3, -0.3 / 3])
     assert torch.allclose(read(0.0), plain, atol=1e-5), "share 0: the plain mean"
-    assert torch.allclose(read(0.6), torch.tensor([-0.2, 0.5 / 3]), atol=1e-5), "2 of 3 views raised: the bar at full height"
-    assert torch.allclose(read(0.3), torch.tensor([-0.2, 0.5]), atol=1e-5), "1 of 3 pit views is enough at a share of 0.3"
+    assert torch.allclose(read(0.6), torch.tensor([-0.2, -0.1]), atol=1e-5), (
+        "2 of 3 views raised: the bar at full height"
+    )
+    assert torch.allclose(read(0.3), torch.tensor([-0.2, -0.3]), atol=1e-5), (
+        "1 of 3 raised views is enough at a share of 0.3"
+    )
     assert torch.allclose(read(0.7), plain, atol=1e-5), "too few agree: the plain mean"
 
-    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, scan_raised_class=True,
-                        memory_answer_share=0.5)
+    cfg = StudentConfig(
+        hidden=16,
+        actor_hidden=[16],
+        input="depth",
+        spiking=False,
+        latent_dim=3,
+        scan_raised_class=True,
+        memory_answer_share=0.5,
+    )
     student = Student(cfg, NeuronConfig(), 1)
     student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([True, True, True]))
     with torch.no_grad():
@@ -176,36 +139,31 @@ def test_a_cell_whose_views_mostly_answer_alike_reads_their_mean_and_a_student_s
         Student(StudentConfig(scan_raised_class=True, memory_answer_share=1.5), NeuronConfig(), 1)
 
 
-def test_a_gain_scales_each_frames_estimates_about_their_median_before_the_memory_stores_them():
-    values = torch.tensor([[0.0, 0.1, -0.2], [0.5, 0.4, 0.45]])  # a bar, read low; a pit's edge
-    assert torch.allclose(scan_memory.amplify(values, 2.0), torch.tensor([[0.0, 0.2, -0.4], [0.55, 0.35, 0.45]]))
-    assert scan_memory.amplify(values, 1.0) is values
-    raised = torch.tensor([[0.0, 0.1, -0.4], [0.5, 0.35, 0.45]])  # the bar taller; the deeper side of the pit as read
-    assert torch.allclose(scan_memory.amplify(values, 2.0, raised_only=True), raised)
-    cfg = StudentConfig(hidden=16, actor_hidden=[16], input="depth", spiking=False, latent_dim=3, memory_gain=2.0)
-    student = Student(cfg, NeuronConfig(), 1)
-    student.set_scan_geometry(torch.tensor([[0.0, 0.0], [0.3, 0.0], [0.6, 0.0]]), torch.tensor([True, True, True]))
-    with torch.no_grad():
-        state = student.see(torch.rand(2, 58 * 87), torch.zeros(2, 53), torch.zeros(2, 1), student.initial_state(2))
-    assert torch.allclose(state["memory_values"][:, :3], scan_memory.amplify(state["latent"], 2.0))
-    with pytest.raises(ValueError, match="memory_gain=0"):
-        Student(StudentConfig(memory_gain=0.0), NeuronConfig(), 1)
-
-
 def test_an_evaluation_may_change_a_students_memory_keys_but_not_past_their_range(tmp_path):
     cfg = StudentConfig(hidden=16, actor_hidden=[16], memory_frames=4)
     student = Student(cfg, NeuronConfig(), 4)
     path = tmp_path / "student.pt"
-    torch.save({"student_state_dict": student.state_dict(), "iter": 0,
-                "infos": {"kind": "student", "student": asdict(cfg), "neuron": asdict(NeuronConfig()), "timestep": 4}}, path)
+    torch.save(
+        {
+            "student_state_dict": student.state_dict(),
+            "iter": 0,
+            "infos": {"kind": "student", "student": asdict(cfg), "neuron": asdict(NeuronConfig()), "timestep": 4},
+        },
+        path,
+    )
     loaded, payload = load_student(path, memory={"memory_decay": 0.8, "memory_frames": 7})
     assert (loaded.cfg.memory_decay, loaded.cfg.memory_frames, loaded.cfg.hidden) == (0.8, 7, 16)
     assert payload["infos"]["student"]["memory_frames"] == 7, "the results' config says what ran"
-    from esparkour.stages.evaluate import memory_overrides
-
-    ev = compose_stage("evaluate", ["evaluate.student_memory.memory_decay=0.7"]).evaluate
-    assert memory_overrides(ev) == {"memory_decay": 0.7}, "only the keys set, so the others stay the checkpoint's"
-    for overrides, needle in ([f"checkpoint={path}", "evaluate.policy=student", "evaluate.student_memory.memory_decay=1.5"], "memory_decay=1.5"),\
-            ([f"checkpoint={path}", "evaluate.student_memory.memory_frames=3"], "has no scan memory"):
+    ev = OmegaConf.to_object(
+        compose_stage("evaluate", ["evaluate.policy=student", "evaluate.student_memory.memory_decay=0.7"]).evaluate
+    )
+    assert ev.memory_overrides() == {"memory_decay": 0.7}, "only the keys set, so the others stay the checkpoint's"
+    for overrides, needle in (
+        (
+            [f"checkpoint={path}", "evaluate.policy=student", "evaluate.student_memory.memory_decay=1.5"],
+            "memory_decay=1.5",
+        ),
+        ([f"checkpoint={path}", "evaluate.student_memory.memory_frames=3"], "has no scan memory"),
+    ):
         with pytest.raises(UserError, match=needle):
             evaluate(compose_stage("evaluate", overrides), tmp_path / "out")

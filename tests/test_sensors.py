@@ -6,18 +6,24 @@ import numpy as np
 import pytest
 import torch
 
-from esparkour.sensors.camera import CameraConfig, camera_poses, ground_in_view
-from esparkour.sensors.events import EventCameraConfig, FrameDiffEventModel, LinearizedEventModel
-from esparkour.sensors.lighting import LightingConfig, RobotLighting
+from esparkour.sensors.camera import camera_poses, ground_in_view, pixel_directions
+from esparkour.sensors.config import (
+    CameraConfig,
+    EventCameraConfig,
+    LightingConfig,
+    SensorConfig,
+)
+from esparkour.sensors.events import FrameDiffEventModel, LinearizedEventModel
+from esparkour.sensors.lighting import RobotLighting
 from esparkour.sensors.raycast import box_arrays, cast_rays
-from esparkour.sensors.suite import SensorConfig, SensorSuite
+from esparkour.sensors.suite import SensorSuite
 from esparkour.world.terrain import FLOOR_Z
 from tests.conftest import make_test_env
 
 
 def _cast(cam: CameraConfig, boxes: dict, base_pos, pitch_deg: float):
     origin, rot = camera_poses(cam, np.asarray([base_pos], float), np.array([[1.0, 0, 0, 0]]), np.radians([pitch_deg]))
-    return cast_rays(origin, rot, cam.pixel_directions(), **boxes, floor_z=FLOOR_Z, max_dist=cam.max_depth)
+    return cast_rays(origin, rot, pixel_directions(cam), **boxes, floor_z=FLOOR_Z, max_dist=cam.max_depth)
 
 
 def test_fronto_parallel_wall_reads_its_distance_in_every_pixel():
@@ -25,7 +31,7 @@ def test_fronto_parallel_wall_reads_its_distance_in_every_pixel():
     wall_x = 1.5  # the lens sits at base x + 0.27
     boxes = box_arrays(np.array([[0.27 + wall_x + 0.05, 0.0, 0.0]]), np.array([[0.05, 10.0, 10.0]]), np.zeros(1))
     length, normal, _ = _cast(cam, boxes, [0.0, 0.0, 0.3], 0.0)
-    depth = length[0] * cam.pixel_directions()[:, 0]  # z-depth along the optical axis
+    depth = length[0] * pixel_directions(cam)[:, 0]  # z-depth along the optical axis
     assert np.allclose(depth, wall_x, atol=1e-4)
     assert np.allclose(normal[0], [-1.0, 0.0, 0.0])
 
@@ -35,7 +41,7 @@ def test_flow_of_a_forward_moving_camera_expands_from_the_centre():
 
     cam = CameraConfig()
     fx, fy, cx, cy = cam.intrinsics()
-    bearings = cam.pixel_directions() @ CAM_TO_OPTICAL.T
+    bearings = pixel_directions(cam) @ CAM_TO_OPTICAL.T
     wall, speed = 1.5, 0.8  # a fronto-parallel wall 1.5 m ahead; the camera moves towards it
     length = (wall / bearings[:, 2])[None]
     flow = optical_flow(bearings, length, np.array([[0.0, 0.0, speed]]), np.zeros((1, 3)), fx, fy)[0]
@@ -52,12 +58,16 @@ def test_inclined_stone_is_exact():
     _, normal, point = _cast(cam, boxes, [0.0, 0.0, 0.5], 40.0)
     on_top = np.abs(normal[0] - [0.0, -math.sin(roll), math.cos(roll)]).max(axis=1) < 1e-5
     assert on_top.sum() > 100
-    assert np.allclose(point[0, on_top, 2], np.tan(roll) * point[0, on_top, 1], atol=1e-4)  # the top plane z = y tan(roll)
+    assert np.allclose(
+        point[0, on_top, 2], np.tan(roll) * point[0, on_top, 1], atol=1e-4
+    )  # the top plane z = y tan(roll)
 
 
 def test_ground_in_view_holds_what_the_pixel_rays_reach_and_nothing_under_the_robot():
     cam, height = CameraConfig(), 0.32
-    boxes = box_arrays(np.array([[50.0, 0.0, 0.0]]), np.array([[0.1, 0.1, 0.1]]), np.array([0.0]))  # out of sight: only the floor
+    boxes = box_arrays(
+        np.array([[50.0, 0.0, 0.0]]), np.array([[0.1, 0.1, 0.1]]), np.array([0.0])
+    )  # out of sight: only the floor
     length, _, point = _cast(cam, boxes, [0.0, 0.0, FLOOR_Z + height], cam.pitch_deg)
     ground = point[0][length[0] < cam.max_depth][:, :2]
     assert len(ground) > 1000 and ground_in_view(cam, ground, height).all(), "every floor point a pixel sees is in view"
@@ -74,7 +84,7 @@ def test_camera_points_down_at_the_footholds_ahead():
     render = suite.render(env.state)
     origin, rot = camera_poses(cam, env.state.base_pos, env.state.base_quat, suite.pitch, suite.mount)
     assert rot[0, 2, 0] < -0.3, "optical axis must point down"
-    pts = origin[0] + np.einsum("ij,rj->ri", rot[0], cam.pixel_directions()) * render.ray_length[0][:, None]
+    pts = origin[0] + np.einsum("ij,rj->ri", rot[0], pixel_directions(cam)) * render.ray_length[0][:, None]
     ahead = (pts[:, 0] - env.state.base_pos[0, 0]).reshape(58, 87)
     hit = (render.ray_length[0] < cam.max_depth).reshape(58, 87)
     assert hit[-1].all() and ahead[-1, 43] < 0.6, "the bottom row sees the ground just in front"
@@ -82,7 +92,9 @@ def test_camera_points_down_at_the_footholds_ahead():
     assert (~hit).mean() < 0.4, "most pixels see terrain, not the far clip"
 
 
-def _moving_edge(n_frames: int, speed_px_s: float, dt: float, width: int = 40, edge_w: float = 4.0, contrast: float = 1.5):
+def _moving_edge(
+    n_frames: int, speed_px_s: float, dt: float, width: int = 40, edge_w: float = 4.0, contrast: float = 1.5
+):
     """Log brightness frames (T, 1, 1, W) of a soft edge, bright on the left, moving right."""
     x = np.arange(width, dtype=np.float64)
     frames = [(-contrast * np.tanh((x - 12.0 - speed_px_s * k * dt) / edge_w))[None, None, :] for k in range(n_frames)]
@@ -158,7 +170,9 @@ def test_noise_follows_each_robots_own_rate():
     shape = (4, 58, 87)
     lin = LinearizedEventModel(EventCameraConfig(threshold_sigma=0.0), *shape)
     shot, leak = np.array([0.0, 0.0, 5.0, 20.0]), np.array([0.0, 1.0, 0.0, 0.0])
-    noisy = lin.noise(np.zeros((4, 2) + shape[1:], np.float32), np.zeros(shape, np.float32), 0.1, shot, leak, dark_boost=1.0)
+    noisy = lin.noise(
+        np.zeros((4, 2) + shape[1:], np.float32), np.zeros(shape, np.float32), 0.1, shot, leak, dark_boost=1.0
+    )
     per_pixel = noisy.sum(axis=(2, 3)) / (58 * 87)  # (robot, polarity)
     assert per_pixel[0].sum() == 0, "a robot with no noise gets none, whatever its neighbours get"
     assert per_pixel[1] == pytest.approx([0.1, 0.0], abs=0.01), "leak events are positive only"
@@ -170,7 +184,9 @@ def test_randomized_lighting_gives_each_robot_its_own_light_within_the_ranges():
     light = RobotLighting(cfg, 2000)
     light.draw(np.arange(2000), np.random.default_rng(0))
     assert 0.003 <= light.illumination.min() and light.illumination.max() <= 30.0
-    assert np.median(light.illumination) == pytest.approx(np.sqrt(0.003 * 30.0), rel=0.15), "log-uniform: median at the geometric mean"
+    assert np.median(light.illumination) == pytest.approx(np.sqrt(0.003 * 30.0), rel=0.15), (
+        "log-uniform: median at the geometric mean"
+    )
     assert (light.leak_hz == cfg.leak_hz).all(), "a figure without a range keeps the condition's value"
     before = light.illumination.copy()
     light.draw(np.array([0]), np.random.default_rng(1))
@@ -187,13 +203,18 @@ def test_randomized_lighting_gives_each_robot_its_own_light_within_the_ranges():
 def test_sensor_groups_join_the_env_only_when_enabled():
     plain = make_test_env(num_envs=2)
     assert set(plain.get_observations().keys()) == {"policy", "critic", "heading", "odometry"} and plain.sensors is None
-    from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-    from esparkour.world.physics import SimConfig
-    from esparkour.world.robot import RobotConfig
-    from esparkour.world.terrain import TerrainConfig
+    from esparkour.envs.config import EnvConfig
+    from esparkour.envs.parkour_env import ParkourEnv
+    from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
-    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["gap"], num_levels=2), SimConfig(nthread=1),
-                     sensors=SensorConfig(depth=True, events=True))
+    env = ParkourEnv(
+        2,
+        EnvConfig(),
+        RobotConfig(),
+        TerrainConfig(types=["gap"], num_levels=2),
+        SimConfig(nthread=1),
+        sensors=SensorConfig(depth=True, events=True),
+    )
     obs = env.step(torch.zeros(2, 12))[0]
     assert obs["depth"].shape == (2, 58 * 87) and obs["events"].shape == (2, 2 * 58 * 87)
     assert 0.2 < obs["depth"].min() and obs["depth"].max() <= 2.0

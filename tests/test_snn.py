@@ -5,20 +5,28 @@ import torch
 from torch import nn
 
 from esparkour.policies.encoders import build_encoder
+from esparkour.snn.config import NeuronConfig
 from esparkour.snn.energy import E_AC_PJ, E_MAC_PJ, OpCounter, energy_table, first_layer
-from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
+from esparkour.snn.neurons import MultiStep, SpikingNeuron
 
 
 @pytest.mark.parametrize("kind", ["if", "lif"])
 @pytest.mark.parametrize("soft", [False, True])
 def test_neurons_match_spikingjelly(kind, soft):
-    sj = pytest.importorskip("spikingjelly.activation_based.neuron", reason="install: pip install --no-deps spikingjelly==2.0.0 loguru")
+    sj = pytest.importorskip(
+        "spikingjelly.activation_based.neuron", reason="install: pip install --no-deps spikingjelly==2.0.0 loguru"
+    )
     from spikingjelly.activation_based import surrogate
 
     tau = 2.0
     ours = SpikingNeuron(NeuronConfig(kind=kind, beta=1 - 1 / tau, gamma=1 / tau, soft_reset=soft, detach_reset=True))
-    common = dict(v_threshold=1.0, v_reset=None if soft else 0.0, surrogate_function=surrogate.Sigmoid(alpha=4.0),
-                  detach_reset=True, step_mode="m")
+    common = dict(
+        v_threshold=1.0,
+        v_reset=None if soft else 0.0,
+        surrogate_function=surrogate.Sigmoid(alpha=4.0),
+        detach_reset=True,
+        step_mode="m",
+    )
     ref = sj.IFNode(**common) if kind == "if" else sj.LIFNode(tau=tau, decay_input=True, **common)
     x = (torch.randn(16, 8, 5) * 1.5).requires_grad_(True)
     x_ref = x.detach().clone().requires_grad_(True)
@@ -71,7 +79,11 @@ def test_lif_neuron_fires_at_the_analytic_rate():
 
 
 def test_energy_of_a_hand_computed_two_layer_network():
-    net = nn.Sequential(MultiStep(nn.Linear(4, 3, bias=False)), SpikingNeuron(NeuronConfig(v_threshold=0.5)), MultiStep(nn.Linear(3, 2, bias=False)))
+    net = nn.Sequential(
+        MultiStep(nn.Linear(4, 3, bias=False)),
+        SpikingNeuron(NeuronConfig(v_threshold=0.5)),
+        MultiStep(nn.Linear(3, 2, bias=False)),
+    )
     with torch.no_grad():
         net[0].layer.weight.copy_(torch.tensor([[1.0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]))
     counter = OpCounter(net)
@@ -90,8 +102,11 @@ def test_energy_of_a_hand_computed_two_layer_network():
 
 
 def test_a_spike_fed_stem_is_sops_by_input_and_macs_by_the_papers_formula_by_hand():
-    net = nn.Sequential(MultiStep(nn.Linear(4, 3, bias=False)), SpikingNeuron(NeuronConfig(v_threshold=0.5)),
-                        MultiStep(nn.Linear(3, 2, bias=False)))
+    net = nn.Sequential(
+        MultiStep(nn.Linear(4, 3, bias=False)),
+        SpikingNeuron(NeuronConfig(v_threshold=0.5)),
+        MultiStep(nn.Linear(3, 2, bias=False)),
+    )
     with torch.no_grad():
         net[0].layer.weight.copy_(torch.tensor([[1.0, 0, 0, 0], [0, 0, 0, 0], [0, 0, 0, 0]]))
     counter = OpCounter(net)
@@ -110,12 +125,15 @@ def test_a_spike_fed_stem_is_sops_by_input_and_macs_by_the_papers_formula_by_han
     assert paper["energy_mj"] / ann == pytest.approx(62.4 / 82.8)  # 75.4 % by the paper's formula
 
 
-@pytest.mark.parametrize("name, params, macs, first, energy_mj", [
-    ("resnet18", 11.19e6, 2.04e8, 8.00e6, 0.94),  # paper Tables II and III
-    ("mlp", 8.01e6, 3.31e7, 7.17e6, 0.15),
-    # cnn by hand: 7.17e6 (conv5x5) + 64*32*9*25*39 (conv3x3) + 64*8*13*128 + 128*32 = 2.600e7 MACs
-    ("cnn", 0.876e6, 2.600e7, 7.17e6, 0.1196),
-])
+@pytest.mark.parametrize(
+    "name, params, macs, first, energy_mj",
+    [
+        ("resnet18", 11.19e6, 2.04e8, 8.00e6, 0.94),  # paper Tables II and III
+        ("mlp", 8.01e6, 3.31e7, 7.17e6, 0.15),
+        # cnn by hand: 7.17e6 (conv5x5) + 64*32*9*25*39 (conv3x3) + 64*8*13*128 + 128*32 = 2.600e7 MACs
+        ("cnn", 0.876e6, 2.600e7, 7.17e6, 0.1196),
+    ],
+)
 def test_encoders_reproduce_the_papers_operation_counts(name, params, macs, first, energy_mj):
     enc = build_encoder(name, 34 if name == "resnet18" else 32, None)
     counter = OpCounter(enc)
@@ -150,37 +168,56 @@ def test_a_count_frame_stem_stays_a_mac_layer_when_sparse_events_leave_it_only_0
 
 
 def test_energy_report_reproduces_the_resnet_row_on_a_rollout():
-    from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-    from esparkour.policies.student import Student, StudentConfig
-    from esparkour.sensors.suite import SensorConfig
+    from esparkour.envs.config import EnvConfig
+    from esparkour.envs.parkour_env import ParkourEnv
+    from esparkour.policies.config import StudentConfig
+    from esparkour.policies.student import Student
+    from esparkour.sensors.config import SensorConfig
     from esparkour.stages.energy_report import markdown, measure, report
-    from esparkour.world.physics import SimConfig
-    from esparkour.world.robot import RobotConfig
-    from esparkour.world.terrain import TerrainConfig
+    from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
-    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["step"], num_levels=2), SimConfig(nthread=1),
-                     sensors=SensorConfig(events=True))
-    student = Student(StudentConfig(encoder="resnet18", hidden=32, actor_hidden=[32]), NeuronConfig(), timesteps=4).eval()
+    env = ParkourEnv(
+        2,
+        EnvConfig(),
+        RobotConfig(),
+        TerrainConfig(types=["step"], num_levels=2),
+        SimConfig(nthread=1),
+        sensors=SensorConfig(events=True),
+    )
+    student = Student(
+        StudentConfig(encoder="resnet18", hidden=32, actor_hidden=[32]), NeuronConfig(), timesteps=4
+    ).eval()
     r = report(student, measure(student, env, steps=6), trained=False)
     enc = r["modules"]["encoder"]
     assert enc["ann"]["macs"] == pytest.approx(2.04e8, rel=0.01)
-    assert enc["snn"]["layers"][0]["macs"] == pytest.approx(8.00e6, rel=0.01) and enc["snn"]["layers"][0]["input"] == "analog"
+    assert (
+        enc["snn"]["layers"][0]["macs"] == pytest.approx(8.00e6, rel=0.01)
+        and enc["snn"]["layers"][0]["input"] == "analog"
+    )
     assert all(row["input"] == "spikes" for row in enc["snn"]["layers"][1:-1]), "every conv after the stem sees spikes"
     assert enc["snn"]["sops"] > 0 and "Table II" in markdown(r)
 
 
 def test_time_bin_coding_puts_the_stem_on_spikes_and_below_the_count_coding_floor():
-    from esparkour.envs.parkour_env import EnvConfig, ParkourEnv
-    from esparkour.policies.student import Student, StudentConfig
-    from esparkour.sensors.suite import SensorConfig
+    from esparkour.envs.config import EnvConfig
+    from esparkour.envs.parkour_env import ParkourEnv
+    from esparkour.policies.config import StudentConfig
+    from esparkour.policies.student import Student
+    from esparkour.sensors.config import SensorConfig
     from esparkour.stages.energy_report import markdown, measure, report
-    from esparkour.world.physics import SimConfig
-    from esparkour.world.robot import RobotConfig
-    from esparkour.world.terrain import TerrainConfig
+    from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
-    env = ParkourEnv(2, EnvConfig(), RobotConfig(), TerrainConfig(types=["step"], num_levels=2), SimConfig(nthread=1),
-                     sensors=SensorConfig(events=True, event_bins=4))
-    student = Student(StudentConfig(input_coding="time_bins", hidden=32, actor_hidden=[32]), NeuronConfig(), timesteps=4).eval()
+    env = ParkourEnv(
+        2,
+        EnvConfig(),
+        RobotConfig(),
+        TerrainConfig(types=["step"], num_levels=2),
+        SimConfig(nthread=1),
+        sensors=SensorConfig(events=True, event_bins=4),
+    )
+    student = Student(
+        StudentConfig(input_coding="time_bins", hidden=32, actor_hidden=[32]), NeuronConfig(), timesteps=4
+    ).eval()
     r = report(student, measure(student, env, steps=6), trained=False)
     enc = r["modules"]["encoder"]
     assert enc["snn"]["layers"][0]["input"] == "spikes" and enc["snn"]["macs"] == 0
@@ -230,12 +267,16 @@ def test_two_energy_reports_of_an_untrained_student_print_the_same_numbers(tmp_p
 def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind, encoder):
     import nir
 
-    from esparkour.policies.student import Student, StudentConfig
-    from esparkour.snn.nir_export import export, fold_batchnorm, run_graph
+    from esparkour.policies.config import StudentConfig
+    from esparkour.policies.nir_export import export, fold_batchnorm, run_graph
+    from esparkour.policies.student import Student
 
     torch.manual_seed(0)
-    student = Student(StudentConfig(encoder=encoder, hidden=32, actor_hidden=[64, 32]), NeuronConfig(kind=kind, beta=0.75, gamma=0.6),
-                      timesteps=4).eval()
+    student = Student(
+        StudentConfig(encoder=encoder, hidden=32, actor_hidden=[64, 32]),
+        NeuronConfig(kind=kind, beta=0.75, gamma=0.6),
+        timesteps=4,
+    ).eval()
     with torch.no_grad():
         for p in student.encoder.parameters():
             p.mul_(4.0)  # enough drive that the neurons really fire
@@ -244,7 +285,10 @@ def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind,
             bn.running_var.uniform_(0.5, 2.0)
     frames = (torch.rand(4, 3, 2, 58, 87) < 0.2).float()  # binary event maps, T = 4
     width = student.actor[0].layer.in_features  # [proprio | latent]
-    for net, x, shape in ((student.encoder.net, frames, (2, 58, 87)), (student.actor, torch.randn(4, 3, width) * 2, (width,))):
+    for net, x, shape in (
+        (student.encoder.net, frames, (2, 58, 87)),
+        (student.actor, torch.randn(4, 3, width) * 2, (width,)),
+    ):
         path = tmp_path / "net.nir"
         nir.write(str(path), export(net, shape))
         graph = nir.read(str(path))
@@ -255,7 +299,7 @@ def test_nir_round_trip_reproduces_the_spiking_encoder_and_actor(tmp_path, kind,
     with torch.no_grad():
         assert torch.allclose(fold_batchnorm(stem)(frames), stem(frames), atol=1e-4)
     first_neuron = next(i for i, m in enumerate(student.encoder.net) if isinstance(m, SpikingNeuron))
-    assert student.encoder.net[:first_neuron + 1](frames).mean() > 0.01, "the encoder's first layer fires"
+    assert student.encoder.net[: first_neuron + 1](frames).mean() > 0.01, "the encoder's first layer fires"
 
 
 def test_fused_convolution_and_pooling_compute_the_layers_as_defined():

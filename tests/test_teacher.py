@@ -4,12 +4,17 @@ import numpy as np
 import pytest
 import torch
 
-from esparkour.algorithms.checkpoint import check_match
-from esparkour.algorithms.teacher import TeacherRunner, load_teacher_checkpoint, load_teacher_policy
-from esparkour.config import TeacherConfig
+from esparkour.algorithms.config import TeacherConfig
+from esparkour.algorithms.teacher import (
+    TeacherRunner,
+    load_teacher_checkpoint,
+    load_teacher_policy,
+)
 from esparkour.errors import UserError
+from esparkour.policies.checkpoint import check_match
 from esparkour.stages.evaluate import run_episodes, summarise
-from esparkour.world.physics import SimConfig, motor_energy
+from esparkour.world.config import SimConfig
+from esparkour.world.physics import motor_energy
 from tests.conftest import make_test_env
 
 TINY = dict(num_steps_per_env=4, actor_hidden=[16, 16], critic_hidden=[16, 16], save_interval=1)
@@ -30,7 +35,9 @@ def test_resume_continues_iteration_and_optimizer_state(tmp_path):
     second.env.curriculum.level[:] = 9
     second.resume_from(tmp_path / "a" / "latest.pt", saved)
     assert second.current_learning_iteration == 2
-    assert second.env.curriculum.level.tolist() == saved["infos"]["curriculum_level"], "robots keep their terrain levels"
+    assert second.env.curriculum.level.tolist() == saved["infos"]["curriculum_level"], (
+        "robots keep their terrain levels"
+    )
     opt_a, opt_b = first.alg.optimizer.state_dict(), second.alg.optimizer.state_dict()
     for k, state in opt_a["state"].items():
         assert torch.equal(state["exp_avg"], opt_b["state"][k]["exp_avg"])
@@ -40,12 +47,14 @@ def test_resume_continues_iteration_and_optimizer_state(tmp_path):
 
 
 def test_a_frozen_curriculum_keeps_its_own_levels_on_resume(tmp_path):
-    from esparkour.envs.curriculum import CurriculumConfig
+    from esparkour.envs.config import CurriculumConfig
 
     first = _runner(tmp_path / "a")
     first.env.curriculum.level[:] = 1
     first.learn(1)  # saves level 1 for every robot
-    frozen_env = make_test_env(num_envs=4, types=("flat", "gap"), curriculum=CurriculumConfig(enabled=False, max_init_level=0))
+    frozen_env = make_test_env(
+        num_envs=4, types=("flat", "gap"), curriculum=CurriculumConfig(enabled=False, max_init_level=0)
+    )
     second = _runner(tmp_path / "b", frozen_env)
     second.resume_from(tmp_path / "a" / "latest.pt", load_teacher_checkpoint(tmp_path / "a" / "latest.pt"))
     assert second.current_learning_iteration == 1
@@ -53,11 +62,14 @@ def test_a_frozen_curriculum_keeps_its_own_levels_on_resume(tmp_path):
 
 
 def test_a_noise_ceiling_lowers_a_resumed_policys_std_and_holds_it_there(tmp_path):
-    from dataclasses import replace
 
-    first = TeacherRunner(make_test_env(num_envs=4, types=("flat",)), TeacherConfig(**TINY, init_noise_std=1.2), tmp_path / "a", {})
+    first = TeacherRunner(
+        make_test_env(num_envs=4, types=("flat",)), TeacherConfig(**TINY, init_noise_std=1.2), tmp_path / "a", {}
+    )
     first.learn(1)
-    capped = TeacherRunner(make_test_env(num_envs=4, types=("flat",)), TeacherConfig(**TINY, max_noise_std=0.4), tmp_path / "b", {})
+    capped = TeacherRunner(
+        make_test_env(num_envs=4, types=("flat",)), TeacherConfig(**TINY, max_noise_std=0.4), tmp_path / "b", {}
+    )
     capped.resume_from(tmp_path / "a" / "latest.pt", load_teacher_checkpoint(tmp_path / "a" / "latest.pt"))
     std = capped.alg.actor.distribution.std_param
     assert torch.allclose(std, torch.full_like(std, 0.4)), "the learned 1.2 starts at the ceiling"
@@ -67,8 +79,8 @@ def test_a_noise_ceiling_lowers_a_resumed_policys_std_and_holds_it_there(tmp_pat
     rows = (tmp_path / "b" / "metrics.csv").read_text().splitlines()
     header = rows[0].split(",")
     assert float(rows[-1].split(",")[header.index("action_std")]) <= 0.4 + 1e-6
-    with pytest.raises(UserError, match="max_noise_std"):
-        TeacherRunner(make_test_env(num_envs=4, types=("flat",)), replace(TeacherConfig(**TINY), max_noise_std=0.0), tmp_path / "c", {})
+    with pytest.raises(ValueError, match="max_noise_std"):
+        TeacherConfig(**TINY, max_noise_std=0.0)
 
 
 def test_truncated_checkpoint_is_refused_with_its_name(tmp_path):
@@ -87,7 +99,9 @@ def test_mismatched_checkpoint_names_the_mismatch(tmp_path):
     runner = _runner(tmp_path)
     runner.learn(1)
     saved = load_teacher_checkpoint(tmp_path / "latest.pt")
-    other = TeacherRunner(make_test_env(num_envs=4), TeacherConfig(**{**TINY, "actor_hidden": [32]}), tmp_path / "o", {})
+    other = TeacherRunner(
+        make_test_env(num_envs=4), TeacherConfig(**{**TINY, "actor_hidden": [32]}), tmp_path / "o", {}
+    )
     with pytest.raises(UserError, match="actor_hidden"):
         other.resume_from(tmp_path / "latest.pt", saved)
     with pytest.raises(UserError, match="obs_dims"):
@@ -137,7 +151,7 @@ def test_evaluation_reports_its_progress_with_time_left_and_every_rates_standard
     assert outcome["type"].tolist() == ["flat", "gap", "flat", "gap"]
     outcome["success"][:] = [True, True, False, True]  # flat: 1 of 2, gap: 2 of 2
     table = summarise(outcome)
-    assert table["flat"]["success_rate_se"] == pytest.approx(0.125 ** 0.5)  # sqrt(0.5 * 0.5 / 2)
+    assert table["flat"]["success_rate_se"] == pytest.approx(0.125**0.5)  # sqrt(0.5 * 0.5 / 2)
     assert table["gap"]["success_rate_se"] == 0.0
 
 
@@ -151,20 +165,34 @@ def test_fewer_than_32_episodes_a_type_are_warned_of_with_their_noise():
 
 def test_evaluation_spreads_each_terrain_types_episodes_evenly_over_its_tracks():
     from esparkour.config import compose_stage
-    from esparkour.envs.factory import make_env
-    from esparkour.stages.evaluate import evaluation_config
+    from esparkour.envs.factory import evaluation_config, make_env
 
-    cfg = evaluation_config(compose_stage("evaluate", ["evaluate.episodes=8", "evaluate.layouts=4", "terrain.num_levels=4", "evaluate.level=2"]))
+    cfg = evaluation_config(
+        compose_stage(
+            "evaluate", ["evaluate.episodes=8", "evaluate.layouts=4", "terrain.num_levels=4", "evaluate.level=2"]
+        )
+    )
     env = make_env(cfg, num_envs=8 * len(cfg.terrain.types))
     types = np.asarray(env.layout.types)[env.curriculum.col]
     for kind in cfg.terrain.types:
         tracks = env.curriculum.col[types == kind]
-        assert len(tracks) == 8 and np.bincount(tracks).tolist().count(2) == 4, f"{kind}: 8 robots, 2 on each of 4 tracks"
+        assert len(tracks) == 8 and np.bincount(tracks).tolist().count(2) == 4, (
+            f"{kind}: 8 robots, 2 on each of 4 tracks"
+        )
     assert (env.curriculum.level == 2).all()
     gaps = [c for c, t in enumerate(env.layout.types) if t == "gap"]
     along = np.linspace(0.0, 14.0, 281)
-    profiles = {tuple(np.round(env.layout.heightmap.height_at(env.layout.origins[2, c, 0] + along,
-                                                              np.full_like(along, env.layout.origins[2, c, 1])), 2)) for c in gaps}
+    profiles = {
+        tuple(
+            np.round(
+                env.layout.heightmap.height_at(
+                    env.layout.origins[2, c, 0] + along, np.full_like(along, env.layout.origins[2, c, 1])
+                ),
+                2,
+            )
+        )
+        for c in gaps
+    }
     assert len(profiles) == 4, "four different gap layouts"
 
 

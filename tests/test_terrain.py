@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from esparkour.world.terrain import TerrainConfig, generate_terrain, lerp
+from esparkour.world.config import TerrainConfig
+from esparkour.world.terrain import generate_terrain, lerp
 
 
 def _centre_profile(layout, level, col):
@@ -93,7 +94,10 @@ def test_unknown_type_is_refused():
 
 
 def test_a_smaller_grid_keeps_the_easiest_levels_of_the_ten_level_scale():
-    small, full = generate_terrain(TerrainConfig(types=["step"], num_levels=4)), generate_terrain(TerrainConfig(types=["step"]))
+    small, full = (
+        generate_terrain(TerrainConfig(types=["step"], num_levels=4)),
+        generate_terrain(TerrainConfig(types=["step"])),
+    )
     # level 3 is d = 3/9 in both: a step of 0.1 + 0.35 * 3/9 m, not the hardest step
     assert [f["difficulty"] for f in small.features] == pytest.approx([f["difficulty"] for f in full.features[:4]])
     assert small.features[3]["difficulty"] == pytest.approx(1 / 3)

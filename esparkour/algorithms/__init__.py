@@ -1,1 +1,1 @@
-"""Learning algorithms: PPO for the teacher (rsl-rl), checkpoints shared by all of them."""
+"""Learning algorithms: PPO for the teacher (rsl-rl), phase A, phase 0 and DAgger for the students."""

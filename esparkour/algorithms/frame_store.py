@@ -14,7 +14,8 @@ import torch
 
 
 def pack_bits(frames: torch.Tensor) -> torch.Tensor:
-    """Flat frames (..., size) of 0s and 1s -> uint8 (..., ceil(size / 8)), 8 values to a byte; anything else is refused."""
+    """Flat frames (..., size) of 0s and 1s -> uint8 (..., ceil(size / 8)), 8 values to a byte; anything else is
+    refused."""
     values = frames.detach().cpu().numpy()
     bits = values.astype(bool)
     if not np.array_equal(bits, values):  # one pass: a value is 0 or 1 exactly when it equals its truth value
@@ -36,7 +37,11 @@ class FrameStore:
 
     def __init__(self, count: int, size: int, binary: bool):
         self.size, self.binary = size, binary
-        self.data = torch.zeros((count, -(-size // 8)), dtype=torch.uint8) if binary else torch.zeros((count, size), dtype=torch.float16)
+        self.data = (
+            torch.zeros((count, -(-size // 8)), dtype=torch.uint8)
+            if binary
+            else torch.zeros((count, size), dtype=torch.float16)
+        )
 
     def __len__(self) -> int:
         return len(self.data)

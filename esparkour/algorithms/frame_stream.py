@@ -26,9 +26,13 @@ from torch import nn
 
 from esparkour.algorithms.frame_store import FrameStore
 from esparkour.algorithms.raised_weight import raised_weighted_mse
-from esparkour.algorithms.vision_pretraining import encoder_features, held_out_fit, mirror_frames
+from esparkour.algorithms.vision_pretraining import (
+    encoder_features,
+    held_out_fit,
+    mirror_frames,
+)
 from esparkour.envs.observations import PROPRIO_DIM
-from esparkour.policies.student import Student, stack_frames
+from esparkour.policies.student import Student
 from esparkour.snn.calibration import calibrate_firing
 
 
@@ -63,10 +67,11 @@ class FrameRing:
     def nbytes(self) -> int:
         return self.frames.nbytes + self.target.numel() * 4 + self.type.numel() * 8
 
-    def add(self, frames: torch.Tensor, target: torch.Tensor, types: torch.Tensor, draws: float,
-            generator: torch.Generator) -> None:
+    def add(
+        self, frames: torch.Tensor, target: torch.Tensor, types: torch.Tensor, draws: float, generator: torch.Generator
+    ) -> None:
         """Write frames (B, size), targets (B, K) and types (B,) over the oldest held, each owed ``draws`` draws."""
-        frames, target, types = frames[-self.capacity:], target[-self.capacity:], types[-self.capacity:]
+        frames, target, types = frames[-self.capacity :], target[-self.capacity :], types[-self.capacity :]
         slots = (self.next + torch.arange(len(frames))) % self.capacity
         if self.count == self.capacity:
             self.tickets = self.tickets[~torch.isin(self.tickets, slots)]
@@ -90,7 +95,7 @@ class FrameRing:
 
 @dataclass
 class StreamSettings:
-    """How phase 0 streams (``DistillConfig``'s ``pretrain_*`` keys)."""
+    """How phase 0 streams (``DistillConfig``'s ``pretrain_*`` keys, which it checks)."""
 
     frames: int  # fresh frames to make in all
     reuse: float  # draws per fresh frame, on average
@@ -101,20 +106,8 @@ class StreamSettings:
     report_every: int  # frames between held-out fits (each row of the curve)
     milestones: Sequence[int] = ()  # frame counts at which a checkpoint is kept
     save_minutes: float = 5.0
-    cosine: bool = False  # the rate falls along a cosine over the run's updates
     raised_weight: float = 1.0
     raised_height: float = 0.1
-    raised_on_estimate: bool = False
-
-    def __post_init__(self) -> None:
-        checks = {"pretrain_frames": self.frames >= self.batch, "pretrain_reuse": self.reuse > 0, "pretrain_ring": self.ring >= self.batch,
-                  "pretrain_report_every": self.report_every >= 1, "pretrain_save_minutes": self.save_minutes > 0}
-        bad = [k for k, ok in checks.items() if not ok]
-        if bad:
-            raise ValueError(f"distill.{bad[0]}: the streamed phase 0 needs pretrain_frames and pretrain_ring at least "
-                             f"distill.vision_batch={self.batch}, pretrain_reuse > 0, pretrain_report_every >= 1 and "
-                             f"pretrain_save_minutes > 0 (got frames {self.frames}, reuse {self.reuse}, ring {self.ring}, "
-                             f"report every {self.report_every}, save every {self.save_minutes} min)")
 
     @property
     def window(self) -> int:
@@ -146,33 +139,52 @@ class StreamedPhase0:
     terrain the training frames never come from.
     """
 
-    def __init__(self, student: Student, teacher: nn.Module, env, group: str, in_view: np.ndarray, settings: StreamSettings,
-                 holdout: dict, generator: torch.Generator, rng: np.random.Generator, mirror: torch.Tensor | None = None,
-                 type_names: Sequence[str] = ()):
+    def __init__(
+        self,
+        student: Student,
+        teacher: nn.Module,
+        env,
+        group: str,
+        in_view: np.ndarray,
+        settings: StreamSettings,
+        holdout: dict,
+        generator: torch.Generator,
+        rng: np.random.Generator,
+        mirror: torch.Tensor | None = None,
+        type_names: Sequence[str] = (),
+    ):
         self.student, self.teacher, self.env, self.group, self.s = student, teacher, env, group, settings
         self.view = torch.from_numpy(in_view)
-        self.holdout = {**holdout, "target": student.cap_scandots(holdout["target"])}
+        self.holdout = holdout
         self.generator, self.rng, self.mirror, self.type_names = generator, rng, mirror, tuple(type_names)
         self.probe = nn.Linear(student.cfg.feature_dim, int(self.view.sum()))
-        nn.init.zeros_(self.probe.weight)  # its bias is set to the first frames' mean as updates start: a constant guess
+        nn.init.zeros_(
+            self.probe.weight
+        )  # its bias is set to the first frames' mean as updates start: a constant guess
         self.params = list(student.encoder.parameters()) + list(self.probe.parameters())
         self.optimizer = torch.optim.Adam(self.params, lr=settings.learning_rate)
-        frame_size = int(env.get_observations()[group].shape[1]) * student.cfg.frame_stack
+        frame_size = int(env.get_observations()[group].shape[1])
         self.ring = FrameRing(settings.ring, frame_size, env.sensors.cfg.binary(group), int(self.view.sum()))
         self.counters = StreamCounters()
         self.calibrated_rates: list[float] = []
         self._train_loss, self._train_steps = 0.0, 0
 
     # ---- the run -------------------------------------------------------------------------------------------------
-    def run(self, save: Callable[[], None], milestone: Callable[[int], None], log: Callable[[str], None] = print) -> dict:
+    def run(
+        self, save: Callable[[], None], milestone: Callable[[int], None], log: Callable[[str], None] = print
+    ) -> dict:
         """Drive and fit to ``settings.frames`` frames; ``save`` is called every ``save_minutes`` and at the end,
-        ``milestone(frames)`` as each of ``settings.milestones`` is passed. Returns the last held-out fit and the totals."""
+        ``milestone(frames)`` as each of ``settings.milestones`` is passed. Returns the last held-out fit and the
+        totals."""
         s, c, n = self.s, self.counters, self.env.num_envs
-        log(f"[distill] phase 0 streamed: {c.frames}/{s.frames} frames made, {c.updates}/{s.total_updates} updates of "
-            f"{s.batch}; ring of {s.ring} frames ({self.ring.nbytes / 2**20:.0f} MB), {s.reuse:g} draws a frame, a batch "
-            f"taken once {s.window} draws wait; held-out fit on {len(self.holdout['target'])} frames every {s.report_every}")
+        log(
+            f"[distill] phase 0 streamed: {c.frames}/{s.frames} frames made, {c.updates}/{s.total_updates} updates of "
+            f"{s.batch}; ring of {s.ring} frames ({self.ring.nbytes / 2**20:.0f} MB), {s.reuse:g} draws a frame, a "
+            "batch "
+            f"taken once {s.window} draws wait; held-out fit on {len(self.holdout['target'])} frames every "
+            f"{s.report_every}"
+        )
         obs = self.env.get_observations()
-        past = torch.zeros(n, int(obs[self.group].shape[1]) * (self.student.cfg.frame_stack - 1))
         clip = self.env.robot_cfg.action_clip
         started = last_save = time.perf_counter()
         seconds_before, frames_before = c.seconds, c.frames
@@ -180,10 +192,14 @@ class StreamedPhase0:
         while c.frames < s.frames:
             if fresh:
                 take = min(n, s.frames - c.frames)
-                stacked, past = stack_frames(obs[self.group], past)
-                with torch.no_grad():
-                    target = self.student.cap_scandots(obs["policy"][:take, PROPRIO_DIM:][:, self.view])
-                self.ring.add(stacked[:take], target, torch.from_numpy(self.env.track_types()[:take]), s.reuse, self.generator)
+                target = obs["policy"][:take, PROPRIO_DIM:][:, self.view]
+                self.ring.add(
+                    obs[self.group][:take],
+                    target,
+                    torch.from_numpy(self.env.track_types()[:take]),
+                    s.reuse,
+                    self.generator,
+                )
                 passed = [m for m in s.milestones if c.frames < m <= c.frames + take]
                 reports = (c.frames + take) // s.report_every - c.frames // s.report_every
                 c.frames += take
@@ -199,13 +215,18 @@ class StreamedPhase0:
                     save()
                     last_save = time.perf_counter()
             with torch.no_grad():
-                obs, _, dones, _ = self.env.step(self.teacher(obs).clamp(-clip, clip))
-            past[dones] = 0.0
+                obs = self.env.step(self.teacher(obs).clamp(-clip, clip))[0]
             fresh = self.env.sensors.new_frame
             c.env_steps += n
         save()
-        return {**(c.rows[-1] if c.rows else {}), "frames": c.frames, "updates": c.updates, "env_steps": c.env_steps,
-                "seconds": round(c.seconds, 1), "calibrated_rates": self.calibrated_rates, "final_learning_rate": self._rate()}
+        return {
+            **(c.rows[-1] if c.rows else {}),
+            "frames": c.frames,
+            "updates": c.updates,
+            "env_steps": c.env_steps,
+            "seconds": round(c.seconds, 1),
+            "calibrated_rates": self.calibrated_rates,
+        }
 
     def _train(self, last: bool, log: Callable[[str], None]) -> None:
         """Take batches while more draws are owed than the window keeps (all of them after the ``last`` frames)."""
@@ -216,20 +237,19 @@ class StreamedPhase0:
         if not c.calibrated:
             c.calibrated = True
             with torch.no_grad():
-                self.probe.bias.copy_(self.ring.target[:len(self.ring)].mean(0))  # a constant guess to start from
+                self.probe.bias.copy_(self.ring.target[: len(self.ring)].mean(0))  # a constant guess to start from
             if self.student.cfg.spiking and s.firing_rate > 0:
-                frames = self.ring.frames[:min(s.batch, len(self.ring))]
-                self.calibrated_rates = calibrate_firing(self.student.encoder.net, self.student.code_frames(frames), s.firing_rate)
-                log(f"[distill] phase 0: encoder scaled to fire at {s.firing_rate:g}: rates "
-                    + " ".join(f"{r:.3f}" for r in self.calibrated_rates))
+                frames = self.ring.frames[: min(s.batch, len(self.ring))]
+                self.calibrated_rates = calibrate_firing(
+                    self.student.encoder.net, self.student.code_frames(frames), s.firing_rate
+                )
+                log(
+                    f"[distill] phase 0: encoder scaled to fire at {s.firing_rate:g}: rates "
+                    + " ".join(f"{r:.3f}" for r in self.calibrated_rates)
+                )
         while self.ring.pending >= keep + s.batch or (last and self.ring.pending):
             self._train_loss += self.update()
             self._train_steps += 1
-
-    def _rate(self) -> float:
-        if not self.s.cosine:
-            return self.s.learning_rate
-        return 0.5 * self.s.learning_rate * (1.0 + math.cos(math.pi * min(1.0, self.counters.updates / self.s.total_updates)))
 
     def update(self) -> float:
         """One step of the encoder and probe on a batch drawn from the ring (half of it mirrored where ``mirror``)."""
@@ -240,10 +260,7 @@ class StreamedPhase0:
             frames = torch.where(flip[:, None], mirror_frames(frames), frames)
             target = torch.where(flip[:, None], target[:, self.mirror], target)
         estimate = self.probe(encoder_features(self.student, frames))
-        loss = raised_weighted_mse((estimate - target) ** 2, target, self.s.raised_weight, self.s.raised_height,
-                                   estimate if self.s.raised_on_estimate else None).mean()
-        for group in self.optimizer.param_groups:
-            group["lr"] = self._rate()
+        loss = raised_weighted_mse((estimate - target) ** 2, target, self.s.raised_weight, self.s.raised_height).mean()
         self.optimizer.zero_grad(set_to_none=True)
         loss.backward()
         nn.utils.clip_grad_norm_(self.params, 1.0)
@@ -255,25 +272,38 @@ class StreamedPhase0:
         c = self.counters
         n = len(self.holdout["target"])
         fit = held_out_fit(self.student, self.probe, self.holdout, slice(0, n), self.s.batch, self.type_names)
-        row = {"frames": c.frames, "updates": c.updates, "env_steps": c.env_steps, "wall_s": round(c.seconds, 1),
-               "train_mse": self._train_loss / self._train_steps if self._train_steps else math.nan, **fit}
+        row = {
+            "frames": c.frames,
+            "updates": c.updates,
+            "env_steps": c.env_steps,
+            "wall_s": round(c.seconds, 1),
+            "train_mse": self._train_loss / self._train_steps if self._train_steps else math.nan,
+            **fit,
+        }
         self._train_loss, self._train_steps = 0.0, 0
         c.rows.append(row)
-        log(f"[distill] phase 0 frames {c.frames}/{self.s.frames}  updates {c.updates}  train mse {row['train_mse']:.4f}  "
+        log(
+            f"[distill] phase 0 frames {c.frames}/{self.s.frames}  updates {c.updates}  train mse "
+            f"{row['train_mse']:.4f}  "
             f"held-out mse {fit['held_out_mse']:.4f} (R^2 {fit['held_out_r2']:.3f}"
             + "".join(f", {k} {fit[f'held_out_{k}_r2']:.3f}" for k in self.type_names if f"held_out_{k}_r2" in fit)
             + f")  {frames_per_s:.0f} frames/s  {c.seconds:.0f} s, about "
-            f"{(self.s.frames - c.frames) / max(frames_per_s, 1e-9):.0f} s left")
+            f"{(self.s.frames - c.frames) / max(frames_per_s, 1e-9):.0f} s left"
+        )
 
     # ---- checkpoints ---------------------------------------------------------------------------------------------
     def state_dict(self) -> dict:
-        """The probe, optimiser, counters and curve; the RNGs it draws from are its caller's to save (``rng_states``)."""
-        return {"probe": self.probe.state_dict(), "optimizer": self.optimizer.state_dict(), "counters": asdict(self.counters),
-                "calibrated_rates": self.calibrated_rates}
+        """The probe, optimiser, counters and curve; the RNGs it draws from are its caller's to save
+        (``rng_states``)."""
+        return {
+            "probe": self.probe.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "counters": asdict(self.counters),
+            "calibrated_rates": self.calibrated_rates,
+        }
 
     def load_state_dict(self, state: dict) -> None:
         self.probe.load_state_dict(state["probe"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.counters = StreamCounters(**state["counters"])
         self.calibrated_rates = list(state["calibrated_rates"])
-

@@ -1,8 +1,4 @@
-"""A fixed-size ring buffer of named tensors (rows are samples), drawn from uniformly: distillation's memory.
-
-Rows drawn one by one, or as windows of rows a fixed stride apart: when every write adds one row per robot
-(``stride`` rows), a window is one robot's consecutive entries, in time order.
-"""
+"""A fixed-size ring buffer of named tensors (rows are samples), drawn from uniformly: distillation's memory."""
 
 from __future__ import annotations
 
@@ -21,11 +17,17 @@ class ReplayBuffer:
     ``BITS``, a sixteenth of it.
     """
 
-    def __init__(self, capacity: int, columns: dict[str, tuple[tuple[int, ...], torch.dtype | str]], generator: torch.Generator):
+    def __init__(
+        self, capacity: int, columns: dict[str, tuple[tuple[int, ...], torch.dtype | str]], generator: torch.Generator
+    ):
         if capacity < 1:
             raise ValueError(f"a replay buffer needs room for at least one row, got capacity {capacity}")
-        self.data = {name: FrameStore(capacity, *shape, binary=True) if dtype == BITS else torch.zeros((capacity, *shape), dtype=dtype)
-                     for name, (shape, dtype) in columns.items()}
+        self.data = {
+            name: FrameStore(capacity, *shape, binary=True)
+            if dtype == BITS
+            else torch.zeros((capacity, *shape), dtype=dtype)
+            for name, (shape, dtype) in columns.items()
+        }
         self.capacity, self.written, self.generator = capacity, 0, generator
 
     def __len__(self) -> int:
@@ -39,21 +41,15 @@ class ReplayBuffer:
         self.written += n
 
     def sample(self, size: int) -> dict[str, torch.Tensor]:
-        """``size`` rows drawn with replacement, as float32 (or the stored dtype for non-float columns)."""
-        return {name: column[0] for name, column in self.sample_windows(size, 1, 1).items()}
-
-    def windows_held(self, length: int, stride: int) -> int:
-        """How many distinct windows of ``length`` rows ``stride`` apart the buffer holds now."""
-        return max(0, len(self) - (length - 1) * stride)
-
-    def sample_windows(self, size: int, length: int, stride: int) -> dict[str, torch.Tensor]:
-        """``size`` windows drawn with replacement, each ``length`` rows ``stride`` apart in the order written:
-        columns [length, size, ...], as float32 (or the stored dtype for non-float columns; ``BITS`` as float32)."""
-        held = self.windows_held(length, stride)
-        if held < 1:
-            raise ValueError(f"the buffer holds {len(self)} rows: too few for a window of {length} rows {stride} apart")
+        """``size`` rows drawn with replacement, as float32 (or the stored dtype for non-float columns; ``BITS`` as
+        float32)."""
+        if len(self) < 1:
+            raise ValueError("the buffer holds no rows to draw from")
         oldest = self.written - len(self)
-        start = oldest + torch.randint(0, held, (size,), generator=self.generator)
-        index = (start[None] + stride * torch.arange(length)[:, None]) % self.capacity
-        return {name: column[index] if isinstance(column, FrameStore) or not column.is_floating_point() else column[index].float()
-                for name, column in self.data.items()}
+        index = (oldest + torch.randint(0, len(self), (size,), generator=self.generator)) % self.capacity
+        return {
+            name: column[index]
+            if isinstance(column, FrameStore) or not column.is_floating_point()
+            else column[index].float()
+            for name, column in self.data.items()
+        }

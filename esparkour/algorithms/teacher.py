@@ -13,15 +13,23 @@ import torch
 from rsl_rl.models import MLPModel
 from rsl_rl.runners import OnPolicyRunner
 from tensordict import TensorDict
+from torch import nn
 
-from esparkour.algorithms.checkpoint import check_match, load_checkpoint, load_weights, save_atomic
-from esparkour.config import TeacherConfig
-from esparkour.errors import UserError
+from esparkour.algorithms.config import TeacherConfig
+from esparkour.policies.checkpoint import (
+    check_match,
+    load_checkpoint,
+    load_weights,
+    save_atomic,
+)
 from esparkour.reports.metrics import CsvLog
 
 KIND = "teacher"
 REQUIRED = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter")
-OBS_GROUPS = {"actor": ["policy"], "critic": ["critic"]}  # the env groups the teacher reads; the others are the students'
+OBS_GROUPS = {
+    "actor": ["policy"],
+    "critic": ["critic"],
+}  # the env groups the teacher reads; the others are the students'
 
 
 def runner_config(cfg: TeacherConfig) -> dict[str, Any]:
@@ -33,12 +41,24 @@ def runner_config(cfg: TeacherConfig) -> dict[str, Any]:
         "logger": "tensorboard",
         "check_for_nan": True,
         "algorithm": {"class_name": "PPO", **asdict(cfg.ppo)},
-        "actor": {"class_name": "MLPModel", "hidden_dims": list(cfg.actor_hidden), "activation": cfg.activation,
-                  "obs_normalization": cfg.obs_normalization,
-                  "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": cfg.init_noise_std, "std_type": "scalar",
-                                       **({"std_range": (1e-6, cfg.max_noise_std)} if cfg.max_noise_std is not None else {})}},
-        "critic": {"class_name": "MLPModel", "hidden_dims": list(cfg.critic_hidden), "activation": cfg.activation,
-                   "obs_normalization": cfg.obs_normalization},
+        "actor": {
+            "class_name": "MLPModel",
+            "hidden_dims": list(cfg.actor_hidden),
+            "activation": cfg.activation,
+            "obs_normalization": cfg.obs_normalization,
+            "distribution_cfg": {
+                "class_name": "GaussianDistribution",
+                "init_std": cfg.init_noise_std,
+                "std_type": "scalar",
+                **({"std_range": (1e-6, cfg.max_noise_std)} if cfg.max_noise_std is not None else {}),
+            },
+        },
+        "critic": {
+            "class_name": "MLPModel",
+            "hidden_dims": list(cfg.critic_hidden),
+            "activation": cfg.activation,
+            "obs_normalization": cfg.obs_normalization,
+        },
     }
 
 
@@ -46,16 +66,19 @@ def shape_signature(cfg: TeacherConfig, obs_dims: dict[str, int], num_actions: i
     """What a checkpoint must share with the run that resumes it. Only the groups the teacher reads count, so a
     sensor or student group added to the env later does not orphan trained teachers."""
     read = sorted({g for groups in OBS_GROUPS.values() for g in groups})
-    return {"obs_dims": {g: obs_dims[g] for g in read}, "num_actions": num_actions, "actor_hidden": list(cfg.actor_hidden),
-            "critic_hidden": list(cfg.critic_hidden), "activation": cfg.activation}
+    return {
+        "obs_dims": {g: obs_dims[g] for g in read},
+        "num_actions": num_actions,
+        "actor_hidden": list(cfg.actor_hidden),
+        "critic_hidden": list(cfg.critic_hidden),
+        "activation": cfg.activation,
+    }
 
 
 class TeacherRunner(OnPolicyRunner):
     """OnPolicyRunner that saves atomically with esparkour metadata and writes metrics.csv each iteration."""
 
     def __init__(self, env, cfg: TeacherConfig, run_dir: Path, config_snapshot: dict):
-        if cfg.max_noise_std is not None and cfg.max_noise_std <= 0:
-            raise UserError(f"teacher_training.max_noise_std={cfg.max_noise_std}: a ceiling on the action noise must be positive (or null: none)")
         self.teacher_cfg = cfg
         self.run_dir = Path(run_dir)
         self.run_dir.mkdir(parents=True, exist_ok=True)
@@ -65,11 +88,27 @@ class TeacherRunner(OnPolicyRunner):
         self.env_steps = 0
         self.wall_s = 0.0
         self.metrics_path = self.run_dir / "metrics.csv"
-        self.columns = ["iteration", "env_steps", "wall_s", "steps_per_s", "collect_s", "learn_s", "mean_reward",
-                        "mean_episode_length", "learning_rate", "action_std", "terrain_level", "fall", "goals_reached",
-                        *[f"{m}_{t}" for m in ("success", "level") for t in env.type_names],
-                        "loss_value", "loss_surrogate", "loss_entropy",
-                        *[f"reward_{k}" for k in env.env_cfg.rewards.scales()], "unstable_resets"]
+        self.columns = [
+            "iteration",
+            "env_steps",
+            "wall_s",
+            "steps_per_s",
+            "collect_s",
+            "learn_s",
+            "mean_reward",
+            "mean_episode_length",
+            "learning_rate",
+            "action_std",
+            "terrain_level",
+            "fall",
+            "goals_reached",
+            *[f"{m}_{t}" for m in ("success", "level") for t in env.type_names],
+            "loss_value",
+            "loss_surrogate",
+            "loss_entropy",
+            *[f"reward_{k}" for k in env.env_cfg.rewards.scales()],
+            "unstable_resets",
+        ]
         self.log = CsvLog(self.metrics_path, self.columns)
         super().__init__(env, runner_config(cfg), log_dir=str(self.run_dir), device="cpu")
         self._log = self.logger.log
@@ -78,8 +117,15 @@ class TeacherRunner(OnPolicyRunner):
     def save(self, path: str, infos: dict | None = None) -> None:
         payload = self.alg.save()
         payload["iter"] = self.current_learning_iteration
-        payload["infos"] = {"kind": KIND, **self.signature, "env_steps": self.env_steps, "wall_s": self.wall_s,
-                            "curriculum_level": self.env.curriculum.level.tolist(), "config": self.config_snapshot, **(infos or {})}
+        payload["infos"] = {
+            "kind": KIND,
+            **self.signature,
+            "env_steps": self.env_steps,
+            "wall_s": self.wall_s,
+            "curriculum_level": self.env.curriculum.level.tolist(),
+            "config": self.config_snapshot,
+            **(infos or {}),
+        }
         save_atomic(payload, path)
         save_atomic(payload, Path(path).with_name("latest.pt"))
 
@@ -98,7 +144,9 @@ class TeacherRunner(OnPolicyRunner):
         self.env_steps = int(payload["infos"].get("env_steps", 0))
         self.wall_s = float(payload["infos"].get("wall_s", 0.0))
         levels = payload["infos"].get("curriculum_level")
-        if levels is not None and len(levels) == self.env.num_envs and self.env.curriculum.active:  # robots keep their levels
+        if (
+            levels is not None and len(levels) == self.env.num_envs and self.env.curriculum.active
+        ):  # robots keep their levels
             self.env.curriculum.level[:] = levels
         self.log.copy_from(Path(path).parent / "metrics.csv", int(payload["iter"]))
 
@@ -113,22 +161,37 @@ class TeacherRunner(OnPolicyRunner):
             for k, v in info.items():
                 extras.setdefault(k, []).append(float(v))
         stats = self.env.drain_episode_stats()
-        row = {"iteration": kw["it"], "env_steps": self.env_steps, "wall_s": round(self.wall_s, 2),
-               "steps_per_s": round(size / max(seconds, 1e-9), 1), "collect_s": round(kw["collect_time"], 3),
-               "learn_s": round(kw["learn_time"], 3),
-               "mean_reward": round(float(np.mean(lg.rewbuffer)), 4) if lg.rewbuffer else "",
-               "mean_episode_length": round(float(np.mean(lg.lenbuffer)), 1) if lg.lenbuffer else "",
-               "learning_rate": kw["learning_rate"], "action_std": round(float(kw["action_std"].detach().mean()), 4),
-               **{f"loss_{k}": round(float(v), 5) for k, v in kw["loss_dict"].items()},
-               **{k.replace("Episode/", "").replace("Episode_Reward/", "reward_").replace("/", "_").lower(): round(float(np.mean(v)), 4)
-                  for k, v in sorted(extras.items()) if not k.startswith("Success/")},
-               **{f"success_{t}": round(s["success"], 3) for t, s in stats.items() if s["episodes"]},
-               **{f"level_{t}": round(s["level"], 2) for t, s in stats.items()}}
+        row = {
+            "iteration": kw["it"],
+            "env_steps": self.env_steps,
+            "wall_s": round(self.wall_s, 2),
+            "steps_per_s": round(size / max(seconds, 1e-9), 1),
+            "collect_s": round(kw["collect_time"], 3),
+            "learn_s": round(kw["learn_time"], 3),
+            "mean_reward": round(float(np.mean(lg.rewbuffer)), 4) if lg.rewbuffer else "",
+            "mean_episode_length": round(float(np.mean(lg.lenbuffer)), 1) if lg.lenbuffer else "",
+            "learning_rate": kw["learning_rate"],
+            "action_std": round(float(kw["action_std"].detach().mean()), 4),
+            **{f"loss_{k}": round(float(v), 5) for k, v in kw["loss_dict"].items()},
+            **{
+                k.replace("Episode/", "").replace("Episode_Reward/", "reward_").replace("/", "_").lower(): round(
+                    float(np.mean(v)), 4
+                )
+                for k, v in sorted(extras.items())
+                if not k.startswith("Success/")
+            },
+            **{f"success_{t}": round(s["success"], 3) for t, s in stats.items() if s["episodes"]},
+            **{f"level_{t}": round(s["level"], 2) for t, s in stats.items()},
+        }
         self.log.append([row])
         per_type = " ".join(f"{t}={row.get('success_' + t, float('nan')):.2f}@{row['level_' + t]:.1f}" for t in stats)
-        print(f"[train-teacher] it {row['iteration']:>5}  steps {self.env_steps:>10}  {row['steps_per_s']:>7.0f} steps/s  "
-              f"reward {row['mean_reward'] if row['mean_reward'] != '' else float('nan'):>7.3f}  "
-              f"level {row.get('terrain_level', float('nan')):.2f}  success@level {per_type}", flush=True)
+        print(
+            f"[train-teacher] it {row['iteration']:>5}  steps {self.env_steps:>10}  {row['steps_per_s']:>7.0f} steps/s "
+            " "
+            f"reward {row['mean_reward'] if row['mean_reward'] != '' else float('nan'):>7.3f}  "
+            f"level {row.get('terrain_level', float('nan')):.2f}  success@level {per_type}",
+            flush=True,
+        )
         with contextlib.redirect_stdout(io.StringIO()):  # keep rsl-rl's tensorboard scalars, not its console block
             self._log(**kw)
 
@@ -141,13 +204,29 @@ def load_teacher_policy(path: str | Path, obs_dims: dict[str, int], num_actions:
     """Deterministic actor of a teacher checkpoint, rebuilt without a runner; checks it fits the env."""
     payload = load_teacher_checkpoint(path)
     infos = payload["infos"]
-    check_match(path, {"obs_dims": {"policy": infos["obs_dims"]["policy"]}, "num_actions": infos["num_actions"]},
-                {"obs_dims": {"policy": obs_dims["policy"]}, "num_actions": num_actions})
+    check_match(
+        path,
+        {"obs_dims": {"policy": infos["obs_dims"]["policy"]}, "num_actions": infos["num_actions"]},
+        {"obs_dims": {"policy": obs_dims["policy"]}, "num_actions": num_actions},
+    )
     normalised = any(k.startswith("obs_normalizer") for k in payload["actor_state_dict"])
     dummy = TensorDict({"policy": torch.zeros(1, obs_dims["policy"])}, batch_size=[1])
-    actor = MLPModel(dummy, {"actor": ["policy"]}, "actor", num_actions, hidden_dims=list(infos["actor_hidden"]),
-                     activation=infos["activation"], obs_normalization=normalised,
-                     distribution_cfg={"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"})
+    actor = MLPModel(
+        dummy,
+        {"actor": ["policy"]},
+        "actor",
+        num_actions,
+        hidden_dims=list(infos["actor_hidden"]),
+        activation=infos["activation"],
+        obs_normalization=normalised,
+        distribution_cfg={"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"},
+    )
     load_weights(actor, payload["actor_state_dict"], path, "actor")
     actor.eval()
     return actor, infos
+
+
+def policy_actions(actor: nn.Module, policy_obs: torch.Tensor) -> torch.Tensor:
+    """A teacher actor's actions on a bare ``policy`` observation (B, 53 + K), not the env's: a student's estimates
+    (``evaluate.student_actor=teacher``)."""
+    return actor(TensorDict({"policy": policy_obs}, batch_size=[len(policy_obs)]))

@@ -3,14 +3,13 @@
 Why: in DAgger the encoder learns only from a sliding window of recent frames, and its estimates stayed weak.
 For the student shipped in session 7, driving level-3 gap tracks, the scandots in view correlated 0.3-0.6 with
 the truth, with a bias of +0.07 to +0.12 m, and their MSE was 2-4 times a constant guess's
-(``python -m esparkour.reports.scan_rows``). Every scandot under the feet comes from those estimates through the
+(``python -m esparkour.diagnostics.scan_rows``). Every scandot under the feet comes from those estimates through the
 scan memory. So first the teacher drives and ``frames`` camera frames are kept, with the true scandots in view.
 Then the encoder, followed by a linear probe from its ``feature_dim`` features to those scandots, is fitted to
 them for ``epochs`` passes. The probe is dropped after that, and the GRU and head learn to read the features in
 warm-up. The last ``holdout`` share of frames, the latest in time, is held out, and the fit is reported on it
-as R^2 = 1 - MSE / variance over all scandots in view: what a single frame tells. The targets are capped at
-``student.scan_ceiling``, as in DAgger: the camera never sees a gap's floor, and deeper readings held 84 % of the
-targets' variance (``reports.encoder_fit`` compares encoders on this fit).
+as R^2 = 1 - MSE / variance over all scandots in view: what a single frame tells (``diagnostics.encoder_fit`` compares
+encoders on this fit).
 
 Why ``mirror`` (``distill.pretrain_mirror``): the fit is short of data. Over 10 passes of 28800 frames the held-out R^2
 stopped at 0.49 while the training error kept falling (0.0146 to 0.0103, held out 0.0204 to 0.0194; session 13). The
@@ -32,32 +31,33 @@ import numpy as np
 import torch
 from torch import nn
 
+from esparkour.algorithms.config import RAISED_HEIGHT, check_raised_weight
 from esparkour.algorithms.frame_store import FrameStore
-from esparkour.algorithms.raised_weight import RAISED_HEIGHT, check_raised_weight, raised_weighted_mse
-from esparkour.algorithms.type_balance import TypeBalance, weighted_mean
+from esparkour.algorithms.raised_weight import raised_weighted_mse
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.encoders import INPUT_SHAPE
-from esparkour.policies.student import Student, stack_frames
+from esparkour.policies.student import Student
 from esparkour.recording.progress import Progress
 from esparkour.snn.calibration import calibrate_firing
 
 PRETRAIN_HOLDOUT = 0.1  # the share of collected frames, the latest, that the fit is reported on
 
 
-def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, frames: int,
-                   stack: int = 1, log=print) -> tuple[dict[str, FrameStore | torch.Tensor], int]:
+def collect_frames(
+    env, teacher: nn.Module, group: str, in_view: np.ndarray, frames: int, log=print
+) -> tuple[dict[str, FrameStore | torch.Tensor], int]:
     """Roll the teacher out until ``frames`` camera frames of group ``group`` have arrived (all robots together):
-    the encoder's inputs (a ``FrameStore``: bits for time-bin event maps, else float16; each frame followed by the
-    robot's ``stack - 1`` before it, zeros before its episode's first, as ``Student.stack`` makes them:
-    ``stack_frames``), the true scandots in view at each (float32) and its robot's terrain type (``track_types``), in
-    time order; and the env steps that took.
+    the encoder's inputs (a ``FrameStore``: bits for time-bin event maps, else float16), the true scandots in view at
+    each (float32) and its robot's terrain type (``track_types``), in time order; and the env steps that took.
     ``log`` gets a progress line at each tenth of the frames."""
     obs = env.get_observations()
     view = torch.from_numpy(in_view)
     size = obs[group].shape[1]
-    data = {"frame": FrameStore(frames, size * stack, env.sensors.cfg.binary(group)),  # 64000 time-binned event frames: 323 MB
-            "target": torch.empty(frames, int(view.sum())), "type": torch.empty(frames, dtype=torch.long)}
-    past = torch.zeros(env.num_envs, size * (stack - 1))
+    data = {
+        "frame": FrameStore(frames, size, env.sensors.cfg.binary(group)),  # 64000 time-binned event frames: 323 MB
+        "target": torch.empty(frames, int(view.sum())),
+        "type": torch.empty(frames, dtype=torch.long),
+    }
     fresh, held, steps = True, 0, 0
     progress = Progress("[distill] pretrain: frames", frames, log)
     clip = env.robot_cfg.action_clip
@@ -65,16 +65,14 @@ def collect_frames(env, teacher: nn.Module, group: str, in_view: np.ndarray, fra
         while True:
             if fresh:
                 take = min(env.num_envs, frames - held)
-                stacked, past = stack_frames(obs[group], past)
-                data["frame"][held:held + take] = stacked[:take]
-                data["target"][held:held + take] = obs["policy"][:take, PROPRIO_DIM:][:, view]
-                data["type"][held:held + take] = torch.from_numpy(env.track_types()[:take])
+                data["frame"][held : held + take] = obs[group][:take]
+                data["target"][held : held + take] = obs["policy"][:take, PROPRIO_DIM:][:, view]
+                data["type"][held : held + take] = torch.from_numpy(env.track_types()[:take])
                 held += take
                 progress.update(held)
                 if held >= frames:
                     break
-            obs, _, dones, _ = env.step(teacher(obs).clamp(-clip, clip))
-            past[dones] = 0.0
+            obs = env.step(teacher(obs).clamp(-clip, clip))[0]
             fresh, steps = env.sensors.new_frame, steps + env.num_envs
     return data, steps
 
@@ -104,36 +102,39 @@ def encoder_features(student: Student, frames: torch.Tensor) -> torch.Tensor:
     return student.encoder(student.code_frames(frames.float())).mean(0)
 
 
-def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor], epochs: int, batch: int, learning_rate: float,
-                     holdout: float, firing_rate: float, generator: torch.Generator, log=print,
-                     mirror: torch.Tensor | None = None, cosine: bool = False, type_names: Sequence[str] = (),
-                     balance_cap: float = 0.0, raised_weight: float = 1.0, raised_height: float = RAISED_HEIGHT,
-                     raised_on_estimate: bool = False) -> dict[str, float]:
+def pretrain_encoder(
+    student: Student,
+    data: dict[str, FrameStore | torch.Tensor],
+    epochs: int,
+    batch: int,
+    learning_rate: float,
+    holdout: float,
+    firing_rate: float,
+    generator: torch.Generator,
+    log=print,
+    mirror: torch.Tensor | None = None,
+    type_names: Sequence[str] = (),
+    raised_weight: float = 1.0,
+    raised_height: float = RAISED_HEIGHT,
+) -> dict[str, float]:
     """Fit ``student.encoder`` and a linear probe to ``data`` (``collect_frames``); returns the held-out fit. A spiking
     encoder is first scaled to fire at ``firing_rate`` on the first ``batch`` frames (``snn.calibration``; 0: not).
     With ``mirror`` (``mirror_permutation`` of the targets' scandots) half of each batch is flipped left to right.
-    With ``cosine`` the learning rate falls from ``learning_rate`` to 0 along a cosine over all the passes' steps.
-    Where ``data`` holds each frame's terrain type, of ``type_names``, the held-out fit is also reported per type, and a
-    ``balance_cap`` > 0 weighs each frame's error by its type (``type_balance``, statistics of the training frames). A
-    ``raised_weight`` other than 1 weighs, within each frame, its scandots of raised ground so (``raised_weight``; with
-    ``raised_on_estimate`` also those the probe reads raised)."""
+    Where ``data`` holds each frame's terrain type, of ``type_names``, the held-out fit is also reported per type. A
+    ``raised_weight`` other than 1 weighs, within each frame, its scandots of raised ground so (``raised_weight``)."""
     check_raised_weight(raised_weight, raised_height)
-    data = {**data, "target": student.cap_scandots(data["target"])}  # what it is asked to estimate
     n = len(data["frame"])
     n_test = held_out_frames(n, holdout)
     train, test = slice(0, n - n_test), slice(n - n_test, n)
-    if (balance_cap > 0 or type_names) and ("type" not in data or not type_names):
-        raise ValueError("a type-balanced or per-type fit needs each frame's terrain type (collect_frames' 'type') and the types' names")
-    balance = TypeBalance(len(type_names), data["target"].shape[1], balance_cap)
-    type_weights = None  # fixed by the training frames, so computed once
-    if balance.enabled:
-        balance.update(data["target"][train], data["type"][train])
-        type_weights = balance.type_weights()
-        log("[distill] pretrain: type weights " + " ".join(f"{k} {w:.2f}" for k, w in zip(type_names, type_weights.tolist())))
+    if type_names and "type" not in data:
+        raise ValueError("a per-type fit needs each frame's terrain type (collect_frames' 'type')")
     rates: list[float] = []
     if student.cfg.spiking and firing_rate > 0:
         rates = calibrate_firing(student.encoder.net, student.code_frames(data["frame"][:batch]), firing_rate)
-        log(f"[distill] pretrain: encoder scaled to fire at {firing_rate:g}: rates " + " ".join(f"{r:.3f}" for r in rates))
+        log(
+            f"[distill] pretrain: encoder scaled to fire at {firing_rate:g}: rates "
+            + " ".join(f"{r:.3f}" for r in rates)
+        )
     target_mean = data["target"][train].mean(0)
     probe = nn.Linear(student.cfg.feature_dim, data["target"].shape[1])
     nn.init.zeros_(probe.weight)
@@ -142,7 +143,6 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
     params = list(student.encoder.parameters()) + list(probe.parameters())
     optimizer = torch.optim.Adam(params, lr=learning_rate)
     steps = (n - n_test) // batch
-    schedule = torch.optim.lr_scheduler.CosineAnnealingLR(optimizer, epochs * steps) if cosine else None
     started = time.perf_counter()
     result: dict[str, float] = {}
     for epoch in range(epochs):
@@ -151,40 +151,59 @@ def pretrain_encoder(student: Student, data: dict[str, FrameStore | torch.Tensor
         train_loss = 0.0
         progress = Progress(f"[distill] pretrain epoch {epoch + 1}/{epochs}: step", steps, log)
         for s in range(steps):
-            index = order[s * batch:(s + 1) * batch]
+            index = order[s * batch : (s + 1) * batch]
             frames, target = data["frame"][index], data["target"][index]
             if mirror is not None:
                 flip = torch.rand(len(index), generator=generator) < 0.5
                 frames = torch.where(flip[:, None], mirror_frames(frames), frames)
                 target = torch.where(flip[:, None], target[:, mirror], target)
-            weights = type_weights[data["type"][index]] if type_weights is not None else None
             estimate = probe(encoder_features(student, frames))
-            squared = (estimate - target) ** 2
-            loss = weighted_mean(raised_weighted_mse(squared, target, raised_weight, raised_height,
-                                                     estimate if raised_on_estimate else None), weights)
+            loss = raised_weighted_mse((estimate - target) ** 2, target, raised_weight, raised_height).mean()
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
             nn.utils.clip_grad_norm_(params, 1.0)
             optimizer.step()
-            if schedule is not None:
-                schedule.step()
             train_loss += loss.item() / steps
             progress.update(s + 1, f"train mse so far {train_loss * steps / (s + 1):.4f}")
-        result = {"epoch": epoch, "train_mse": train_loss, **held_out_fit(student, probe, data, test, batch, type_names)}
-        log(f"[distill] pretrain epoch {epoch + 1}/{epochs}  train mse {train_loss:.4f}  held-out mse {result['held_out_mse']:.4f}"
+        result = {
+            "epoch": epoch,
+            "train_mse": train_loss,
+            **held_out_fit(student, probe, data, test, batch, type_names),
+        }
+        log(
+            f"[distill] pretrain epoch {epoch + 1}/{epochs}  train mse {train_loss:.4f}  held-out mse "
+            f"{result['held_out_mse']:.4f}"
             f" (variance {result['held_out_variance']:.4f}, R^2 {result['held_out_r2']:.3f}"
             + "".join(f", {k} {result[f'held_out_{k}_r2']:.3f}" for k in type_names if f"held_out_{k}_r2" in result)
-            + f")  {time.perf_counter() - started:.0f} s")
-    return {**result, "final_learning_rate": optimizer.param_groups[0]["lr"], "calibrated_rates": rates, "frames": n, "held_out_frames": n_test, "seconds": round(time.perf_counter() - started, 1)}
+            + f")  {time.perf_counter() - started:.0f} s"
+        )
+    return {
+        **result,
+        "calibrated_rates": rates,
+        "frames": n,
+        "held_out_frames": n_test,
+        "seconds": round(time.perf_counter() - started, 1),
+    }
 
 
-def held_out_fit(student: Student, probe: nn.Linear, data: dict[str, FrameStore | torch.Tensor], test: slice, batch: int,
-                  type_names: Sequence[str] = ()) -> dict[str, float]:
+def held_out_fit(
+    student: Student,
+    probe: nn.Linear,
+    data: dict[str, FrameStore | torch.Tensor],
+    test: slice,
+    batch: int,
+    type_names: Sequence[str] = (),
+) -> dict[str, float]:
     """MSE, variance and R^2 over the held-out frames, and per terrain type (``held_out_<type>_r2``...) where named."""
     student.encoder.eval()
     target = data["target"][test]
     with torch.no_grad():
-        estimate = torch.cat([probe(encoder_features(student, data["frame"][i:min(i + batch, test.stop)])) for i in range(test.start, test.stop, batch)])
+        estimate = torch.cat(
+            [
+                probe(encoder_features(student, data["frame"][i : min(i + batch, test.stop)]))
+                for i in range(test.start, test.stop, batch)
+            ]
+        )
     fit = _fit(estimate, target, "held_out")
     types = data["type"][test] if type_names else None
     for t, name in enumerate(type_names):
@@ -197,5 +216,8 @@ def held_out_fit(student: Student, probe: nn.Linear, data: dict[str, FrameStore 
 def _fit(estimate: torch.Tensor, target: torch.Tensor, prefix: str) -> dict[str, float]:
     mse = float(torch.mean((estimate - target) ** 2))
     variance = float(target.var(0, unbiased=False).mean())
-    return {f"{prefix}_mse": mse, f"{prefix}_variance": variance, f"{prefix}_r2": 1.0 - mse / variance if variance > 0 else math.nan}
-
+    return {
+        f"{prefix}_mse": mse,
+        f"{prefix}_variance": variance,
+        f"{prefix}_r2": 1.0 - mse / variance if variance > 0 else math.nan,
+    }

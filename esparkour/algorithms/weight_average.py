@@ -20,15 +20,19 @@ from pathlib import Path
 
 import torch
 
-from esparkour.algorithms.checkpoint import load_checkpoint, save_atomic
 from esparkour.errors import UserError
+from esparkour.policies.checkpoint import load_checkpoint, save_atomic
 
 USAGE = "usage: esparkour average OUT.pt CHECKPOINT CHECKPOINT [...]   (checkpoints of one run, e.g. RUN/model_1*.pt)"
 
 
 def averaged_parts(payload: dict) -> list[str]:
     """The weight dictionaries of a checkpoint that averaging touches."""
-    return [k for k, v in payload.items() if k.endswith("_state_dict") and k != "optimizer_state_dict" and isinstance(v, dict)]
+    return [
+        k
+        for k, v in payload.items()
+        if k.endswith("_state_dict") and k != "optimizer_state_dict" and isinstance(v, dict)
+    ]
 
 
 def average_checkpoints(paths: list[Path]) -> dict:
@@ -45,12 +49,21 @@ def average_checkpoints(paths: list[Path]) -> dict:
     for path, payload in zip(paths[1:], payloads[1:]):
         for part in parts:
             mine, theirs = payload.get(part), reference[part]
-            if not isinstance(mine, dict) or mine.keys() != theirs.keys() or any(mine[k].shape != theirs[k].shape for k in theirs):
-                raise UserError(f"checkpoint {path}: its {part} differs from {paths[0]}'s in names or shapes; average checkpoints of one run")
+            if (
+                not isinstance(mine, dict)
+                or mine.keys() != theirs.keys()
+                or any(mine[k].shape != theirs[k].shape for k in theirs)
+            ):
+                raise UserError(
+                    f"checkpoint {path}: its {part} differs from {paths[0]}'s in names or shapes; average checkpoints "
+                    "of one run"
+                )
     averaged = dict(last)
     for part in parts:
-        averaged[part] = {k: torch.stack([p[part][k].float() for p in payloads]).mean(0).to(v.dtype) if v.is_floating_point() else v
-                          for k, v in last[part].items()}
+        averaged[part] = {
+            k: torch.stack([p[part][k].float() for p in payloads]).mean(0).to(v.dtype) if v.is_floating_point() else v
+            for k, v in last[part].items()
+        }
     averaged["infos"] = {**last["infos"], "averaged_from": [str(p) for p in paths]}
     return averaged
 
@@ -70,5 +83,8 @@ def average(args: list[str]) -> int:
         print(f"esparkour average: error: {err}", file=sys.stderr)
         return 2
     save_atomic(payload, out)
-    print(f"esparkour average: {len(paths)} {payload['infos']['kind']} checkpoints, the last at iteration {int(payload['iter'])} -> {out}")
+    print(
+        f"esparkour average: {len(paths)} {payload['infos']['kind']} checkpoints, the last at iteration "
+        f"{int(payload['iter'])} -> {out}"
+    )
     return 0

@@ -2,32 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 
-
-@dataclass
-class CurriculumConfig:
-    """DESIGN section 3: start at U{0..5}; promote past 0.8, demote below 0.4 of the expected distance."""
-
-    enabled: bool = True
-    max_init_level: int = 5
-    # lowest level drawn at the start and by ``resample``: a fine-tune can spend its robots on the hard levels
-    min_init_level: int = 0
-    promote_fraction: float = 0.8
-    demote_fraction: float = 0.4
-    fixed_level: int = -1  # >= 0 pins every robot to that level (evaluation); disables the curriculum
-    # share of episode ends that send the robot to a random level at or below its new one: rehearsal, so a
-    # policy that climbed past a level keeps solving it (the teacher at 4940 cleared 66 % of level-6 hurdles
-    # and 6 % of level-3 ones, whose robots had all moved on)
-    rehearsal_fraction: float = 0.0
-    # with the curriculum off (and no fixed level): every episode end draws the robot a new level in min_init_level..max_init_level
-    # and a new column of its terrain type, so that a few robots see many tracks. Distillation's 32 robots otherwise
-    # drove the same 32 tracks all run long, and an event encoder fitted their frames to R^2 0.72 but the
-    # later frames of those same robots only to 0.41 (``reports.encoder_fit``)
-    resample: bool = False
+from esparkour.envs.config import CurriculumConfig
 
 
 def spread_over_types(num_envs: int, column_types: np.ndarray) -> np.ndarray:
@@ -49,15 +28,21 @@ class TerrainCurriculum:
     """Levels and columns of every environment; the distance bar is cmd * episode time, capped by the course.
     ``column_types`` names each terrain column's type."""
 
-    def __init__(self, cfg: CurriculumConfig, num_envs: int, num_levels: int, column_types: Sequence[str], rng: np.random.Generator):
+    def __init__(
+        self,
+        cfg: CurriculumConfig,
+        num_envs: int,
+        num_levels: int,
+        column_types: Sequence[str],
+        rng: np.random.Generator,
+    ):
         self.cfg, self.num_levels, self.num_cols, self.rng = cfg, num_levels, len(column_types), rng
         types = np.asarray(column_types)
-        # for each column, the columns of its type (``resample``), padded with the first: (num_cols, most columns of a type)
+        # for each column, the columns of its type (``resample``), padded with the first: (num_cols, most columns of a
+        # type)
         same = [np.flatnonzero(types == t) for t in types]
         self._same_type = np.array([np.resize(c, max(map(len, same))) for c in same])
         self._same_type_count = np.array([len(c) for c in same])
-        if not 0.0 <= cfg.rehearsal_fraction <= 1.0:
-            raise ValueError(f"env.curriculum.rehearsal_fraction={cfg.rehearsal_fraction}: choose a share in [0, 1]")
         if not 0 <= cfg.min_init_level <= min(cfg.max_init_level, num_levels - 1):
             raise ValueError(
                 f"env.curriculum.min_init_level={cfg.min_init_level}: choose a level in 0..max_init_level "

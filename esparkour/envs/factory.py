@@ -1,8 +1,8 @@
-"""Build a ParkourEnv from a composed experiment config."""
+"""Build a ParkourEnv from a composed experiment config, and the world evaluation pins it to."""
 
 from __future__ import annotations
 
-from omegaconf import DictConfig, OmegaConf
+from omegaconf import DictConfig, OmegaConf, open_dict
 
 from esparkour.envs.parkour_env import ParkourEnv
 from esparkour.errors import UserError
@@ -32,3 +32,19 @@ def make_env(cfg: DictConfig, num_envs: int | None = None) -> ParkourEnv:
         )
     except ValueError as err:
         raise UserError(str(err)) from err
+
+
+def evaluation_config(cfg: DictConfig) -> DictConfig:
+    """The stage config with the world pinned for evaluation: fixed level, speed and nominal physics, and
+    ``evaluate.tracks`` tracks of each type (the robots of a type are spread evenly over them)."""
+    ev = OmegaConf.to_object(cfg.evaluate)  # checks its keys (``EvaluateConfig``)
+    cfg = cfg.copy()
+    with open_dict(cfg):
+        cfg.terrain.seed = ev.terrain_seed
+        cfg.terrain.columns_per_type = ev.tracks
+        cfg.env.curriculum.fixed_level = ev.level
+        cfg.env.commands.fixed_speed = ev.speed
+        cfg.env.randomization.push_interval_s = 0.0
+        cfg.sim.exact_motor_energy = True  # energy per substep, for the motor-energy tables
+        cfg.env.termination.stall_s = 0.0  # a robot may stand: it just does not succeed
+    return cfg

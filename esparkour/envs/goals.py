@@ -2,24 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import List, Optional
-
 import numpy as np
 
-
-@dataclass
-class CommandConfig:
-    """DESIGN section 4: cmd vx ~ U[0, 1.5], zeroed below 0.2; goal reached within 0.2 m."""
-
-    speed_range: List[float] = field(default_factory=lambda: [0.0, 1.5])
-    zero_below: float = 0.2
-    fixed_speed: Optional[float] = None  # evaluation uses one speed for every robot
-    goal_radius: float = 0.2
-    # A goal also counts once the robot is past it along the track (tracks run along +x). Without
-    # this a robot that misses a goal by more than goal_radius must turn back to it, and a vision
-    # student, which cannot see goals, never recovers: the yaw label points behind it.
-    pass_goal_line: bool = True
+from esparkour.envs.config import CommandConfig
 
 
 class GoalTracker:
@@ -52,8 +37,8 @@ class GoalTracker:
         return self._goal(0)
 
     def update(self, base_xy: np.ndarray) -> np.ndarray:
-        """Advance robots within the goal radius (or past the goal's line) to their next goal and cache the vectors to the
-        current and next goal, which the yaw targets and the goal direction read; returns who advanced."""
+        """Advance robots within the goal radius (or past the goal's line) to their next goal and cache the vectors to
+        the current and next goal, which the yaw targets and the goal direction read; returns who advanced."""
         to_goal = self._goal(0)[:, :2] - base_xy
         reached = np.einsum("ni,ni->n", to_goal, to_goal) < self.cfg.goal_radius**2
         if self.cfg.pass_goal_line:

@@ -1,31 +1,16 @@
-"""Observation terms: proprioception (53), scandots (132), the critic's privileged state (DESIGN section 4) and the heading."""
+"""Observation terms: proprioception (53), scandots (132), the critic's privileged state (DESIGN section 4) and the
+heading."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import List
-
 import numpy as np
 
+from esparkour.envs.config import ObservationConfig
 from esparkour.envs.rotations import wrap_angle
-from esparkour.envs.state import RobotState
+from esparkour.world.state import RobotState
 from esparkour.world.terrain import HeightMap
 
 PROPRIO_DIM = 53
-
-
-@dataclass
-class ObservationConfig:
-    ang_vel_scale: float = 0.25
-    dof_vel_scale: float = 0.05
-    lin_vel_scale: float = 2.0
-    scandot_x: List[float] = field(default_factory=lambda: [-0.45, 1.2, 12])  # start, stop, count (m, yaw-aligned)
-    scandot_y: List[float] = field(default_factory=lambda: [-0.75, 0.75, 11])
-    scandot_offset: float = 0.3  # value = clip(z_base - offset - h, -1, ceiling)
-    # the deepest a scandot reads (m below the nominal ground), for the teacher too: an experiment on how far a
-    # policy relies on pit depths, which the camera never sees (a student's own cap is ``student.scan_ceiling``)
-    scandot_ceiling: float = 1.0
-    clip: float = 100.0
 
 
 def scandot_pattern(cfg: ObservationConfig) -> np.ndarray:
@@ -35,17 +20,31 @@ def scandot_pattern(cfg: ObservationConfig) -> np.ndarray:
     return np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
 
 
-def scandots(cfg: ObservationConfig, pattern: np.ndarray, heightmap: HeightMap, state: RobotState,
-             xy_offset: np.ndarray | None = None) -> np.ndarray:
-    """(N, K) scandot values; ``xy_offset`` (N, 2) reads each robot's grid that far away in the world (``ScanNoise``)."""
+def scandots(
+    cfg: ObservationConfig,
+    pattern: np.ndarray,
+    heightmap: HeightMap,
+    state: RobotState,
+    xy_offset: np.ndarray | None = None,
+) -> np.ndarray:
+    """(N, K) scandot values; ``xy_offset`` (N, 2) reads each robot's grid that far away in the world
+    (``ScanNoise``)."""
     xy = state.base_pos[:, :2] if xy_offset is None else state.base_pos[:, :2] + xy_offset
     h = heightmap.height_around(xy, state.yaw, pattern)
     return np.clip(state.base_pos[:, 2:3] - cfg.scandot_offset - h, -1.0, cfg.scandot_ceiling)
 
 
-def proprioception(cfg: ObservationConfig, state: RobotState, target_yaw: np.ndarray, next_yaw: np.ndarray,
-                   speed: np.ndarray, flat_terrain: np.ndarray, default_pose: np.ndarray, last_actions: np.ndarray,
-                   out: np.ndarray) -> np.ndarray:
+def proprioception(
+    cfg: ObservationConfig,
+    state: RobotState,
+    target_yaw: np.ndarray,
+    next_yaw: np.ndarray,
+    speed: np.ndarray,
+    flat_terrain: np.ndarray,
+    default_pose: np.ndarray,
+    last_actions: np.ndarray,
+    out: np.ndarray,
+) -> np.ndarray:
     """Fill ``out`` (N, 53), zeros where Extreme Parkour keeps constant zeros, slice by slice."""
     out[:, 0:3] = state.ang_vel_body * cfg.ang_vel_scale
     out[:, 3] = state.roll
@@ -70,8 +69,14 @@ def heading(state: RobotState) -> np.ndarray:
 PRIVILEGED_DIM = 17
 
 
-def privileged(cfg: ObservationConfig, state: RobotState, friction: np.ndarray, added_mass: np.ndarray,
-               motor_strength: np.ndarray, out: np.ndarray) -> np.ndarray:
+def privileged(
+    cfg: ObservationConfig,
+    state: RobotState,
+    friction: np.ndarray,
+    added_mass: np.ndarray,
+    motor_strength: np.ndarray,
+    out: np.ndarray,
+) -> np.ndarray:
     """Fill ``out`` (N, 17): base velocity and the randomised physics the critic may see."""
     out[:, 0:3] = state.lin_vel_body * cfg.lin_vel_scale
     out[:, 3] = friction

@@ -9,17 +9,10 @@ the teacher never sees it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-from esparkour.envs.state import RobotState
-
-
-@dataclass
-class OdometryConfig:
-    scale_noise: float = 0.05  # sigma of the per-episode relative scale error of each axis
-    noise: float = 0.05  # sigma of each reading's white noise, m/s
+from esparkour.envs.config import OdometryConfig
+from esparkour.world.state import RobotState
 
 
 class Odometry:

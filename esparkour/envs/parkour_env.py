@@ -6,8 +6,6 @@ Data flows one way each step: physics -> RobotState -> goals -> rewards / termin
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-
 import mujoco
 import numpy as np
 import torch
@@ -15,56 +13,42 @@ from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
 from esparkour.envs import observations as obs_terms
-from esparkour.envs.odometry import Odometry, OdometryConfig
-from esparkour.envs.curriculum import CurriculumConfig, TerrainCurriculum
-from esparkour.envs.goals import CommandConfig, GoalTracker
-from esparkour.envs.randomization import DomainRandomizer, RandomizationConfig
-from esparkour.envs.rewards import RewardConfig, StepData, compute_rewards
-from esparkour.envs.scan_noise import ScanNoise, ScanNoiseConfig
+from esparkour.envs.config import (
+    EnvConfig,
+)
+from esparkour.envs.curriculum import TerrainCurriculum
+from esparkour.envs.goals import GoalTracker
+from esparkour.envs.odometry import Odometry
+from esparkour.envs.randomization import DomainRandomizer
+from esparkour.envs.rewards import StepData, compute_rewards
 from esparkour.envs.rotations import yaw_quat
-from esparkour.envs.state import RobotState
-from esparkour.sensors.lighting import LightingConfig
-from esparkour.sensors.suite import SensorConfig, SensorSuite
-from esparkour.world.physics import BatchedPhysics, SimConfig
-from esparkour.world.robot import JOINTS, LEGS, RobotConfig
+from esparkour.envs.scan_noise import ScanNoise
+from esparkour.sensors.config import LightingConfig, SensorConfig
+from esparkour.sensors.suite import SensorSuite
+from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
+from esparkour.world.physics import BatchedPhysics
+from esparkour.world.robot import JOINTS, LEGS, default_pose
 from esparkour.world.scene import build_scene
-from esparkour.world.terrain import TerrainConfig, TerrainLayout, generate_terrain
-
-
-@dataclass
-class TerminationConfig:
-    max_roll_pitch: float = 1.5  # rad
-    min_base_height: float = -0.25  # m, relative to the track surface (z = 0)
-    trunk_contact: bool = True  # end the episode when the trunk hits the ground or an obstacle
-    # A robot commanded to move that covers less than stall_distance in stall_s seconds is stopped
-    # (a failure, like a fall). Without it our teacher learned to stand before obstacles, where
-    # facing the goal keeps paying the yaw reward. 0 disables it (evaluate does).
-    stall_s: float = 4.0
-    stall_distance: float = 0.3
-
-
-@dataclass
-class EnvConfig:
-    """Everything about the task that is not the robot, the terrain or the physics timing."""
-
-    commands: CommandConfig = field(default_factory=CommandConfig)
-    rewards: RewardConfig = field(default_factory=RewardConfig)
-    curriculum: CurriculumConfig = field(default_factory=CurriculumConfig)
-    randomization: RandomizationConfig = field(default_factory=RandomizationConfig)
-    observations: obs_terms.ObservationConfig = field(default_factory=obs_terms.ObservationConfig)
-    termination: TerminationConfig = field(default_factory=TerminationConfig)
-    odometry: OdometryConfig = field(default_factory=OdometryConfig)
-    scan_noise: ScanNoiseConfig = field(default_factory=ScanNoiseConfig)  # the teacher actor's scandots, degraded
-    spawn_xy_noise: float = 0.2  # m
-    spawn_yaw_noise: float = 0.3  # rad
+from esparkour.world.state import RobotState
+from esparkour.world.terrain import TerrainLayout, generate_terrain
 
 
 class ParkourEnv(VecEnv):
     """rsl-rl VecEnv over ``mujoco.batch``; observation groups ``policy`` (teacher) and ``critic``."""
 
-    def __init__(self, num_envs: int, env: EnvConfig, robot: RobotConfig, terrain: TerrainConfig, sim: SimConfig,
-                 seed: int = 0, device: str = "cpu", layout: TerrainLayout | None = None,
-                 sensors: SensorConfig | None = None, lighting: LightingConfig | None = None):
+    def __init__(
+        self,
+        num_envs: int,
+        env: EnvConfig,
+        robot: RobotConfig,
+        terrain: TerrainConfig,
+        sim: SimConfig,
+        seed: int = 0,
+        device: str = "cpu",
+        layout: TerrainLayout | None = None,
+        sensors: SensorConfig | None = None,
+        lighting: LightingConfig | None = None,
+    ):
         if num_envs < 1:
             raise ValueError(f"num_envs must be at least 1, got {num_envs}")
         self.cfg = {"env": env, "robot": robot, "terrain": terrain, "sim": sim}
@@ -84,17 +68,25 @@ class ParkourEnv(VecEnv):
         self.xquat = self.physics.batch.bind("xquat")
         self._index_model()
 
-        self.default_pose = robot.default_pose()
+        self.default_pose = default_pose(robot)
         self.action_scale = robot.action_scale
         self.goals = GoalTracker(env.commands, num_envs, self.layout.goals.shape[2])
-        self.curriculum = TerrainCurriculum(env.curriculum, num_envs, self.layout.num_levels, self.layout.types, self.rng)
-        self.randomizer = DomainRandomizer(env.randomization, self.physics, self.foot_geoms, self.trunk_body, robot.kp, robot.kd)
+        self.curriculum = TerrainCurriculum(
+            env.curriculum, num_envs, self.layout.num_levels, self.layout.types, self.rng
+        )
+        self.randomizer = DomainRandomizer(
+            env.randomization, self.physics, self.foot_geoms, self.trunk_body, robot.kp, robot.kd
+        )
         self.scan_pattern = obs_terms.scandot_pattern(env.observations)
         self.odometry = Odometry(env.odometry, num_envs, seed)
-        self.scan_noise = ScanNoise(env.scan_noise, num_envs, int(env.observations.scandot_x[2]), seed, self.layout.types)
+        self.scan_noise = ScanNoise(
+            env.scan_noise, num_envs, int(env.observations.scandot_x[2]), seed, self.layout.types
+        )
         self.flat_column = np.array([t == "flat" for t in self.layout.types])
         sensors = sensors or SensorConfig()
-        self.sensors = SensorSuite(sensors, lighting or LightingConfig(), self.layout, num_envs, seed) if sensors.enabled else None
+        self.sensors = (
+            SensorSuite(sensors, lighting or LightingConfig(), self.layout, num_envs, seed) if sensors.enabled else None
+        )
 
         n = num_envs
         self.actions = np.zeros((n, self.num_actions))
@@ -129,8 +121,13 @@ class ParkourEnv(VecEnv):
         self.foot_bodies = np.array([body(f"{leg}_foot") for leg in LEGS])
         self.foot_geoms = np.array([mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, f"{leg}_foot") for leg in LEGS])
         names = [mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_BODY, b) or "" for b in range(m.nbody)]
-        self.penalised_bodies = np.array([b for b, nm in enumerate(names)
-                                          if any(nm == p or nm.endswith("_" + p) for p in self.robot_cfg.penalised_contact_bodies)])
+        self.penalised_bodies = np.array(
+            [
+                b
+                for b, nm in enumerate(names)
+                if any(nm == p or nm.endswith("_" + p) for p in self.robot_cfg.penalised_contact_bodies)
+            ]
+        )
         touch = [mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SENSOR, f"{leg}_touch") for leg in LEGS]
         self.touch_adr = m.sensor_adr[touch]
         self.hip_ids = np.arange(0, 12, 3)
@@ -167,10 +164,20 @@ class ParkourEnv(VecEnv):
 
         target_yaw, _ = self.goals.yaw_targets()
         data = StepData(
-            state=self.state, goal_direction=self.goals.goal_direction(), target_yaw=target_yaw,
-            speed_command=self.goals.speed, actions=self.actions, last_actions=self.last_actions, last_dof_vel=self.last_dof_vel,
-            torques=self.torques, last_torques=self.last_torques, default_pose=self.default_pose, hip_ids=self.hip_ids,
-            feet_on_edge=self.layout.heightmap.on_edge(self.state.foot_pos[..., :2]), dt=self.dt)
+            state=self.state,
+            goal_direction=self.goals.goal_direction(),
+            target_yaw=target_yaw,
+            speed_command=self.goals.speed,
+            actions=self.actions,
+            last_actions=self.last_actions,
+            last_dof_vel=self.last_dof_vel,
+            torques=self.torques,
+            last_torques=self.last_torques,
+            default_pose=self.default_pose,
+            hip_ids=self.hip_ids,
+            feet_on_edge=self.layout.heightmap.on_edge(self.state.foot_pos[..., :2]),
+            dt=self.dt,
+        )
         reward, terms = compute_rewards(self.reward_scales, self.env_cfg.rewards.only_positive, data)
         self.last_reward_terms = terms  # for recorders
         reward[unstable] = 0.0
@@ -207,13 +214,25 @@ class ParkourEnv(VecEnv):
     # ------------------------------------------------------------------ internals
     def _read_state(self) -> RobotState:
         p = self.physics
-        return RobotState.read(p.qpos, p.qvel, self.xpos, p.cfrc_ext, p.sensordata[:, self.touch_adr],
-                               self.foot_bodies, self.penalised_bodies, self.trunk_body)
+        return RobotState.read(
+            p.qpos,
+            p.qvel,
+            self.xpos,
+            p.cfrc_ext,
+            p.sensordata[:, self.touch_adr],
+            self.foot_bodies,
+            self.penalised_bodies,
+            self.trunk_body,
+        )
 
     def _fell(self) -> np.ndarray:
         t = self.env_cfg.termination
         s = self.state
-        fell = (np.abs(s.roll) > t.max_roll_pitch) | (np.abs(s.pitch) > t.max_roll_pitch) | (s.base_pos[:, 2] < t.min_base_height)
+        fell = (
+            (np.abs(s.roll) > t.max_roll_pitch)
+            | (np.abs(s.pitch) > t.max_roll_pitch)
+            | (s.base_pos[:, 2] < t.min_base_height)
+        )
         return fell | (s.trunk_contact & t.trunk_contact)
 
     def _stalled(self, ep_len: np.ndarray) -> np.ndarray:
@@ -239,20 +258,36 @@ class ParkourEnv(VecEnv):
     def distance_travelled(self, ids: np.ndarray) -> np.ndarray:
         return np.linalg.norm(self.physics.qpos[ids, :2] - self.origin[ids, :2], axis=1)
 
-    def _episode_outcome(self, ids: np.ndarray, fell: np.ndarray, success: np.ndarray, time_out: np.ndarray) -> dict[str, np.ndarray]:
+    def _episode_outcome(
+        self, ids: np.ndarray, fell: np.ndarray, success: np.ndarray, time_out: np.ndarray
+    ) -> dict[str, np.ndarray]:
         """What evaluation needs of each episode that just ended, before its robot is reset."""
-        return {"ids": ids, "success": success[ids], "fall": fell[ids], "time_out": time_out[ids],
-                "goals_reached": np.minimum(self.goals.index[ids], self.goals.num_goals),
-                "distance_m": self.distance_travelled(ids), "motor_energy_j": self.motor_energy[ids].copy(),
-                "length_s": self.episode_length_buf.numpy()[ids] * self.dt, "type": np.asarray(self.layout.types)[self.curriculum.col[ids]],
-                "level": self.curriculum.level[ids].copy()}
+        return {
+            "ids": ids,
+            "success": success[ids],
+            "fall": fell[ids],
+            "time_out": time_out[ids],
+            "goals_reached": np.minimum(self.goals.index[ids], self.goals.num_goals),
+            "distance_m": self.distance_travelled(ids),
+            "motor_energy_j": self.motor_energy[ids].copy(),
+            "length_s": self.episode_length_buf.numpy()[ids] * self.dt,
+            "type": np.asarray(self.layout.types)[self.curriculum.col[ids]],
+            "level": self.curriculum.level[ids].copy(),
+        }
 
     def _final_state(self, ids: np.ndarray) -> dict[str, np.ndarray]:
         """The physics state robots ``ids`` ended their episode in, which their reset overwrites before the step hooks
         run: a recording's last frame of an episode (a fall, say) must show it, not the next episode's start."""
         p = self.physics
-        return {"ids": ids, "xpos": self.xpos[ids].copy(), "xquat": self.xquat[ids].copy(), "qpos": p.qpos[ids].copy(),
-                "qvel": p.qvel[ids].copy(), "ctrl": p.ctrl[ids].copy(), "torques": self.torques[ids].copy()}
+        return {
+            "ids": ids,
+            "xpos": self.xpos[ids].copy(),
+            "xquat": self.xquat[ids].copy(),
+            "qpos": p.qpos[ids].copy(),
+            "qvel": p.qvel[ids].copy(),
+            "ctrl": p.ctrl[ids].copy(),
+            "torques": self.torques[ids].copy(),
+        }
 
     def _finish_episodes(self, ids: np.ndarray, fell: np.ndarray) -> None:
         expected = np.minimum(self.goals.speed[ids] * self.sim_cfg.episode_length_s, self.course_length(ids))
@@ -282,8 +317,11 @@ class ParkourEnv(VecEnv):
         for t, kind in enumerate(self.type_names):
             n = self.finished["episodes"][t]
             levels = self.curriculum.level[types == t]
-            stats[kind] = {"episodes": float(n), "level": float(levels.mean()) if len(levels) else float("nan"),
-                           **{k: float(self.finished[k][t] / n) if n else float("nan") for k in ("success", "fall", "time_out")}}
+            stats[kind] = {
+                "episodes": float(n),
+                "level": float(levels.mean()) if len(levels) else float("nan"),
+                **{k: float(self.finished[k][t] / n) if n else float("nan") for k in ("success", "fall", "time_out")},
+            }
         for v in self.finished.values():
             v[:] = 0.0
         return stats
@@ -310,7 +348,14 @@ class ParkourEnv(VecEnv):
         self.scan_noise.reset(ids, col)
         if self.sensors is not None:
             self.sensors.reset(ids)
-        for buf in (self.actions, self.last_actions, self.delayed_actions, self.last_dof_vel, self.torques, self.last_torques):
+        for buf in (
+            self.actions,
+            self.last_actions,
+            self.delayed_actions,
+            self.last_dof_vel,
+            self.torques,
+            self.last_torques,
+        ):
             buf[ids] = 0.0
         self.motor_energy[ids] = 0.0
         self.episode_return[ids] = 0.0
@@ -324,17 +369,32 @@ class ParkourEnv(VecEnv):
         target_yaw, next_yaw = self.goals.yaw_targets()
         flat = self.flat_column[self.curriculum.col]
         p, k = obs_terms.PROPRIO_DIM, len(self.scan_pattern)
-        critic = np.zeros((self.num_envs, p + k + obs_terms.PRIVILEGED_DIM), dtype=np.float32)  # [proprio | scandots | privileged]
-        obs_terms.proprioception(o, s, target_yaw, next_yaw, self.goals.speed, flat, self.default_pose, self.last_actions, critic[:, :p])
-        critic[:, p:p + k] = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s)
-        obs_terms.privileged(o, s, self.randomizer.friction, self.randomizer.added_mass, self.randomizer.motor_strength, critic[:, p + k:])
+        critic = np.zeros(
+            (self.num_envs, p + k + obs_terms.PRIVILEGED_DIM), dtype=np.float32
+        )  # [proprio | scandots | privileged]
+        obs_terms.proprioception(
+            o, s, target_yaw, next_yaw, self.goals.speed, flat, self.default_pose, self.last_actions, critic[:, :p]
+        )
+        critic[:, p : p + k] = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s)
+        obs_terms.privileged(
+            o,
+            s,
+            self.randomizer.friction,
+            self.randomizer.added_mass,
+            self.randomizer.motor_strength,
+            critic[:, p + k :],
+        )
         np.clip(critic, -o.clip, o.clip, out=critic)
-        policy = critic[:, :p + k].copy()
+        policy = critic[:, : p + k].copy()
         if self.scan_noise.cfg.enabled:
             seen = obs_terms.scandots(o, self.scan_pattern, self.layout.heightmap, s, self.scan_noise.offsets(s.yaw))
             policy[:, p:] = np.clip(self.scan_noise.apply(seen, self.curriculum.col), -1.0, o.scandot_ceiling)
-        groups = {"policy": torch.from_numpy(policy), "critic": torch.from_numpy(critic),
-                  "heading": torch.from_numpy(obs_terms.heading(s)[:, None]), "odometry": torch.from_numpy(self.odometry.reading.copy())}
+        groups = {
+            "policy": torch.from_numpy(policy),
+            "critic": torch.from_numpy(critic),
+            "heading": torch.from_numpy(obs_terms.heading(s)[:, None]),
+            "odometry": torch.from_numpy(self.odometry.reading.copy()),
+        }
         if self.sensors is not None:
             groups.update({name: torch.from_numpy(v) for name, v in self.sensors.observations().items()})
         return TensorDict(groups, batch_size=[self.num_envs])

@@ -2,30 +2,24 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import List
-
 import numpy as np
 
+from esparkour.envs.config import RandomizationConfig
 from esparkour.world.physics import BatchedPhysics
-
-
-@dataclass
-class RandomizationConfig:
-    """Extreme Parkour's ranges; DESIGN section 2 gives the friction range."""
-
-    friction: List[float] = field(default_factory=lambda: [0.4, 1.25])
-    added_mass: List[float] = field(default_factory=lambda: [0.0, 3.0])  # kg on the trunk
-    motor_strength: List[float] = field(default_factory=lambda: [0.8, 1.2])  # per-joint PD gain factor
-    push_interval_s: float = 8.0  # 0 disables pushes
-    push_velocity: float = 0.5  # max |dv| (m/s) added to the base xy velocity
-    action_delay: bool = False  # apply the previous policy step's action (20 ms latency)
 
 
 class DomainRandomizer:
     """Draws friction, payload and motor strength per environment at reset, and pushes robots."""
 
-    def __init__(self, cfg: RandomizationConfig, physics: BatchedPhysics, foot_geoms: np.ndarray, trunk_body: int, kp: float, kd: float):
+    def __init__(
+        self,
+        cfg: RandomizationConfig,
+        physics: BatchedPhysics,
+        foot_geoms: np.ndarray,
+        trunk_body: int,
+        kp: float,
+        kd: float,
+    ):
         self.cfg, self.physics = cfg, physics
         self.foot_geoms, self.trunk_body, self.kp, self.kd = foot_geoms, trunk_body, kp, kd
         n, nu = physics.num_envs, physics.model.nu

@@ -6,35 +6,13 @@ total is clipped at zero (legged_gym's ``only_positive_rewards``).
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from typing import Callable
 
 import numpy as np
 
 from esparkour.envs.rotations import wrap_angle
-from esparkour.envs.state import RobotState
-
-
-@dataclass
-class RewardConfig:
-    tracking_goal_vel: float = 1.5
-    tracking_yaw: float = 0.5
-    lin_vel_z: float = -1.0
-    ang_vel_xy: float = -0.05
-    orientation: float = -1.0
-    dof_acc: float = -2.5e-7
-    collision: float = -1.0  # Extreme Parkour: -10; see CHANGELOG: at -10 our CPU-sized teacher learned to stop before obstacles
-    action_rate: float = -0.1
-    delta_torques: float = -1.0e-7
-    torques: float = -1.0e-5
-    hip_pos: float = -0.5
-    dof_error: float = -0.04
-    feet_stumble: float = -1.0
-    feet_edge: float = -1.0
-    only_positive: bool = True
-
-    def scales(self) -> dict[str, float]:
-        return {k: v for k, v in asdict(self).items() if k != "only_positive" and v != 0.0}
+from esparkour.world.state import RobotState
 
 
 @dataclass
@@ -118,12 +96,28 @@ def feet_edge(s: StepData) -> np.ndarray:
 
 TERMS: dict[str, Callable[[StepData], np.ndarray]] = {
     f.__name__: f
-    for f in (tracking_goal_vel, tracking_yaw, lin_vel_z, ang_vel_xy, orientation, dof_acc, collision, action_rate,
-              delta_torques, torques, hip_pos, dof_error, feet_stumble, feet_edge)
+    for f in (
+        tracking_goal_vel,
+        tracking_yaw,
+        lin_vel_z,
+        ang_vel_xy,
+        orientation,
+        dof_acc,
+        collision,
+        action_rate,
+        delta_torques,
+        torques,
+        hip_pos,
+        dof_error,
+        feet_stumble,
+        feet_edge,
+    )
 }
 
 
-def compute_rewards(scales: dict[str, float], only_positive: bool, data: StepData) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+def compute_rewards(
+    scales: dict[str, float], only_positive: bool, data: StepData
+) -> tuple[np.ndarray, dict[str, np.ndarray]]:
     """Total reward (N,) and each scaled term (N,), both already multiplied by dt."""
     terms = {name: scale * data.dt * TERMS[name](data) for name, scale in scales.items()}
     total = np.sum(list(terms.values()), axis=0) if terms else np.zeros(data.actions.shape[0])

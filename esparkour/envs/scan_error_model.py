@@ -1,15 +1,15 @@
 """A student's scandot errors as a linear-Gaussian model fitted to its own rollouts, for the teacher's actor.
 
-Why: a teacher fine-tuned on ``env.scan_noise``'s parametric degradation (shift, blur, gain, white noise) kept gaining on
-that degradation but stopped gaining on a real student's estimates (``models/teacher_scan_noise/README.md``): those
+Why: a teacher fine-tuned on ``env.scan_noise``'s parametric degradation (shift, blur, gain, white noise) kept gaining
+on that degradation but stopped gaining on a real student's estimates (``models/teacher_scan_noise/README.md``): those
 errors are not the student's. This model is fitted to a student's own (truth, estimate) pairs instead
-(``python -m esparkour.reports.scan_errors``), per terrain type k:
+(``python -m esparkour.diagnostics.scan_errors``), per terrain type k:
 
     estimate_t = A_k truth_t + b_k + r_t,    r_t = rho_k r_(t-1) + sqrt(1 - rho_k^2) L_k e_t,    e_t ~ N(0, I)
 
-``A_k`` (ridge least squares) is how the estimate spreads, shrinks and moves what is there; ``b_k`` its bias; the residual
-``r`` keeps the fitted spatial covariance ``L_k L_k^T`` at every step and the fitted lag-one correlation ``rho_k`` from one
-policy step to the next, as a student's errors persist over many steps.
+``A_k`` (ridge least squares) is how the estimate spreads, shrinks and moves what is there; ``b_k`` its bias; the
+residual ``r`` keeps the fitted spatial covariance ``L_k L_k^T`` at every step and the fitted lag-one correlation
+``rho_k`` from one policy step to the next, as a student's errors persist over many steps.
 """
 
 from __future__ import annotations
@@ -35,22 +35,35 @@ class ScanErrorModel:
     source: str = ""  # the student checkpoint it was fitted to
 
     def save(self, path: Path) -> None:
-        np.savez_compressed(path, types=np.array(self.types), gain=self.gain, bias=self.bias, rho=self.rho, chol=self.chol,
-                            fit_r2=self.fit_r2, source=np.array(self.source))
+        np.savez_compressed(
+            path,
+            types=np.array(self.types),
+            gain=self.gain,
+            bias=self.bias,
+            rho=self.rho,
+            chol=self.chol,
+            fit_r2=self.fit_r2,
+            source=np.array(self.source),
+        )
 
     @classmethod
     def load(cls, path: str | Path) -> "ScanErrorModel":
         """Read a model written by ``save``; a missing, unreadable or inconsistent file raises ValueError naming it."""
         path = Path(path)
         if not path.is_file():
-            raise ValueError(f"scan error model not found: {path} (fit one with `python -m esparkour.reports.scan_errors`)")
+            raise ValueError(
+                f"scan error model not found: {path} (fit one with `python -m esparkour.diagnostics.scan_errors`)"
+            )
         try:
             with np.load(path, allow_pickle=False) as data:
                 missing = [k for k in FIELDS if k not in data.files]
                 if missing:
                     raise ValueError(f"lacks {', '.join(missing)}")
-                model = cls(tuple(str(t) for t in data["types"]), *(data[k].astype(np.float64) for k in FIELDS[1:-1]),
-                            source=str(data["source"]))
+                model = cls(
+                    tuple(str(t) for t in data["types"]),
+                    *(data[k].astype(np.float64) for k in FIELDS[1:-1]),
+                    source=str(data["source"]),
+                )
         except (OSError, EOFError, ValueError, KeyError, zipfile.BadZipFile) as err:
             raise ValueError(f"{path} is not a scan error model: {err}") from err
         k, d = len(model.types), model.bias.shape[-1]
@@ -58,8 +71,10 @@ class ScanErrorModel:
         for name, shape in shapes.items():
             value = getattr(model, name)
             if value.shape != shape or not np.isfinite(value).all():
-                raise ValueError(f"{path} is not a scan error model: {name} has shape {value.shape} (expected {shape}) "
-                                 f"or non-finite values")
+                raise ValueError(
+                    f"{path} is not a scan error model: {name} has shape {value.shape} (expected {shape}) "
+                    f"or non-finite values"
+                )
         if ((model.rho < 0) | (model.rho >= 1)).any():
             raise ValueError(f"{path} is not a scan error model: rho {model.rho} outside [0, 1)")
         return model
@@ -68,13 +83,21 @@ class ScanErrorModel:
         """Each name's index in ``types``; a terrain type the model was not fitted on raises ValueError."""
         unknown = sorted(set(names) - set(self.types))
         if unknown:
-            raise ValueError(f"the scan error model ({self.source or 'unnamed'}) has no errors for terrain type(s) "
-                             f"{', '.join(unknown)}: it was fitted on {', '.join(self.types)}")
+            raise ValueError(
+                f"the scan error model ({self.source or 'unnamed'}) has no errors for terrain type(s) "
+                f"{', '.join(unknown)}: it was fitted on {', '.join(self.types)}"
+            )
         return np.array([self.types.index(n) for n in names], dtype=np.int64)
 
 
-def fit_error_model(truth: np.ndarray, estimate: np.ndarray, types: Sequence[str], fresh: np.ndarray,
-                    ridge: float = 1e-3, source: str = "") -> ScanErrorModel:
+def fit_error_model(
+    truth: np.ndarray,
+    estimate: np.ndarray,
+    types: Sequence[str],
+    fresh: np.ndarray,
+    ridge: float = 1e-3,
+    source: str = "",
+) -> ScanErrorModel:
     """Fit the model to rollouts: ``truth`` and ``estimate`` (S steps, N robots, D scandots), each robot's terrain type
     (N,), and ``fresh`` (S, N), true where a robot's step began a new episode (no lag pair across it).
 
@@ -102,7 +125,7 @@ def fit_error_model(truth: np.ndarray, estimate: np.ndarray, types: Sequence[str
         out["bias"].append(my - gain @ mx)
         out["rho"].append(rho)
         out["chol"].append(np.linalg.cholesky(cov + jitter * np.eye(dim)))
-        out["fit_r2"].append(1.0 - (residual ** 2).sum() / max((yc ** 2).sum(), 1e-12))
+        out["fit_r2"].append(1.0 - (residual**2).sum() / max((yc**2).sum(), 1e-12))
     return ScanErrorModel(names, **{k: np.array(v) for k, v in out.items()}, source=source)
 
 
@@ -131,7 +154,7 @@ class FittedScanErrors:
         by A_k values + b_k + r; a loop over the K terrain types, not over robots."""
         kinds = self.type_of_column[columns]
         rho = self.model.rho[kinds][:, None]
-        self.residual = rho * self.residual + np.sqrt(1.0 - rho ** 2) * self._draw(kinds)
+        self.residual = rho * self.residual + np.sqrt(1.0 - rho**2) * self._draw(kinds)
         out = values.astype(np.float64)
         for k in np.unique(kinds[degraded]):
             m = degraded & (kinds == k)

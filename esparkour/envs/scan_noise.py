@@ -9,47 +9,18 @@ Each degraded episode draws, per robot, a shift of the grid along its heading (t
 along the rows (a bar spread over several), and a gain on each frame's deviations from its median (a bar drawn at a
 fraction of its height); every step adds white noise. The draws hold for the episode, as a student's errors persist.
 
-With ``model`` (a file from ``python -m esparkour.reports.scan_errors``) the degraded episodes draw a student's own
+With ``model`` (a file from ``python -m esparkour.diagnostics.scan_errors``) the degraded episodes draw a student's own
 errors instead, fitted per terrain type (``envs.scan_error_model``), and the four parametric keys are unused.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import List, Sequence
+from typing import Sequence
 
 import numpy as np
 
+from esparkour.envs.config import ScanNoiseConfig
 from esparkour.envs.scan_error_model import FittedScanErrors, ScanErrorModel
-
-
-@dataclass
-class ScanNoiseConfig:
-    episode_fraction: float = 0.0  # share of episodes whose actor scandots are degraded; 0: off
-    shift_m: List[float] = field(default_factory=lambda: [-0.1, 0.1])  # the grid read this far ahead (+) along the heading
-    blur_cells: List[float] = field(default_factory=lambda: [0.0, 1.0])  # Gaussian sigma along the rows, in rows
-    gain: List[float] = field(default_factory=lambda: [0.5, 1.0])  # deviations from the frame's median scaled by this
-    std: float = 0.03  # m, white noise on every scandot every step
-    model: str = ""  # a fitted scan error model (.npz): its errors replace the four keys above
-
-    @property
-    def enabled(self) -> bool:
-        return self.episode_fraction > 0
-
-    def check(self) -> None:
-        """Refuse ranges the draws cannot use, naming the key."""
-        if not 0.0 <= self.episode_fraction <= 1.0:
-            raise ValueError(f"env.scan_noise.episode_fraction={self.episode_fraction}: a share of episodes, 0 to 1")
-        for name in ("shift_m", "blur_cells", "gain"):
-            lo_hi = list(getattr(self, name))
-            if len(lo_hi) != 2 or lo_hi[0] > lo_hi[1]:
-                raise ValueError(f"env.scan_noise.{name}={lo_hi}: give [low, high] with low <= high")
-        if self.blur_cells[0] < 0 or self.gain[0] < 0 or self.std < 0:
-            raise ValueError("env.scan_noise: blur_cells, gain and std cannot be negative")
-
-
-STUDENT_REFUSAL = ("env.scan_noise degrades the teacher actor's scandots, which a student learns and is scored on as the "
-                   "truth: set env.scan_noise.episode_fraction=0 for students (it is for train-teacher and a teacher's evaluation)")
 
 
 class ScanNoise:
@@ -57,7 +28,6 @@ class ScanNoise:
 
     def __init__(self, cfg: ScanNoiseConfig, num_envs: int, rows: int, seed: int, column_types: Sequence[str] = ()):
         """``column_types``: each terrain column's type, which a fitted ``model`` draws its errors by."""
-        cfg.check()
         self.cfg, self.rows = cfg, rows
         self.rng = np.random.default_rng([seed, 0x5CA7])  # its own stream: the env's draws stay as without it
         self.fitted = None

@@ -28,7 +28,8 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from esparkour.snn.neurons import MultiStep, NeuronConfig, SpikingNeuron
+from esparkour.snn.config import NeuronConfig
+from esparkour.snn.neurons import MultiStep, SpikingNeuron
 
 INPUT_SHAPE = (2, 58, 87)
 
@@ -42,9 +43,18 @@ def activation_factory(neuron: NeuronConfig | None) -> Callable[[], nn.Module]:
 
 def _fusable(conv: nn.Module, pool: nn.Module) -> bool:
     """A plain convolution (stride 1, no padding) followed by a non-overlapping average pooling."""
-    return (isinstance(conv, nn.Conv2d) and isinstance(pool, nn.AvgPool2d) and conv.stride == (1, 1)
-            and conv.padding == (0, 0) and conv.dilation == (1, 1) and conv.groups == 1
-            and isinstance(pool.kernel_size, int) and pool.stride == pool.kernel_size and pool.padding == 0 and not pool.ceil_mode)
+    return (
+        isinstance(conv, nn.Conv2d)
+        and isinstance(pool, nn.AvgPool2d)
+        and conv.stride == (1, 1)
+        and conv.padding == (0, 0)
+        and conv.dilation == (1, 1)
+        and conv.groups == 1
+        and isinstance(pool.kernel_size, int)
+        and pool.stride == pool.kernel_size
+        and pool.padding == 0
+        and not pool.ceil_mode
+    )
 
 
 def conv_then_avgpool(conv: nn.Conv2d, k: int, x: torch.Tensor) -> torch.Tensor:
@@ -66,7 +76,9 @@ class Encoder(nn.Module):
     def __init__(self, net: nn.Sequential, out_dim: int):
         super().__init__()
         self.net, self.out_dim = net, out_dim
-        layers = [m.layer if isinstance(m, MultiStep) else None for m in net]  # only MultiStep layers fold T into the batch
+        layers = [
+            m.layer if isinstance(m, MultiStep) else None for m in net
+        ]  # only MultiStep layers fold T into the batch
         self._fused = {i for i in range(len(layers) - 1) if _fusable(layers[i], layers[i + 1])}
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -84,36 +96,56 @@ class Encoder(nn.Module):
 
 def ep_backbone(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -> Encoder:
     """``mlp``: Extreme Parkour's DepthOnlyFCBackbone58x87 with 2 input channels."""
-    return Encoder(nn.Sequential(
-        MultiStep(nn.Conv2d(in_channels, 32, 5)), act(),
-        MultiStep(nn.MaxPool2d(2, 2)),
-        MultiStep(nn.Conv2d(32, 64, 3)), act(),
-        MultiStep(nn.Flatten()),
-        MultiStep(nn.Linear(64 * 25 * 39, 128)), act(),
-        MultiStep(nn.Linear(128, out_dim)),
-    ), out_dim)
+    return Encoder(
+        nn.Sequential(
+            MultiStep(nn.Conv2d(in_channels, 32, 5)),
+            act(),
+            MultiStep(nn.MaxPool2d(2, 2)),
+            MultiStep(nn.Conv2d(32, 64, 3)),
+            act(),
+            MultiStep(nn.Flatten()),
+            MultiStep(nn.Linear(64 * 25 * 39, 128)),
+            act(),
+            MultiStep(nn.Linear(128, out_dim)),
+        ),
+        out_dim,
+    )
 
 
 def pooled_backbone(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -> Encoder:
     """``cnn``: the backbone's convolutions with average pooling before each nonlinearity."""
-    return Encoder(nn.Sequential(
-        MultiStep(nn.Conv2d(in_channels, 32, 5)), MultiStep(nn.AvgPool2d(2)), act(),  # 54 x 83 -> 27 x 41
-        MultiStep(nn.Conv2d(32, 64, 3)), MultiStep(nn.AvgPool2d(3)), act(),  # 25 x 39 -> 8 x 13
-        MultiStep(nn.Flatten()),
-        MultiStep(nn.Linear(64 * 8 * 13, 128)), act(),
-        MultiStep(nn.Linear(128, out_dim)),
-    ), out_dim)
+    return Encoder(
+        nn.Sequential(
+            MultiStep(nn.Conv2d(in_channels, 32, 5)),
+            MultiStep(nn.AvgPool2d(2)),
+            act(),  # 54 x 83 -> 27 x 41
+            MultiStep(nn.Conv2d(32, 64, 3)),
+            MultiStep(nn.AvgPool2d(3)),
+            act(),  # 25 x 39 -> 8 x 13
+            MultiStep(nn.Flatten()),
+            MultiStep(nn.Linear(64 * 8 * 13, 128)),
+            act(),
+            MultiStep(nn.Linear(128, out_dim)),
+        ),
+        out_dim,
+    )
 
 
 class BasicBlock(nn.Module):
     def __init__(self, cin: int, cout: int, stride: int, act: Callable[[], nn.Module]):
         super().__init__()
         self.body = nn.Sequential(
-            MultiStep(nn.Conv2d(cin, cout, 3, stride, 1, bias=False)), MultiStep(nn.BatchNorm2d(cout)), act(),
-            MultiStep(nn.Conv2d(cout, cout, 3, 1, 1, bias=False)), MultiStep(nn.BatchNorm2d(cout)),
+            MultiStep(nn.Conv2d(cin, cout, 3, stride, 1, bias=False)),
+            MultiStep(nn.BatchNorm2d(cout)),
+            act(),
+            MultiStep(nn.Conv2d(cout, cout, 3, 1, 1, bias=False)),
+            MultiStep(nn.BatchNorm2d(cout)),
         )
-        self.shortcut = nn.Identity() if stride == 1 and cin == cout else nn.Sequential(
-            MultiStep(nn.Conv2d(cin, cout, 1, stride, bias=False)), MultiStep(nn.BatchNorm2d(cout)))
+        self.shortcut = (
+            nn.Identity()
+            if stride == 1 and cin == cout
+            else nn.Sequential(MultiStep(nn.Conv2d(cin, cout, 1, stride, bias=False)), MultiStep(nn.BatchNorm2d(cout)))
+        )
         self.out = act()  # spike after the add: the next block's convs see binary input
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
@@ -121,8 +153,12 @@ class BasicBlock(nn.Module):
 
 
 def resnet18(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -> Encoder:
-    layers: list[nn.Module] = [MultiStep(nn.Conv2d(in_channels, 64, 7, 2, 3, bias=False)), MultiStep(nn.BatchNorm2d(64)), act(),
-                               MultiStep(nn.MaxPool2d(3, 2, 1))]
+    layers: list[nn.Module] = [
+        MultiStep(nn.Conv2d(in_channels, 64, 7, 2, 3, bias=False)),
+        MultiStep(nn.BatchNorm2d(64)),
+        act(),
+        MultiStep(nn.MaxPool2d(3, 2, 1)),
+    ]
     cin = 64
     for cout, stride in ((64, 1), (128, 2), (256, 2), (512, 2)):
         layers += [BasicBlock(cin, cout, stride, act), BasicBlock(cout, cout, 1, act)]

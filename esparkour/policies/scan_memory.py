@@ -17,13 +17,11 @@ elevation map does on a real robot:
   adds next to nothing to any other scandot.
 
 With the student's scandot answers (``student.scan_raised_class``), each point also keeps the answer it was stored under
-(0: ground, 1: raised, 2: pit), and with ``answer_share`` > 0 a cell that at least that share of its stored weight
-answers alike (raised, say) reads the mean of those points alone. Why: a bar's views place it a row either side, so
+(0: ground, 1: raised), and with ``answer_share`` > 0 a cell that at least that share of its stored weight answers
+alike (raised) reads the mean of those points alone. Why: a bar's views place it a row either side, so
 the plain mean of a cell on the bar mixes raised and ground views and reads the bar at a fraction of its height (the
 session-31 student's 0.19 m bars peak at 0.11-0.12 m out of view); the views that agree it is raised keep its height.
 
-A point may weigh more or less than 1 (its ``confidence``, which the student learns: ``student.scan_confidence``), so
-that a cell seen from several places keeps the views that placed it best rather than their plain mean.
 The points are a ring of the last ``frames`` frames (the oldest dropped first). With ``decay`` < 1 a point's weight
 shrinks by that factor at every new frame: the odometry's error grows with the distance moved since a point was
 stored, so recent points are the better placed. Everything is batched over
@@ -36,7 +34,12 @@ from dataclasses import dataclass
 
 import torch
 
-KEYS = ("memory_points", "memory_values", "memory_weight", "memory_answer")  # its entries in the student's recurrent state
+KEYS = (
+    "memory_points",
+    "memory_values",
+    "memory_weight",
+    "memory_answer",
+)  # its entries in the student's recurrent state
 
 
 @dataclass(frozen=True)
@@ -53,10 +56,18 @@ class ScanGrid:
     @classmethod
     def of(cls, points: torch.Tensor) -> "ScanGrid":
         xs, ys = torch.unique(points[:, 0]), torch.unique(points[:, 1])
-        grid = cls(float(xs[0]), float(xs[1] - xs[0]) if len(xs) > 1 else 1.0, len(xs),
-                   float(ys[0]), float(ys[1] - ys[0]) if len(ys) > 1 else 1.0, len(ys))
+        grid = cls(
+            float(xs[0]),
+            float(xs[1] - xs[0]) if len(xs) > 1 else 1.0,
+            len(xs),
+            float(ys[0]),
+            float(ys[1] - ys[0]) if len(ys) > 1 else 1.0,
+            len(ys),
+        )
         if len(xs) * len(ys) != len(points) or not torch.allclose(grid.points(), points, atol=1e-5):
-            raise ValueError("the scan memory needs the scandots on a regular x-major grid (observations.scandot_x / scandot_y)")
+            raise ValueError(
+                "the scan memory needs the scandots on a regular x-major grid (observations.scandot_x / scandot_y)"
+            )
         return grid
 
     def points(self) -> torch.Tensor:
@@ -67,37 +78,29 @@ class ScanGrid:
 
 def initial_memory(batch: int, points_per_frame: int, frames: int) -> dict[str, torch.Tensor]:
     size = points_per_frame * frames
-    return {"memory_points": torch.zeros(batch, size, 2), "memory_values": torch.zeros(batch, size),
-            "memory_weight": torch.zeros(batch, size),  # 0: an empty slot, 1: a stored point
-            "memory_answer": torch.zeros(batch, size)}  # the answer each point was stored under (0: ground)
+    return {
+        "memory_points": torch.zeros(batch, size, 2),
+        "memory_values": torch.zeros(batch, size),
+        "memory_weight": torch.zeros(batch, size),  # 0: an empty slot, 1: a stored point
+        "memory_answer": torch.zeros(batch, size),
+    }  # the answer each point was stored under (0: ground)
 
 
-def write(memory: dict, points: torch.Tensor, values: torch.Tensor, decay: float = 1.0,
-          confidence: torch.Tensor | None = None, answers: torch.Tensor | None = None) -> dict:
+def write(
+    memory: dict, points: torch.Tensor, values: torch.Tensor, decay: float = 1.0, answers: torch.Tensor | None = None
+) -> dict:
     """Store one frame: ``points`` (V, 2) where the in-view scandots lie now, ``values`` (B, V) their estimates, each
-    weighing ``confidence`` (B, V; None: 1) and stored under ``answers`` (B, V; None: all ground). The points already
-    stored keep ``decay`` of their weight, so a point ``k`` frames old weighs ``decay ** k`` times its confidence."""
+    stored under ``answers`` (B, V; None: all ground). The points already stored keep ``decay`` of their weight, so a
+    point ``k`` frames old weighs ``decay ** k``."""
     b, v = values.shape
-    weight = torch.ones(b, v) if confidence is None else confidence
+    weight = torch.ones(b, v)
     answer = torch.zeros(b, v) if answers is None else answers.float()
-    return {"memory_points": torch.cat([points.expand(b, v, 2), memory["memory_points"][:, :-v]], 1),
-            "memory_values": torch.cat([values, memory["memory_values"][:, :-v]], 1),
-            "memory_weight": torch.cat([weight, decay * memory["memory_weight"][:, :-v]], 1),
-            "memory_answer": torch.cat([answer, memory["memory_answer"][:, :-v]], 1)}
-
-
-def amplify(values: torch.Tensor, gain: float, raised_only: bool = False) -> torch.Tensor:
-    """Estimates (B, V) of one frame with their deviation from the frame's median scaled by ``gain`` (1: as they are);
-    with ``raised_only``, only the deviations that read ground higher than the median (lower values: a scandot reads
-    ``z_base - offset - ground``). Why: where a bar's place is uncertain, the MSE-best estimate spreads it over rows at
-    a fraction of its height, and scaling it back up tells whether the actor fails for want of a taller bar
-    (``student.memory_gain``); scaling the raised side alone leaves the pits as estimated."""
-    if gain == 1.0:
-        return values
-    median = values.median(1, keepdim=True).values
-    deviation = values - median
-    scaled = gain * deviation
-    return median + (torch.where(deviation < 0, scaled, deviation) if raised_only else scaled)
+    return {
+        "memory_points": torch.cat([points.expand(b, v, 2), memory["memory_points"][:, :-v]], 1),
+        "memory_values": torch.cat([values, memory["memory_values"][:, :-v]], 1),
+        "memory_weight": torch.cat([weight, decay * memory["memory_weight"][:, :-v]], 1),
+        "memory_answer": torch.cat([answer, memory["memory_answer"][:, :-v]], 1),
+    }
 
 
 def move(memory: dict, displacement: torch.Tensor, turn: torch.Tensor) -> dict:
@@ -109,18 +112,18 @@ def move(memory: dict, displacement: torch.Tensor, turn: torch.Tensor) -> dict:
     return {**memory, "memory_points": rotated, "memory_values": memory["memory_values"] + displacement[:, 2:3]}
 
 
-def read(memory: dict, grid: ScanGrid, prior: torch.Tensor, radius: float, prior_weight: float,
-         answer_share: float = 0.0, answers: int = 1) -> torch.Tensor:
+def read(
+    memory: dict, grid: ScanGrid, prior: torch.Tensor, radius: float, prior_weight: float, answer_share: float = 0.0
+) -> torch.Tensor:
     """Estimates (B, K) at the grid's scandots: each stored value weighted by exp(-d^2 / 2 radius^2) at the scandot of
     its cell, and ``prior`` (B, K) with weight ``prior_weight``. With ``answer_share`` > 0, a cell where the points
-    stored under one of the answers 1 .. ``answers`` - 1 hold at least that share of its stored weight (the largest such
-    answer's, where several do) reads their weighted mean alone."""
+    stored under the raised answer hold at least that share of its stored weight reads their weighted mean alone."""
     p = memory["memory_points"]
     ix, iy = torch.round((p[..., 0] - grid.x0) / grid.dx), torch.round((p[..., 1] - grid.y0) / grid.dy)
     inside = (ix >= 0) & (ix < grid.nx) & (iy >= 0) & (iy < grid.ny)
     ix, iy = ix.clamp(0, grid.nx - 1), iy.clamp(0, grid.ny - 1)
     d2 = (p[..., 0] - (grid.x0 + grid.dx * ix)) ** 2 + (p[..., 1] - (grid.y0 + grid.dy * iy)) ** 2
-    w = torch.exp(-d2 / (2 * radius ** 2)) * memory["memory_weight"] * inside
+    w = torch.exp(-d2 / (2 * radius**2)) * memory["memory_weight"] * inside
     cell = (ix * grid.ny + iy).long()
 
     def cell_sum(x: torch.Tensor) -> torch.Tensor:
@@ -128,12 +131,9 @@ def read(memory: dict, grid: ScanGrid, prior: torch.Tensor, radius: float, prior
 
     stored = cell_sum(w)
     estimate = (cell_sum(w * memory["memory_values"]) + prior_weight * prior) / (stored + prior_weight)
-    best_share = torch.zeros_like(prior)
-    for answer in range(1, answers if answer_share > 0 else 1):
-        agreeing = w * (memory["memory_answer"] == answer)
-        weight = cell_sum(agreeing)
-        share = weight / stored.clamp_min(1e-12)
-        chosen = (share >= answer_share) & (share > best_share)
-        estimate = torch.where(chosen, cell_sum(agreeing * memory["memory_values"]) / weight.clamp_min(1e-12), estimate)
-        best_share = torch.where(chosen, share, best_share)
-    return estimate
+    if answer_share <= 0:
+        return estimate
+    raised = w * (memory["memory_answer"] == 1)
+    weight = cell_sum(raised)
+    agree = weight / stored.clamp_min(1e-12) >= answer_share
+    return torch.where(agree, cell_sum(raised * memory["memory_values"]) / weight.clamp_min(1e-12), estimate)

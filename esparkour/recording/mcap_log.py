@@ -26,12 +26,19 @@ from mcap_protobuf.schema import build_file_descriptor_set
 
 from esparkour.recording.schemas import PB, pack_events, set_time
 from esparkour.recording.snapshot import Scene, Step, joint_names
-from esparkour.reports.sensor_strip import event_rgb
+from esparkour.sensors.event_image import event_rgb
 
-
-TOPICS = {"/tf": FrameTransforms, "/scene": SceneUpdate, "/camera/depth": RawImage, "/camera/events": RawImage,
-          "/camera/event_stream": PB["EventWindow"], "/joints": PB["JointState"], "/action": PB["Action"],
-          "/reward": PB["Reward"], "/episode": PB["EpisodeEvent"]}
+TOPICS = {
+    "/tf": FrameTransforms,
+    "/scene": SceneUpdate,
+    "/camera/depth": RawImage,
+    "/camera/events": RawImage,
+    "/camera/event_stream": PB["EventWindow"],
+    "/joints": PB["JointState"],
+    "/action": PB["Action"],
+    "/reward": PB["Reward"],
+    "/episode": PB["EpisodeEvent"],
+}
 
 
 def _pose(pose, pos, quat) -> None:
@@ -46,8 +53,9 @@ class McapLog:
         self.writer.start(profile="", library="esparkour")
         self.writer.add_metadata("esparkour", metadata)
         now = time.time_ns()
-        self.writer.add_attachment(create_time=now, log_time=now, name="config.yaml", media_type="application/yaml",
-                                   data=config_yaml.encode())
+        self.writer.add_attachment(
+            create_time=now, log_time=now, name="config.yaml", media_type="application/yaml", data=config_yaml.encode()
+        )
         self.scene, self.flush_every, self.steps = scene, flush_every, 0
         self._schemas: dict[str, int] = {}
         self.channels: dict[str, int] = {}  # topic -> channel id, for the topics written so far
@@ -61,8 +69,9 @@ class McapLog:
         cls = TOPICS[topic]
         name = cls.DESCRIPTOR.full_name
         if name not in self._schemas:
-            self._schemas[name] = self.writer.register_schema(name=name, encoding="protobuf",
-                                                              data=build_file_descriptor_set(cls).SerializeToString())
+            self._schemas[name] = self.writer.register_schema(
+                name=name, encoding="protobuf", data=build_file_descriptor_set(cls).SerializeToString()
+            )
         return self.writer.register_channel(topic, "protobuf", self._schemas[name])
 
     def _add(self, topic: str, msg, t_ns: int) -> None:
@@ -77,9 +86,13 @@ class McapLog:
         for shape in self.scene.shapes:
             ent = robot.get(shape.body)
             if ent is None:
-                ent = robot[shape.body] = update.entities.add(id=f"robot/{shape.body}", frame_id=shape.body, frame_locked=True)
+                ent = robot[shape.body] = update.entities.add(
+                    id=f"robot/{shape.body}", frame_id=shape.body, frame_locked=True
+                )
                 set_time(ent.timestamp, t_ns)
-            prim = {"box": ent.cubes, "sphere": ent.spheres}.get(shape.kind, ent.cylinders).add()  # capsules as cylinders
+            prim = {"box": ent.cubes, "sphere": ent.spheres}.get(
+                shape.kind, ent.cylinders
+            ).add()  # capsules as cylinders
             if shape.kind in ("capsule", "cylinder"):
                 prim.bottom_scale = prim.top_scale = 1.0
             _pose(prim.pose, shape.pos, shape.quat)
@@ -106,18 +119,29 @@ class McapLog:
             tf.translation.x, tf.translation.y, tf.translation.z = pos
             tf.rotation.w, tf.rotation.x, tf.rotation.y, tf.rotation.z = quat
         self._add("/tf", tfs, t)
-        joints = PB["JointState"](name=joint_names(), position=step.joint_pos, velocity=step.joint_vel, torque=step.torque)
+        joints = PB["JointState"](
+            name=joint_names(), position=step.joint_pos, velocity=step.joint_vel, torque=step.torque
+        )
         set_time(joints.timestamp, t)
         self._add("/joints", joints, t)
         action = PB["Action"](action=step.action, target_q=step.target)
         set_time(action.timestamp, t)
         self._add("/action", action, t)
-        reward = PB["Reward"](total=step.reward, term_name=list(step.reward_terms), term_value=list(step.reward_terms.values()))
+        reward = PB["Reward"](
+            total=step.reward, term_name=list(step.reward_terms), term_value=list(step.reward_terms.values())
+        )
         set_time(reward.timestamp, t)
         self._add("/reward", reward, t)
         if step.depth is not None:
             h, w = step.depth.shape
-            img = RawImage(frame_id="camera", width=w, height=h, encoding="32FC1", step=4 * w, data=step.depth.astype("<f4").tobytes())
+            img = RawImage(
+                frame_id="camera",
+                width=w,
+                height=h,
+                encoding="32FC1",
+                step=4 * w,
+                data=step.depth.astype("<f4").tobytes(),
+            )
             set_time(img.timestamp, t)
             self._add("/camera/depth", img, t)
         if step.events is not None:
@@ -127,12 +151,20 @@ class McapLog:
             set_time(img.timestamp, t)
             self._add("/camera/events", img, t)
         if step.event_list is not None and step.events is not None:
-            window = pack_events(step.event_list, step.extra["window_start_s"], step.events.shape[2], step.events.shape[1])
+            window = pack_events(
+                step.event_list, step.extra["window_start_s"], step.events.shape[2], step.events.shape[1]
+            )
             self._add("/camera/event_stream", window, t)
         if step.episode_end is not None:
             e = step.episode_end
-            msg = PB["EpisodeEvent"](episode=e["episode"], outcome=e["outcome"], goals_reached=e["goals_reached"],
-                                     distance_m=e["distance_m"], motor_energy_j=e["motor_energy_j"], length_s=e["length_s"])
+            msg = PB["EpisodeEvent"](
+                episode=e["episode"],
+                outcome=e["outcome"],
+                goals_reached=e["goals_reached"],
+                distance_m=e["distance_m"],
+                motor_energy_j=e["motor_energy_j"],
+                length_s=e["length_s"],
+            )
             set_time(msg.timestamp, t)
             self._add("/episode", msg, t)
         self.steps += 1

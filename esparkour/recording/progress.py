@@ -27,5 +27,7 @@ class Progress:
         self.reported = share  # > 0, so done > 0
         elapsed = time.perf_counter() - self.started
         left = elapsed * (self.total - done) / done
-        self.log(f"{self.label} {done}/{self.total} ({100 * done / self.total:.0f} %){'  ' + detail if detail else ''}"
-                 f"  {elapsed:.0f} s, about {left:.0f} s left")
+        self.log(
+            f"{self.label} {done}/{self.total} ({100 * done / self.total:.0f} %){'  ' + detail if detail else ''}"
+            f"  {elapsed:.0f} s, about {left:.0f} s left"
+        )

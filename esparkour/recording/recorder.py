@@ -3,25 +3,14 @@
 from __future__ import annotations
 
 from contextlib import contextmanager
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 from omegaconf import OmegaConf
 
+from esparkour.recording.config import RecordConfig
 from esparkour.recording.snapshot import Step, robot_scene
 from esparkour.sensors.events import event_list
-
-
-@dataclass
-class RecordConfig:
-    mcap: bool = False
-    rerun: bool = False
-    robots: int = 1  # robots to record, one per terrain type first
-    flush_every: int = 50  # recorded steps between flushes: what a killed run can lose at most
-    every_steps: int = 1  # record every Nth policy step (camera frames and episode ends always)
-    every_iterations: int = 100  # training: record one rollout every N iterations
-    steps: int = 500  # training: policy steps per recorded rollout
 
 
 def unique_path(path: Path) -> Path:
@@ -53,8 +42,17 @@ class RolloutRecorder:
     """One pair of files per recorded robot. With ``episodes``, a robot's files close once it has ended that many
     episodes: evaluate scores each robot's first episode only, so what it does after that is no part of the run."""
 
-    def __init__(self, cfg: RecordConfig, env, out_dir: Path, config_yaml: str, run_name: str,
-                 ids: list[int] | None = None, episodes: int | None = None):
+    def __init__(
+        self,
+        cfg: RecordConfig,
+        env,
+        out_dir: Path,
+        config_yaml: str,
+        run_name: str,
+        ids: list[int] | None = None,
+        episodes: int | None = None,
+    ):
+        # deferred: Rerun and the protobuf schemas load only when a run records, not with every stage
         from esparkour.recording.mcap_log import McapLog
         from esparkour.recording.rerun_log import RerunLog
 
@@ -78,7 +76,15 @@ class RolloutRecorder:
             logs = []
             if cfg.mcap:
                 path = unique_path(out_dir / f"{stem}.mcap")
-                logs.append(McapLog(path, scene, config_yaml, {"run": run_name, "robot": str(i), "terrain": types[i]}, cfg.flush_every))
+                logs.append(
+                    McapLog(
+                        path,
+                        scene,
+                        config_yaml,
+                        {"run": run_name, "robot": str(i), "terrain": types[i]},
+                        cfg.flush_every,
+                    )
+                )
                 self.paths.append(path)
             if cfg.rerun:
                 path = unique_path(out_dir / f"{stem}.rrd")
@@ -103,11 +109,19 @@ class RolloutRecorder:
                 continue
             state = end["state"] if end is not None else self._live_state(i)
             bodies = self.scene_bodies
-            step = Step(time_s=t, body_pos=state["xpos"][bodies], body_quat=state["xquat"][bodies],
-                        joint_pos=state["qpos"][7:].copy(), joint_vel=state["qvel"][6:].copy(),
-                        torque=state["torques"].copy(), action=actions[i].copy(), target=state["ctrl"].copy(),
-                        reward=float(reward[i]), reward_terms={k: float(v[i]) for k, v in terms.items()},
-                        terrain_level=end["level"] if end is not None else int(env.curriculum.level[i]))
+            step = Step(
+                time_s=t,
+                body_pos=state["xpos"][bodies],
+                body_quat=state["xquat"][bodies],
+                joint_pos=state["qpos"][7:].copy(),
+                joint_vel=state["qvel"][6:].copy(),
+                torque=state["torques"].copy(),
+                action=actions[i].copy(),
+                target=state["ctrl"].copy(),
+                reward=float(reward[i]),
+                reward_terms={k: float(v[i]) for k, v in terms.items()},
+                terrain_level=end["level"] if end is not None else int(env.curriculum.level[i]),
+            )
             if frame and end is None:  # an ended robot's frame is already the next episode's first
                 window = sensors.cfg.event_camera.window_s
                 if sensors.cfg.depth:
@@ -128,8 +142,14 @@ class RolloutRecorder:
     def _live_state(self, i: int) -> dict[str, np.ndarray]:
         """Robot ``i``'s bodies, joints, targets and torques as they are now (views into the env)."""
         env = self.env
-        return {"xpos": env.xpos[i], "xquat": env.xquat[i], "qpos": env.physics.qpos[i], "qvel": env.physics.qvel[i],
-                "ctrl": env.physics.ctrl[i], "torques": env.torques[i]}
+        return {
+            "xpos": env.xpos[i],
+            "xquat": env.xquat[i],
+            "qpos": env.physics.qpos[i],
+            "qvel": env.physics.qvel[i],
+            "ctrl": env.physics.ctrl[i],
+            "torques": env.torques[i],
+        }
 
     def close(self) -> None:
         for logs in self.logs.values():
@@ -147,9 +167,13 @@ def episode_ends(extras: dict) -> dict[int, dict]:
     ends = {}
     for k, i in enumerate(end["ids"]):
         outcome = "success" if end["success"][k] else ("fall" if end["fall"][k] else "time_out")
-        summary = {"outcome": outcome, "goals_reached": int(end["goals_reached"][k]),
-                   "distance_m": float(end["distance_m"][k]), "motor_energy_j": float(end["motor_energy_j"][k]),
-                   "length_s": float(end["length_s"][k])}
+        summary = {
+            "outcome": outcome,
+            "goals_reached": int(end["goals_reached"][k]),
+            "distance_m": float(end["distance_m"][k]),
+            "motor_energy_j": float(end["motor_energy_j"][k]),
+            "length_s": float(end["length_s"][k]),
+        }
         state = {name: values[k] for name, values in final.items() if name != "ids"}
         ends[int(i)] = {"summary": summary, "level": int(end["level"][k]), "state": state}
     return ends
@@ -160,8 +184,15 @@ def sampled_recording(cfg, env, out_dir: Path, stage: str, steps_per_iteration: 
     """While training: record sampled rollouts when ``cfg.record`` asks for it; files closed on exit."""
     recorder = None
     if is_recording(cfg.record):
-        recorder = SampledRecorder(OmegaConf.to_object(cfg.record), env, out_dir, OmegaConf.to_yaml(cfg), stage,
-                                   steps_per_iteration, first_iteration)
+        recorder = SampledRecorder(
+            OmegaConf.to_object(cfg.record),
+            env,
+            out_dir,
+            OmegaConf.to_yaml(cfg),
+            stage,
+            steps_per_iteration,
+            first_iteration,
+        )
         env.step_hooks.append(recorder)
     try:
         yield recorder
@@ -173,8 +204,16 @@ def sampled_recording(cfg, env, out_dir: Path, stage: str, steps_per_iteration: 
 class SampledRecorder:
     """Training's recorder: every ``every_iterations`` iterations, record ``steps`` steps, then close the files."""
 
-    def __init__(self, cfg: RecordConfig, env, out_dir: Path, config_yaml: str, run_name: str, steps_per_iteration: int,
-                 first_iteration: int = 0):
+    def __init__(
+        self,
+        cfg: RecordConfig,
+        env,
+        out_dir: Path,
+        config_yaml: str,
+        run_name: str,
+        steps_per_iteration: int,
+        first_iteration: int = 0,
+    ):
         self.cfg, self.env, self.out_dir, self.config_yaml, self.run_name = cfg, env, out_dir, config_yaml, run_name
         self.steps_per_iteration = steps_per_iteration
         self.count = first_iteration * steps_per_iteration
@@ -185,7 +224,9 @@ class SampledRecorder:
         iteration, offset = divmod(self.count, self.steps_per_iteration)
         self.count += 1
         if self.active is None and offset == 0 and iteration % self.cfg.every_iterations == 0:
-            self.active = RolloutRecorder(self.cfg, self.env, self.out_dir, self.config_yaml, f"{self.run_name}-it{iteration}")
+            self.active = RolloutRecorder(
+                self.cfg, self.env, self.out_dir, self.config_yaml, f"{self.run_name}-it{iteration}"
+            )
             self.recorded = 0
         if self.active is not None:
             self.active(actions, reward, extras)

@@ -18,7 +18,7 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from esparkour.recording.snapshot import Scene, Step, joint_names
-from esparkour.reports.sensor_strip import event_rgb
+from esparkour.sensors.event_image import event_rgb
 
 
 def _xyzw(wxyz: np.ndarray) -> np.ndarray:
@@ -30,9 +30,11 @@ def blueprint(start: np.ndarray, cameras: Sequence[str] = ("depth", "events")) -
     teacher, which has no camera), and the plots. The 3D view's eye stands behind and left of the robot's spawn point
     ``start``, looking down its track: framed on all the terrain boxes, the 0.4 m robot was out of sight or a few
     pixels (the eye tracking the trunk lost it in Rerun 0.41's web viewer)."""
-    plots = rrb.Vertical(rrb.TimeSeriesView(name="reward", origin="reward"),
-                         rrb.TimeSeriesView(name="joint torques", origin="joints/torque"),
-                         rrb.TimeSeriesView(name="terrain level and success", contents=["terrain_level", "success"]))
+    plots = rrb.Vertical(
+        rrb.TimeSeriesView(name="reward", origin="reward"),
+        rrb.TimeSeriesView(name="joint torques", origin="joints/torque"),
+        rrb.TimeSeriesView(name="terrain level and success", contents=["terrain_level", "success"]),
+    )
     eye = rrb.EyeControls3D(position=start + [-3.0, -4.0, 3.0], look_target=start + [5.0, 0.0, 0.0])
     columns = [rrb.Spatial3DView(name="robot and terrain", origin="world", eye_controls=eye)]
     if cameras:
@@ -42,26 +44,74 @@ def blueprint(start: np.ndarray, cameras: Sequence[str] = ("depth", "events")) -
 
 
 class RerunLog:
-    def __init__(self, path: Path, scene: Scene, run_name: str, flush_every: int = 50,
-                 cameras: Sequence[str] = ("depth", "events")):
+    def __init__(
+        self,
+        path: Path,
+        scene: Scene,
+        run_name: str,
+        flush_every: int = 50,
+        cameras: Sequence[str] = ("depth", "events"),
+    ):
         self.rec = rr.RecordingStream("esparkour", recording_id=run_name)
         self.rec.save(str(path), default_blueprint=blueprint(scene.start, cameras))
         self.scene, self.flush_every, self.steps = scene, flush_every, 0
-        self._buffer: dict[str, list] = {k: [] for k in ("step", "time", "pos", "quat", "joints/position", "joints/velocity",
-                                                          "joints/torque", "reward", "terrain_level")}
+        self._buffer: dict[str, list] = {
+            k: []
+            for k in (
+                "step",
+                "time",
+                "pos",
+                "quat",
+                "joints/position",
+                "joints/velocity",
+                "joints/torque",
+                "reward",
+                "terrain_level",
+            )
+        }
         rec = self.rec
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
-        quats = np.stack([np.cos(scene.terrain_roll / 2), np.sin(scene.terrain_roll / 2), 0 * scene.terrain_roll, 0 * scene.terrain_roll], 1)
-        rec.log("world/terrain", rr.Boxes3D(centers=scene.terrain_center, half_sizes=scene.terrain_half,
-                                           quaternions=[rr.Quaternion(xyzw=q) for q in _xyzw(quats)],
-                                           colors=[[158, 148, 128]], fill_mode="solid"), static=True)
+        quats = np.stack(
+            [
+                np.cos(scene.terrain_roll / 2),
+                np.sin(scene.terrain_roll / 2),
+                0 * scene.terrain_roll,
+                0 * scene.terrain_roll,
+            ],
+            1,
+        )
+        rec.log(
+            "world/terrain",
+            rr.Boxes3D(
+                centers=scene.terrain_center,
+                half_sizes=scene.terrain_half,
+                quaternions=[rr.Quaternion(xyzw=q) for q in _xyzw(quats)],
+                colors=[[158, 148, 128]],
+                fill_mode="solid",
+            ),
+            static=True,
+        )
         for k, shape in enumerate(scene.shapes):
             half = shape.size / 2
-            rec.log(f"world/robot/{shape.body}/shape{k}",
-                    rr.Boxes3D(centers=[shape.pos], half_sizes=[half], quaternions=[rr.Quaternion(xyzw=_xyzw(shape.quat))],
-                               colors=[[50, 50, 64]], fill_mode="solid") if shape.kind == "box" else
-                    rr.Ellipsoids3D(centers=[shape.pos], half_sizes=[half], quaternions=[rr.Quaternion(xyzw=_xyzw(shape.quat))],
-                                    colors=[[50, 50, 64]], fill_mode="solid"), static=True)
+            rec.log(
+                f"world/robot/{shape.body}/shape{k}",
+                rr.Boxes3D(
+                    centers=[shape.pos],
+                    half_sizes=[half],
+                    quaternions=[rr.Quaternion(xyzw=_xyzw(shape.quat))],
+                    colors=[[50, 50, 64]],
+                    fill_mode="solid",
+                )
+                if shape.kind == "box"
+                else rr.Ellipsoids3D(
+                    centers=[shape.pos],
+                    half_sizes=[half],
+                    quaternions=[rr.Quaternion(xyzw=_xyzw(shape.quat))],
+                    colors=[[50, 50, 64]],
+                    fill_mode="solid",
+                ),
+                static=True,
+            )
         names = joint_names()
         for group in ("position", "velocity", "torque"):
             rec.log(f"joints/{group}", rr.SeriesLines(names=names), static=True)
@@ -101,11 +151,18 @@ class RerunLog:
             index = [rr.TimeColumn("step", sequence=b["step"]), rr.TimeColumn("sim_time", duration=b["time"])]
             pos, quat = np.stack(b["pos"]), np.stack(b["quat"])
             for k, name in enumerate(self.scene.bodies):
-                rec.send_columns(f"world/robot/{name}", indexes=index,
-                                 columns=rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k]))
+                rec.send_columns(
+                    f"world/robot/{name}",
+                    indexes=index,
+                    columns=rr.Transform3D.columns(translation=pos[:, k], quaternion=quat[:, k]),
+                )
             for entity in ("joints/position", "joints/velocity", "joints/torque"):
                 values = np.stack(b[entity])
-                rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=values.ravel()).partition([values.shape[1]] * n))
+                rec.send_columns(
+                    entity,
+                    indexes=index,
+                    columns=rr.Scalars.columns(scalars=values.ravel()).partition([values.shape[1]] * n),
+                )
             for entity in ("reward", "terrain_level"):
                 rec.send_columns(entity, indexes=index, columns=rr.Scalars.columns(scalars=np.asarray(b[entity])))
             for v in b.values():

@@ -10,8 +10,12 @@ import numpy as np
 from esparkour.world.robot import JOINTS
 from esparkour.world.scene import TERRAIN_GROUP
 
-SHAPES = {mujoco.mjtGeom.mjGEOM_BOX: "box", mujoco.mjtGeom.mjGEOM_SPHERE: "sphere",
-          mujoco.mjtGeom.mjGEOM_CAPSULE: "capsule", mujoco.mjtGeom.mjGEOM_CYLINDER: "cylinder"}
+SHAPES = {
+    mujoco.mjtGeom.mjGEOM_BOX: "box",
+    mujoco.mjtGeom.mjGEOM_SPHERE: "sphere",
+    mujoco.mjtGeom.mjGEOM_CAPSULE: "capsule",
+    mujoco.mjtGeom.mjGEOM_CYLINDER: "cylinder",
+}
 
 
 @dataclass
@@ -68,16 +72,28 @@ def robot_scene(model: mujoco.MjModel, layout, env_origin: np.ndarray) -> Scene:
         if model.geom_group[g] == TERRAIN_GROUP or model.geom_bodyid[g] == 0 or geom_type not in SHAPES:
             continue
         kind, s = SHAPES[geom_type], model.geom_size[g]
-        size = {"box": 2 * s, "sphere": np.full(3, 2 * s[0]), "capsule": np.array([2 * s[0], 2 * s[0], 2 * s[1] + 2 * s[0]]),
-                "cylinder": np.array([2 * s[0], 2 * s[0], 2 * s[1]])}[kind]
-        shapes.append(Shape(mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g]), kind, size,
-                            model.geom_pos[g].copy(), model.geom_quat[g].copy()))
+        size = {
+            "box": 2 * s,
+            "sphere": np.full(3, 2 * s[0]),
+            "capsule": np.array([2 * s[0], 2 * s[0], 2 * s[1] + 2 * s[0]]),
+            "cylinder": np.array([2 * s[0], 2 * s[0], 2 * s[1]]),
+        }[kind]
+        shapes.append(
+            Shape(
+                mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_BODY, model.geom_bodyid[g]),
+                kind,
+                size,
+                model.geom_pos[g].copy(),
+                model.geom_quat[g].copy(),
+            )
+        )
     cfg, b = layout.config, layout.boxes
     lo = np.array([env_origin[0] - 2.0, env_origin[1] - cfg.width / 2 - 1.0])
     hi = np.array([env_origin[0] + cfg.length, env_origin[1] + cfg.width / 2 + 1.0])
     near = np.all((b.center[:, :2] > lo) & (b.center[:, :2] < hi), axis=1) & (b.half[:, 0] < cfg.length)
-    return Scene(bodies, np.asarray(ids), shapes, b.center[near], b.half[near], b.roll[near],
-                 np.array(env_origin, dtype=float))
+    return Scene(
+        bodies, np.asarray(ids), shapes, b.center[near], b.half[near], b.roll[near], np.array(env_origin, dtype=float)
+    )
 
 
 def joint_names() -> list[str]:

@@ -48,14 +48,25 @@ def free_port(preferred: int) -> int:
 def web_viewer(rerun: str, files: list[Path], web_port: int, grpc_port: int) -> tuple[list[str], str]:
     """The command that serves ``files`` in Rerun's web viewer on localhost, and the one line telling where to
     browse and what to run on a machine with a display."""
-    command = [rerun, "--serve-web", "--bind", "127.0.0.1", "--web-viewer-port", str(web_port),
-               "--port", str(grpc_port), *map(str, files)]
+    command = [
+        rerun,
+        "--serve-web",
+        "--bind",
+        "127.0.0.1",
+        "--web-viewer-port",
+        str(web_port),
+        "--port",
+        str(grpc_port),
+        *map(str, files),
+    ]
     url = f"http://127.0.0.1:{web_port}/?url={quote(f'rerun+http://127.0.0.1:{grpc_port}/proxy', safe='')}"
     local = " ".join(str(f.resolve()) for f in files)
     tunnel = f"ssh -L {web_port}:127.0.0.1:{web_port} -L {grpc_port}:127.0.0.1:{grpc_port}"
-    message = (f"esparkour view: no display (DISPLAY and WAYLAND_DISPLAY unset), so Rerun's web viewer serves the "
-               f"files: open {url} (from elsewhere: {tunnel}), or where there is a display run: rerun {local}; "
-               f"Ctrl-C stops it")
+    message = (
+        f"esparkour view: no display (DISPLAY and WAYLAND_DISPLAY unset), so Rerun's web viewer serves the "
+        f"files: open {url} (from elsewhere: {tunnel}), or where there is a display run: rerun {local}; "
+        f"Ctrl-C stops it"
+    )
     return command, message
 
 
@@ -65,7 +76,10 @@ def view(args: list[str], environ: Mapping[str, str] = os.environ) -> int:
         return 2
     files = [run_dir] if run_dir.suffix == ".rrd" else find_recordings(run_dir)
     if not files:
-        print(f"esparkour view: error: no .rrd recordings under {run_dir} (record with record.rerun=true)", file=sys.stderr)
+        print(
+            f"esparkour view: error: no .rrd recordings under {run_dir} (record with record.rerun=true)",
+            file=sys.stderr,
+        )
         return 2
     rerun = shutil.which("rerun") or str(Path(sys.executable).with_name("rerun"))
     if has_display(environ):
@@ -77,8 +91,11 @@ def view(args: list[str], environ: Mapping[str, str] = os.environ) -> int:
     try:
         return subprocess.call(command)
     except OSError as err:
-        print(f"esparkour view: error: cannot start the Rerun viewer ({err}); run the command above where a display is "
-              "available", file=sys.stderr)
+        print(
+            f"esparkour view: error: cannot start the Rerun viewer ({err}); run the command above where a display is "
+            "available",
+            file=sys.stderr,
+        )
         return 1
     except KeyboardInterrupt:  # how the web viewer is stopped
         return 0

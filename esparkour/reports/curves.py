@@ -1,4 +1,5 @@
-"""Training curves as a PNG against env steps: reward and terrain level (teacher) or losses and mixing (distillation), and success per terrain type."""
+"""Training curves as a PNG against env steps: reward and terrain level (teacher) or losses and mixing (distillation),
+and success per terrain type."""
 
 from __future__ import annotations
 
@@ -20,7 +21,7 @@ def _rolling_mean(values: list[float], window: int) -> list[float]:
     """The mean of the last ``window`` values at each point, skipping NaN (iterations where no episode ended)."""
     out = []
     for i in range(len(values)):
-        finite = [x for x in values[max(0, i - window + 1):i + 1] if x == x]
+        finite = [x for x in values[max(0, i - window + 1) : i + 1] if x == x]
         out.append(sum(finite) / len(finite) if finite else float("nan"))
     return out
 
@@ -73,8 +74,13 @@ def plot_phase_0_curve(pretrain_csv: Path, out_png: Path, type_names: list[str] 
     if not rows:
         return
     frames = [float(r["frames"]) for r in rows]
-    types = type_names or sorted({k[len("held_out_"):-len("_r2")] for k in rows[-1] if k.startswith("held_out_") and k.endswith("_r2")
-                                  and k != "held_out_r2"})
+    types = type_names or sorted(
+        {
+            k[len("held_out_") : -len("_r2")]
+            for k in rows[-1]
+            if k.startswith("held_out_") and k.endswith("_r2") and k != "held_out_r2"
+        }
+    )
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.semilogx(frames, _column(rows, "held_out_r2"), "k-o", lw=2, label="all in-view scandots")
     for name in types:

@@ -38,10 +38,15 @@ def shares_of(results: dict, reference: dict, job: str) -> dict:
     reference never clears has no share."""
     for key in SAME_WORLD:
         if results.get(key) != reference.get(key):
-            raise ValueError(f"job {job} ran {key}={results.get(key)!r} and the reference {key}={reference.get(key)!r}: "
-                             "a share compares episodes on the same world")
-    shares = {f"share_{kind}": r["success_rate"] / reference["terrains"][kind]["success_rate"]
-              for kind, r in results["terrains"].items() if reference["terrains"].get(kind, {}).get("success_rate", 0) > 0}
+            raise ValueError(
+                f"job {job} ran {key}={results.get(key)!r} and the reference {key}={reference.get(key)!r}: "
+                "a share compares episodes on the same world"
+            )
+    shares = {
+        f"share_{kind}": r["success_rate"] / reference["terrains"][kind]["success_rate"]
+        for kind, r in results["terrains"].items()
+        if reference["terrains"].get(kind, {}).get("success_rate", 0) > 0
+    }
     return {**shares, "worst_share": min(shares.values())} if shares else {}
 
 
@@ -107,8 +112,13 @@ def write(sweep: Path, rows: list[dict]) -> None:
 def plot(sweep: Path, rows: list[dict], columns: list[str]) -> None:
     """sweep.png: each job's success per terrain type, with its standard error and episode count on each bar (a rate
     over 4 episodes and one over 64 look alike otherwise), or the first numeric columns where there is no success."""
-    numeric = [c for c in columns if c not in ("job", "overrides", "iterations") and not c.startswith("episodes_")
-               and all(isinstance(r.get(c), (int, float)) for r in rows)]
+    numeric = [
+        c
+        for c in columns
+        if c not in ("job", "overrides", "iterations")
+        and not c.startswith("episodes_")
+        and all(isinstance(r.get(c), (int, float)) for r in rows)
+    ]
     success = [c for c in numeric if c.startswith("success_")]
     metric = success or numeric[:4]
     fig, ax = plt.subplots(figsize=(max(6, 1.2 * len(rows) * max(1, len(metric)) / 2), 4))
@@ -159,8 +169,11 @@ def single_run(run: Path, reference: dict | None) -> str:
         raise ValueError(f"{run / 'results.json'}: not an evaluate results.json ({type(err).__name__}: {err})") from err
     if reference is not None:
         shares = shares_of(results, reference, run.name)
-        text += ("\nShare of the reference's success: " + (", ".join(f"{k}: {v:.3f}" for k, v in shares.items())
-                                                          or "none (the reference clears no terrain)") + "\n")
+        text += (
+            "\nShare of the reference's success: "
+            + (", ".join(f"{k}: {v:.3f}" for k, v in shares.items()) or "none (the reference clears no terrain)")
+            + "\n"
+        )
     return f"# Run {run}\n\n{text}"
 
 
@@ -171,9 +184,14 @@ def report(args: list[str]) -> int:
         if at + 1 >= len(args):
             print("esparkour report: error: --against needs a results.json", file=sys.stderr)
             return 2
-        reference_path, args = Path(args[at + 1]), args[:at] + args[at + 2:]
-    sweep = tool_path("report", "SWEEP_DIR [--against RESULTS_JSON]   (a Hydra multirun directory, e.g. "
-                      "runs/evaluate/multirun/DATE/TIME, or one evaluate run)", args, want_dir=True)
+        reference_path, args = Path(args[at + 1]), args[:at] + args[at + 2 :]
+    sweep = tool_path(
+        "report",
+        "SWEEP_DIR [--against RESULTS_JSON]   (a Hydra multirun directory, e.g. "
+        "runs/evaluate/multirun/DATE/TIME, or one evaluate run)",
+        args,
+        want_dir=True,
+    )
     if sweep is None:
         return 2
     try:
@@ -186,8 +204,11 @@ def report(args: list[str]) -> int:
         print(f"esparkour report: error: {err}", file=sys.stderr)
         return 2
     if not rows:
-        print(f"esparkour report: error: no job directories with .hydra/overrides.yaml under {sweep}, and no "
-              "results.json in it", file=sys.stderr)
+        print(
+            f"esparkour report: error: no job directories with .hydra/overrides.yaml under {sweep}, and no "
+            "results.json in it",
+            file=sys.stderr,
+        )
         return 2
     write(sweep, rows)
     print((sweep / "sweep.md").read_text())

@@ -8,7 +8,8 @@ from pathlib import Path
 
 
 def write_results(out_dir: Path, results: dict, row_key: str = "terrains") -> None:
-    """``results.json`` as given, plus ``results.md`` and ``results.csv`` with one row per ``results[row_key]`` entry."""
+    """``results.json`` as given, plus ``results.md`` and ``results.csv`` with one row per ``results[row_key]``
+    entry."""
     out_dir = Path(out_dir)
     (out_dir / "results.json").write_text(json.dumps(results, indent=2))
     rows = results[row_key]
@@ -27,8 +28,12 @@ def results_markdown(results: dict, row_key: str = "terrains") -> str:
     rows = results[row_key]
     columns = _columns(rows)
     header = {k: v for k, v in results.items() if k != row_key}
-    lines = [" | ".join(f"{k}: {v}" for k, v in header.items()), "",
-             "| " + " | ".join([row_key[:-1], *columns]) + " |", "|" + "---|" * (len(columns) + 1)]
+    lines = [
+        " | ".join(f"{k}: {v}" for k, v in header.items()),
+        "",
+        "| " + " | ".join([row_key[:-1], *columns]) + " |",
+        "|" + "---|" * (len(columns) + 1),
+    ]
     lines += ["| " + " | ".join([name, *[_fmt(row[c]) for c in columns]]) + " |" for name, row in rows.items()]
     return "\n".join(lines) + "\n"
 
@@ -39,13 +44,3 @@ def _columns(rows: dict[str, dict]) -> list[str]:
 
 def _fmt(v) -> str:
     return f"{v:.3f}" if isinstance(v, float) else str(v)
-
-
-def write_report(out_dir: Path, name: str, lines: list[str], result: dict) -> dict:
-    """A diagnostic's Markdown table and JSON as ``name.md`` / ``name.json``, both printed, the JSON last."""
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / f"{name}.md").write_text("\n".join(lines) + "\n")
-    (out_dir / f"{name}.json").write_text(json.dumps(result, indent=1))
-    print("\n".join(lines))
-    print(json.dumps(result))
-    return result

@@ -9,54 +9,33 @@ Camera frame: x forward (optical axis), y left, z up, pitched down by ``pitch_de
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
-from typing import List
 
 import numpy as np
 
+from esparkour.sensors.config import CameraConfig
 
-@dataclass
-class CameraConfig:
-    width: int = 87
-    height: int = 58
-    render_width: int = 106  # before crop and resize, for the intrinsics
-    render_height: int = 60
-    crop_columns: int = 4  # cropped on each side before the resize
-    crop_bottom_rows: int = 2
-    hfov_deg: float = 87.0  # of the 106-wide render
-    mount: List[float] = field(default_factory=lambda: [0.27, 0.0, 0.03])  # trunk frame (m)
-    mount_noise: float = 0.01  # uniform +- per axis (m), drawn per robot at reset
-    # Nominal downward tilt: the bottom row meets flat ground ~0.27 m ahead of the lens and the centre
-    # ray ~0.7 m ahead at standing height, so the footholds in front are in view (see tests).
-    pitch_deg: float = 25.0
-    pitch_noise_deg: float = 5.0  # uniform +- per robot, drawn at reset
-    max_depth: float = 2.0  # m; farther (or nothing) reads max_depth
-    period_steps: int = 5  # policy steps between frames: 10 Hz at a 50 Hz policy
 
-    def intrinsics(self) -> tuple[float, float, float, float]:
-        """fx, fy, cx, cy of the final image in pixels."""
-        f = (self.render_width / 2) / math.tan(math.radians(self.hfov_deg) / 2)
-        fx = f * self.width / (self.render_width - 2 * self.crop_columns)
-        return fx, f, self.width / 2, self.render_height / 2
-
-    def pixel_directions(self) -> np.ndarray:
-        """(H*W, 3) unit rays in the camera frame, row-major from the top-left pixel."""
-        fx, fy, cx, cy = self.intrinsics()
-        cols = (np.arange(self.width) + 0.5 - cx) / fx
-        rows = (np.arange(self.height) + 0.5 - cy) / fy
-        u, v = np.meshgrid(cols, rows)
-        d = np.stack([np.ones_like(u), -u, -v], axis=-1).reshape(-1, 3)
-        return d / np.linalg.norm(d, axis=1, keepdims=True)
+def pixel_directions(cfg: CameraConfig) -> np.ndarray:
+    """(H*W, 3) unit rays in the camera frame, row-major from the top-left pixel."""
+    fx, fy, cx, cy = cfg.intrinsics()
+    cols = (np.arange(cfg.width) + 0.5 - cx) / fx
+    rows = (np.arange(cfg.height) + 0.5 - cy) / fy
+    u, v = np.meshgrid(cols, rows)
+    d = np.stack([np.ones_like(u), -u, -v], axis=-1).reshape(-1, 3)
+    return d / np.linalg.norm(d, axis=1, keepdims=True)
 
 
 def quat_to_matrix(quat: np.ndarray) -> np.ndarray:
     """(N, 4) wxyz -> (N, 3, 3) body-to-world rotations."""
     w, x, y, z = quat.T
-    return np.stack([
-        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
-        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
-        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
-    ], axis=1)
+    return np.stack(
+        [
+            np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+            np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+            np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+        ],
+        axis=1,
+    )
 
 
 def pitch_matrix(pitch: np.ndarray) -> np.ndarray:
@@ -66,8 +45,9 @@ def pitch_matrix(pitch: np.ndarray) -> np.ndarray:
     return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], axis=1)
 
 
-def camera_poses(cfg: CameraConfig, base_pos: np.ndarray, base_quat: np.ndarray, pitch: np.ndarray,
-                 mount: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def camera_poses(
+    cfg: CameraConfig, base_pos: np.ndarray, base_quat: np.ndarray, pitch: np.ndarray, mount: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """World position (N, 3) and camera-to-world rotation (N, 3, 3) of each robot's camera.
 
     ``mount`` (N, 3) overrides the configured mount point per robot (randomised mounts).
@@ -79,9 +59,12 @@ def camera_poses(cfg: CameraConfig, base_pos: np.ndarray, base_quat: np.ndarray,
 
 
 def ground_in_view(cfg: CameraConfig, points: np.ndarray, base_height: float) -> np.ndarray:
-    """Which ground points (K, 2), in the level base frame, fall inside the image at the nominal mount and pitch with the
-    base ``base_height`` above flat ground: of the scandots, those the camera sees now rather than the GRU remembers."""
-    rel = np.column_stack([points, np.zeros(len(points))]) - (np.asarray(cfg.mount, dtype=np.float64) + [0.0, 0.0, base_height])
+    """Which ground points (K, 2), in the level base frame, fall inside the image at the nominal mount and pitch with
+    the base ``base_height`` above flat ground: of the scandots, those the camera sees now rather than the GRU
+    remembers."""
+    rel = np.column_stack([points, np.zeros(len(points))]) - (
+        np.asarray(cfg.mount, dtype=np.float64) + [0.0, 0.0, base_height]
+    )
     cam = rel @ pitch_matrix(np.array([math.radians(cfg.pitch_deg)]))[0]  # camera-to-world rotation R: camera = R^T rel
     fx, fy, cx, cy = cfg.intrinsics()
     ahead = np.maximum(cam[:, 0], 1e-9)

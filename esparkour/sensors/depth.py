@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from esparkour.sensors.lighting import LightingConfig
+from esparkour.sensors.config import LightingConfig
 
 
 def motion_blur(image: np.ndarray, flow: np.ndarray, exposure_s: float, taps: int = 4) -> np.ndarray:
@@ -23,8 +23,14 @@ def motion_blur(image: np.ndarray, flow: np.ndarray, exposure_s: float, taps: in
     return acc / taps
 
 
-def degrade_depth(depth: np.ndarray, intensity: np.ndarray, flow: np.ndarray, lighting: LightingConfig,
-                  max_depth: float, rng: np.random.Generator) -> np.ndarray:
+def degrade_depth(
+    depth: np.ndarray,
+    intensity: np.ndarray,
+    flow: np.ndarray,
+    lighting: LightingConfig,
+    max_depth: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
     """True z-depth (N, H, W) -> sensor depth: blur at speed, holes (0) outside the exposure range, noise."""
     out = motion_blur(depth, flow, lighting.exposure_s)
     signal = intensity / lighting.exposure_reference

@@ -15,24 +15,9 @@ frames into (x, y, t, p) lists for recording.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
-
-@dataclass
-class EventCameraConfig:
-    model: str = "linearized"  # or frame_diff
-    threshold_pos: float = 0.3  # contrast threshold C+ in log units (CARLA 0.3; v2e 0.2; ESIM 0.5-1)
-    threshold_neg: float = 0.3
-    threshold_sigma: float = 0.03  # per-pixel mismatch (relative), DESIGN 0.02-0.05
-    refractory_s: float = 0.0005  # v2e
-    log_eps: float = 1.0e-4  # see README: 120 dB puts the log floor 1e-4 below normal daylight
-    dynamic_range_db: float = 120.0
-    full_scale: float = 100.0  # brightest representable intensity (normal daylight ~ 0.1-1)
-    internal_period_steps: int = 1  # frame_diff: policy steps between internal renders (50 Hz)
-    window_s: float = 0.1  # one count frame per camera period (10 Hz)
-    seed: int = 0
+from esparkour.sensors.config import EventCameraConfig
 
 
 def log_intensity(cfg: EventCameraConfig, intensity: np.ndarray) -> np.ndarray:
@@ -77,7 +62,9 @@ class _EventModel:
         """The refractory period caps how many events one pixel can emit in an interval."""
         return int(interval_s / self.cfg.refractory_s) + 1 if self.cfg.refractory_s > 0 else np.iinfo(np.int32).max
 
-    def noise(self, counts: np.ndarray, log_i: np.ndarray, window_s: float, shot_hz, leak_hz, dark_boost: float = 4.0) -> np.ndarray:
+    def noise(
+        self, counts: np.ndarray, log_i: np.ndarray, window_s: float, shot_hz, leak_hz, dark_boost: float = 4.0
+    ) -> np.ndarray:
         """Add shot noise (both polarities) and leak events (positive) to count frames (N, 2, H, W).
 
         ``shot_hz`` and ``leak_hz`` are per-pixel rates, one for every robot or one per robot (N,). Pixels

@@ -39,9 +39,15 @@ def optical_flow(bearings, ray_length, lin_vel, ang_vel, fx, fy, far=1e3):
     return out
 
 
-def camera_twist(rot_cam: np.ndarray, base_lin_vel_world: np.ndarray, base_ang_vel_body: np.ndarray,
-                 body_rot: np.ndarray, mount: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Linear and angular velocity (N, 3) of the camera (mounted at ``mount`` (N, 3) in the trunk frame), in its optical frame."""
+def camera_twist(
+    rot_cam: np.ndarray,
+    base_lin_vel_world: np.ndarray,
+    base_ang_vel_body: np.ndarray,
+    body_rot: np.ndarray,
+    mount: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Linear and angular velocity (N, 3) of the camera (mounted at ``mount`` (N, 3) in the trunk frame), in its optical
+    frame."""
     omega_world = np.einsum("nij,nj->ni", body_rot, base_ang_vel_body)
     lever = np.einsum("nij,nj->ni", body_rot, mount)
     v_world = base_lin_vel_world + np.cross(omega_world, lever)

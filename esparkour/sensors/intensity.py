@@ -15,27 +15,17 @@ stand out; the albedo texture makes flat ground fire events when the robot moves
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 import numba
 import numpy as np
 
+from esparkour.sensors.config import ShadingConfig
 
-@dataclass
-class ShadingConfig:
-    sun_elevation_deg: float = 50.0
-    sun_azimuth_deg: float = 30.0  # from +x (the running direction) towards +y
-    ambient: float = 0.35
-    sky: float = 0.9
-    albedo_min: float = 0.15
-    albedo_max: float = 0.85
-    coarse_cell: float = 0.25  # m
-    fine_cell: float = 0.06  # m
-    seed: int = 0
 
-    def sun_direction(self) -> np.ndarray:
-        el, az = math.radians(self.sun_elevation_deg), math.radians(self.sun_azimuth_deg)
-        return np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
+def sun_direction(cfg: ShadingConfig) -> np.ndarray:
+    """The unit vector towards the sun (world frame)."""
+    el, az = math.radians(cfg.sun_elevation_deg), math.radians(cfg.sun_azimuth_deg)
+    return np.array([math.cos(el) * math.cos(az), math.cos(el) * math.sin(az), math.sin(el)])
 
 
 @numba.njit(cache=True, inline="always")
@@ -82,7 +72,21 @@ def shade(points, normals, hit, sun, ambient, sky, albedo_min, albedo_max, coars
     return out
 
 
-def render_intensity(cfg: ShadingConfig, points: np.ndarray, normals: np.ndarray, hit: np.ndarray, illumination: np.ndarray) -> np.ndarray:
+def render_intensity(
+    cfg: ShadingConfig, points: np.ndarray, normals: np.ndarray, hit: np.ndarray, illumination: np.ndarray
+) -> np.ndarray:
     """Brightness (N, R) under each robot's ``illumination`` (N,)."""
-    return shade(points, normals, hit, cfg.sun_direction(), cfg.ambient, cfg.sky, cfg.albedo_min, cfg.albedo_max,
-                 cfg.coarse_cell, cfg.fine_cell, cfg.seed, np.ascontiguousarray(illumination, dtype=np.float64))
+    return shade(
+        points,
+        normals,
+        hit,
+        sun_direction(cfg),
+        cfg.ambient,
+        cfg.sky,
+        cfg.albedo_min,
+        cfg.albedo_max,
+        cfg.coarse_cell,
+        cfg.fine_cell,
+        cfg.seed,
+        np.ascontiguousarray(illumination, dtype=np.float64),
+    )

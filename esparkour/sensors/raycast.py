@@ -117,6 +117,10 @@ def box_arrays(center: np.ndarray, half: np.ndarray, roll: np.ndarray) -> dict[s
     """Contiguous float64 arrays the kernel wants, plus each box's world-AABB half extents for culling."""
     c, s = np.abs(np.cos(roll)), np.abs(np.sin(roll))
     extent = np.stack([half[:, 0], half[:, 1] * c + half[:, 2] * s, half[:, 1] * s + half[:, 2] * c], axis=1)
-    return {"box_center": np.ascontiguousarray(center, dtype=np.float64), "box_half": np.ascontiguousarray(half, dtype=np.float64),
-            "box_cos": np.cos(roll).astype(np.float64), "box_sin": np.sin(roll).astype(np.float64),
-            "box_extent": np.ascontiguousarray(extent, dtype=np.float64)}
+    return {
+        "box_center": np.ascontiguousarray(center, dtype=np.float64),
+        "box_half": np.ascontiguousarray(half, dtype=np.float64),
+        "box_cos": np.cos(roll).astype(np.float64),
+        "box_sin": np.sin(roll).astype(np.float64),
+        "box_extent": np.ascontiguousarray(extent, dtype=np.float64),
+    }

@@ -8,39 +8,28 @@ steps in between. Disabled sensors cost nothing.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from esparkour.envs.state import RobotState
-from esparkour.sensors.camera import CameraConfig, camera_poses, quat_to_matrix
+from esparkour.sensors.camera import camera_poses, pixel_directions, quat_to_matrix
+from esparkour.sensors.config import (
+    LightingConfig,
+    SensorConfig,
+)
 from esparkour.sensors.depth import degrade_depth
-from esparkour.sensors.events import EventCameraConfig, FrameDiffEventModel, LinearizedEventModel, log_intensity, time_bins
+from esparkour.sensors.events import (
+    FrameDiffEventModel,
+    LinearizedEventModel,
+    log_intensity,
+    time_bins,
+)
 from esparkour.sensors.flow import CAM_TO_OPTICAL, camera_twist, optical_flow
-from esparkour.sensors.intensity import ShadingConfig, render_intensity
-from esparkour.sensors.lighting import LightingConfig, RobotLighting
+from esparkour.sensors.intensity import render_intensity
+from esparkour.sensors.lighting import RobotLighting
 from esparkour.sensors.raycast import box_arrays, cast_rays
+from esparkour.world.state import RobotState
 from esparkour.world.terrain import FLOOR_Z, TerrainLayout
-
-EVENT_MODELS = ("linearized", "frame_diff")
-
-
-@dataclass
-class SensorConfig:
-    depth: bool = False  # add the "depth" observation group (N, H*W), metres
-    events: bool = False  # add the "events" observation group (N, 2*H*W), counts per window
-    event_bins: int = 0  # > 0: the group holds that many binary time-bin maps instead (N, bins*2*H*W)
-    camera: CameraConfig = field(default_factory=CameraConfig)
-    shading: ShadingConfig = field(default_factory=ShadingConfig)
-    event_camera: EventCameraConfig = field(default_factory=EventCameraConfig)
-
-    @property
-    def enabled(self) -> bool:
-        return self.depth or self.events
-
-    def binary(self, group: str) -> bool:
-        """Whether every value of observation group ``group`` is 0 or 1 (time-bin event maps)."""
-        return group == "events" and self.event_bins > 0
 
 
 @dataclass
@@ -54,19 +43,16 @@ class Render:
 
 
 class SensorSuite:
-    def __init__(self, cfg: SensorConfig, lighting: LightingConfig, layout: TerrainLayout, num_envs: int, seed: int = 0):
-        if cfg.event_camera.model not in EVENT_MODELS:
-            raise ValueError(f"sensors.event_camera.model={cfg.event_camera.model!r}; choose from {EVENT_MODELS}")
-        if not 1 <= cfg.event_camera.internal_period_steps <= cfg.camera.period_steps:
-            raise ValueError(f"sensors.event_camera.internal_period_steps must be in 1..{cfg.camera.period_steps} "
-                             "(renders at or above the camera rate)")
+    def __init__(
+        self, cfg: SensorConfig, lighting: LightingConfig, layout: TerrainLayout, num_envs: int, seed: int = 0
+    ):
         self.cfg, self.lighting, self.num_envs = cfg, lighting, num_envs
         cam = cfg.camera
         self.shape = (cam.height, cam.width)
         self.rng = np.random.default_rng(seed + 7919)
         self.light = RobotLighting(lighting, num_envs)
         self.light.draw(np.arange(num_envs), self.rng)
-        self.directions = np.ascontiguousarray(cam.pixel_directions())
+        self.directions = np.ascontiguousarray(pixel_directions(cam))
         self.bearings = self.directions @ CAM_TO_OPTICAL.T
         self.fx, self.fy, _, _ = cam.intrinsics()
         self.boxes = box_arrays(layout.boxes.center, layout.boxes.half, layout.boxes.roll)
@@ -86,7 +72,9 @@ class SensorSuite:
     def reset(self, ids: np.ndarray) -> None:
         cam = self.cfg.camera
         self.light.draw(ids, self.rng)
-        self.pitch[ids] = np.radians(cam.pitch_deg + self.rng.uniform(-cam.pitch_noise_deg, cam.pitch_noise_deg, len(ids)))
+        self.pitch[ids] = np.radians(
+            cam.pitch_deg + self.rng.uniform(-cam.pitch_noise_deg, cam.pitch_noise_deg, len(ids))
+        )
         self.mount[ids] = np.asarray(cam.mount) + self.rng.uniform(-cam.mount_noise, cam.mount_noise, (len(ids), 3))
         if isinstance(self.event_model, FrameDiffEventModel):
             self.event_model.reset(ids)
@@ -95,10 +83,14 @@ class SensorSuite:
     def render(self, state: RobotState) -> Render:
         cam = self.cfg.camera
         origin, rot = camera_poses(cam, state.base_pos, state.base_quat, self.pitch, self.mount)
-        length, normal, points = cast_rays(origin, rot, self.directions, **self.boxes, floor_z=FLOOR_Z, max_dist=cam.max_depth)
+        length, normal, points = cast_rays(
+            origin, rot, self.directions, **self.boxes, floor_z=FLOOR_Z, max_dist=cam.max_depth
+        )
         hit = length < cam.max_depth
         intensity = render_intensity(self.cfg.shading, points, normal, hit, self.light.illumination)
-        lin, ang = camera_twist(rot, state.lin_vel_world, state.ang_vel_body, quat_to_matrix(state.base_quat), self.mount)
+        lin, ang = camera_twist(
+            rot, state.lin_vel_world, state.ang_vel_body, quat_to_matrix(state.base_quat), self.mount
+        )
         far_length = np.where(hit, length, 1e3)
         flow = optical_flow(self.bearings, far_length, lin, ang, self.fx, self.fy)
         depth = np.where(hit, length * self.directions[:, 0], cam.max_depth).astype(np.float32)
@@ -128,10 +120,14 @@ class SensorSuite:
                 counts = self.event_model.window(log_i, img(r.flow), ev.window_s)
             else:
                 counts, self._pending = self._pending, np.zeros_like(self._pending)
-            self.event_frame = self.event_model.noise(counts, log_i, ev.window_s, self.light.shot_noise_hz, self.light.leak_hz)
+            self.event_frame = self.event_model.noise(
+                counts, log_i, ev.window_s, self.light.shot_noise_hz, self.light.leak_hz
+            )
             self.event_obs = self._event_obs()
         if self.cfg.depth:
-            self.depth_frame = degrade_depth(img(r.depth), img(r.intensity), img(r.flow), self.lighting, cam.max_depth, self.rng)
+            self.depth_frame = degrade_depth(
+                img(r.depth), img(r.intensity), img(r.flow), self.lighting, cam.max_depth, self.rng
+            )
         self.new_frame = True
         return True
 

@@ -55,6 +55,7 @@ def calibrate_firing(net: nn.Sequential, x: torch.Tensor, rate: float, iteration
 
 def _scale_for_rate(neuron: SpikingNeuron, drive: torch.Tensor, rate: float, iterations: int) -> float:
     """The s > 0 at which ``neuron(s * drive)`` fires at ``rate`` (bisection in log s; the rate grows with s)."""
+
     def fired(s: float) -> float:
         return float(neuron(s * drive).mean())
 

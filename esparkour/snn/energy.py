@@ -66,11 +66,17 @@ class OpCounter:
                 macs = per_sample * mod.in_features
             rec = self.layers.get(name)
             if rec is None:
-                rec = self.layers[name] = LayerOps(name, type(mod).__name__, int(macs), sum(p.numel() for p in mod.parameters()),
-                                                   input_binary=name not in self.analog)
+                rec = self.layers[name] = LayerOps(
+                    name,
+                    type(mod).__name__,
+                    int(macs),
+                    sum(p.numel() for p in mod.parameters()),
+                    input_binary=name not in self.analog,
+                )
             rec.input_nonzero += float((x != 0).float().mean()) * x.shape[0]
             rec.samples += x.shape[0]
             rec.input_binary &= bool(torch.all((x == 0) | (x == 1)))
+
         return hook
 
     def remove(self) -> None:
@@ -93,10 +99,19 @@ def energy_table(layers: list[LayerOps], timesteps: int, spiking: bool, mac_laye
             e = E_AC_PJ * sops
         else:
             macs, sops, e = rec.macs, 0.0, E_MAC_PJ * rec.macs
-        rows.append({"layer": rec.name, "kind": rec.kind, "params": rec.params, "macs_per_step": rec.macs,
-                     "input": "spikes" if (spiking and rec.input_binary) else "analog",
-                     "firing_rate": round(rec.firing_rate, 5) if spiking else None,
-                     "macs": macs, "sops": sops, "energy_mj": e * 1e-9})
+        rows.append(
+            {
+                "layer": rec.name,
+                "kind": rec.kind,
+                "params": rec.params,
+                "macs_per_step": rec.macs,
+                "input": "spikes" if (spiking and rec.input_binary) else "analog",
+                "firing_rate": round(rec.firing_rate, 5) if spiking else None,
+                "macs": macs,
+                "sops": sops,
+                "energy_mj": e * 1e-9,
+            }
+        )
         total_macs += macs
         total_sops += sops
         energy_pj += e

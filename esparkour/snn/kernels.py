@@ -35,12 +35,20 @@ def neuron_forward(x, beta, gamma, v_threshold, v_reset, soft_reset, spikes, mem
 
 
 @numba.njit(parallel=True, cache=True)
-def neuron_backward(grad_spikes, grad_v, spikes, membrane, beta, gamma, v_threshold, soft_reset, sigmoid, alpha, grad_x):
+def neuron_backward(
+    grad_spikes, grad_v, spikes, membrane, beta, gamma, v_threshold, soft_reset, sigmoid, alpha, grad_x
+):
     """BPTT through the T steps (``neurons._MultiStepNeuron``'s recursion), with the surrogate's slope at each step
     (``surrogate.slope``, sigmoid or atan) computed in the same pass; ``grad_v`` (N,) enters as dL/dV after the last
     step and is overwritten."""
     steps, n = grad_spikes.shape
-    beta, gamma, v_th, a, one = np.float32(beta), np.float32(gamma), np.float32(v_threshold), np.float32(alpha), np.float32(1.0)
+    beta, gamma, v_th, a, one = (
+        np.float32(beta),
+        np.float32(gamma),
+        np.float32(v_threshold),
+        np.float32(alpha),
+        np.float32(1.0),
+    )
     half_pi_a = np.float32(math.pi / 2 * alpha)
     for t in range(steps - 1, -1, -1):
         for i in numba.prange(n):

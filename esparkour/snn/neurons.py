@@ -12,26 +12,13 @@ LIFNode(tau, decay_input=True) is beta = 1 - 1/tau, gamma = 1/tau.
 from __future__ import annotations
 
 from contextlib import contextmanager
-from dataclasses import dataclass
 
 import torch
 from torch import nn
 
 from esparkour.snn import kernels
-from esparkour.snn.surrogate import SURROGATES, slope, spike
-
-
-@dataclass
-class NeuronConfig:
-    kind: str = "if"  # if | lif
-    v_threshold: float = 1.0
-    v_reset: float = 0.0
-    soft_reset: bool = False
-    beta: float = 0.5  # LIF leak factor (tau = 2)
-    gamma: float = 0.5  # LIF input gain
-    surrogate: str = "sigmoid"  # sigmoid | atan
-    surrogate_alpha: float = 4.0
-    detach_reset: bool = True
+from esparkour.snn.config import NeuronConfig
+from esparkour.snn.surrogate import slope, spike
 
 
 class SpikingNeuron(nn.Module):
@@ -42,12 +29,6 @@ class SpikingNeuron(nn.Module):
 
     def __init__(self, cfg: NeuronConfig):
         super().__init__()
-        if cfg.kind not in ("if", "lif"):
-            raise ValueError(f"neuron.kind={cfg.kind!r}; choose 'if' or 'lif'")
-        if cfg.surrogate not in SURROGATES:
-            raise ValueError(f"neuron.surrogate={cfg.surrogate!r}; choose from {list(SURROGATES)}")
-        if cfg.v_reset >= cfg.v_threshold:
-            raise ValueError(f"neuron.v_reset ({cfg.v_reset}) must lie below neuron.v_threshold ({cfg.v_threshold})")
         self.cfg = cfg
         self.beta = 1.0 if cfg.kind == "if" else cfg.beta
         self.gamma = 1.0 if cfg.kind == "if" else cfg.gamma
@@ -56,8 +37,9 @@ class SpikingNeuron(nn.Module):
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         c = self.cfg
         if c.detach_reset:
-            spikes, v = _MultiStepNeuron.apply(x, self.beta, self.gamma, c.v_threshold, c.v_reset, c.soft_reset, c.surrogate,
-                                               c.surrogate_alpha)
+            spikes, v = _MultiStepNeuron.apply(
+                x, self.beta, self.gamma, c.v_threshold, c.v_reset, c.soft_reset, c.surrogate, c.surrogate_alpha
+            )
             self.last_membrane = v
             return spikes
         v = torch.full_like(x[0], c.v_reset)
@@ -83,7 +65,8 @@ class _MultiStepNeuron(torch.autograd.Function):
         dL/dH[t] = dL/dS[t] * sg'(H[t] - v_th) + dL/dV[t] * dV[t]/dH[t]
         dV[t]/dH[t] = 1 - S[t] (hard reset) or 1 (soft reset);  dL/dV[t-1] = beta dL/dH[t];  dL/dX[t] = gamma dL/dH[t]
     which is what autograd computes for the loop (checked against spikingjelly in the tests). On a contiguous
-    float32 CPU tensor both passes run fused in ``snn.kernels``, the backward computing the surrogate's slope in its pass.
+    float32 CPU tensor both passes run fused in ``snn.kernels``, the backward computing the surrogate's slope in its
+    pass.
     """
 
     @staticmethod
@@ -93,7 +76,9 @@ class _MultiStepNeuron(torch.autograd.Function):
         if ctx.fused:  # the same arithmetic in one numba pass a step (``snn.kernels``)
             flat = x.detach().reshape(x.shape[0], -1)
             s_all, h_all, v = torch.empty_like(flat), torch.empty_like(flat), torch.empty_like(flat[0])
-            kernels.neuron_forward(flat.numpy(), beta, gamma, v_threshold, v_reset, soft_reset, s_all.numpy(), h_all.numpy(), v.numpy())
+            kernels.neuron_forward(
+                flat.numpy(), beta, gamma, v_threshold, v_reset, soft_reset, s_all.numpy(), h_all.numpy(), v.numpy()
+            )
             ctx.save_for_backward(h_all, s_all)
             return s_all.reshape(x.shape), v.reshape(x.shape[1:])
         v = torch.full_like(x[0], v_reset)
@@ -114,8 +99,19 @@ class _MultiStepNeuron(torch.autograd.Function):
             grad_s = grad_s.reshape(h_all.shape).contiguous()
             grad_v = torch.zeros_like(h_all[0]) if grad_v_last is None else grad_v_last.reshape(-1).clone()
             grad_x = torch.empty_like(h_all)
-            kernels.neuron_backward(grad_s.numpy(), grad_v.numpy(), s_all.numpy(), h_all.numpy(), beta, gamma, v_threshold, soft_reset,
-                                    surrogate == "sigmoid", alpha, grad_x.numpy())
+            kernels.neuron_backward(
+                grad_s.numpy(),
+                grad_v.numpy(),
+                s_all.numpy(),
+                h_all.numpy(),
+                beta,
+                gamma,
+                v_threshold,
+                soft_reset,
+                surrogate == "sigmoid",
+                alpha,
+                grad_x.numpy(),
+            )
             return grad_x.reshape(ctx.shape), None, None, None, None, None, None, None
         sg = slope(h_all - v_threshold, surrogate, alpha)
         grad_x = torch.empty_like(h_all)

@@ -6,6 +6,8 @@ import math
 
 import torch
 
+from esparkour.snn.config import SURROGATES
+
 
 def slope(x: torch.Tensor, kind: str, alpha: float) -> torch.Tensor:
     """The surrogate's derivative at ``x``: the gradient a spike passes back in place of the step's."""
@@ -26,9 +28,6 @@ class _Spike(torch.autograd.Function):
     def backward(ctx, grad: torch.Tensor):
         (x,) = ctx.saved_tensors
         return grad * slope(x, ctx.kind, ctx.alpha), None, None
-
-
-SURROGATES = {"sigmoid": 4.0, "atan": 2.0}  # name -> spikingjelly's default alpha
 
 
 def spike(x: torch.Tensor, kind: str = "sigmoid", alpha: float | None = None) -> torch.Tensor:

@@ -12,12 +12,11 @@ from esparkour.errors import UserError
 
 
 def use_threads(threads: int) -> None:
-    """Cap torch's and numba's thread pools: two jobs that each spin 2 threads on 2 cores run 2-4x slower."""
-    import numba
+    """Cap torch's and numba's thread pools (``threads`` >= 1, as ``ExperimentConfig`` checks): two jobs that each spin
+    2 threads on 2 cores run 2-4x slower."""
+    import numba  # deferred: this module is read before any stage starts (checks, help), numba and torch only by one
     import torch
 
-    if threads < 1:
-        raise UserError(f"threads={threads}; it must be at least 1")
     torch.set_num_threads(threads)
     numba.set_num_threads(min(threads, numba.config.NUMBA_NUM_THREADS))
 
@@ -59,8 +58,12 @@ def required_teacher(cfg: DictConfig) -> Path:
     """``teacher_path``, refused by name where the file is missing."""
     path = teacher_path(cfg)
     if not path.is_file():
-        raise UserError(f"teacher checkpoint not found: {path} (pass teacher=PATH, e.g. a train-teacher run's latest.pt)")
+        raise UserError(
+            f"teacher checkpoint not found: {path} (pass teacher=PATH, e.g. a train-teacher run's latest.pt)"
+        )
     return path
+
+
 DEFAULT_STUDENT = shipped_model("models/student/event_snn/model.pt")
 
 

@@ -23,35 +23,63 @@ import torch
 from omegaconf import DictConfig, OmegaConf, open_dict
 
 from esparkour.algorithms.actor_pretraining import pretrain_actor
-from esparkour.algorithms.checkpoint import (check_match, grow_optimizer_state, load_checkpoint, load_weights, restore_rng_states,
-                                             rng_states, save_atomic)
-from esparkour.algorithms.distillation import DAgger, DistillConfig, vision_group
-from esparkour.algorithms.vision_pretraining import collect_frames
+from esparkour.algorithms.config import DistillConfig
+from esparkour.algorithms.distillation import DAgger
 from esparkour.algorithms.teacher import load_teacher_policy
+from esparkour.algorithms.vision_pretraining import collect_frames
 from esparkour.algorithms.weight_average import average_checkpoints
 from esparkour.envs.factory import make_env
 from esparkour.errors import UserError
-from esparkour.policies.student import (HEAD_KEYS, KIND, RESUME_REQUIRED, Student, memory_changes, new_head_settings, new_heads,
-                                        with_legacy_defaults)
+from esparkour.policies.checkpoint import (
+    check_match,
+    grow_optimizer_state,
+    load_checkpoint,
+    load_weights,
+    restore_rng_states,
+    rng_states,
+    save_atomic,
+)
+from esparkour.policies.student import (
+    HEAD_KEYS,
+    KIND,
+    RESUME_REQUIRED,
+    Student,
+    memory_changes,
+    new_heads,
+    with_legacy_defaults,
+)
+from esparkour.policies.student_policy import (
+    scandots_in_view,
+    student_sensors,
+    vision_group,
+)
 from esparkour.recording.recorder import sampled_recording
 from esparkour.reports.curves import plot_phase_0_curve, plot_training_curves
 from esparkour.reports.metrics import CsvLog, metrics_json
-from esparkour.stages.common import config_snapshot, latest_checkpoint, required_teacher, run_dir, use_threads
+from esparkour.stages.checks import check_inputs, resumed_checkpoint
+from esparkour.stages.common import (
+    config_snapshot,
+    required_teacher,
+    run_dir,
+    use_threads,
+)
 from esparkour.versions import versions
 
-COLUMNS = ["iteration", "env_steps", "wall_s", "steps_per_s", "beta", "teacher_fraction", "action_loss", "yaw_loss", "scan_loss",
-           "scan_variance", "actor_loss", "vision_loss"]
+COLUMNS = [
+    "iteration",
+    "env_steps",
+    "wall_s",
+    "steps_per_s",
+    "beta",
+    "teacher_fraction",
+    "action_loss",
+    "yaw_loss",
+    "scan_loss",
+    "scan_variance",
+    "actor_loss",
+    "vision_loss",
+]
 ACTOR_PRETRAIN_COLUMNS = ["iteration", "env_steps", "wall_s", "beta", "teacher_fraction", "actor_loss"]
-
-
-def student_sensors(cfg: DictConfig) -> DictConfig:
-    """Turn on exactly the sensor the student sees."""
-    cfg = cfg.copy()
-    with open_dict(cfg):
-        cfg.sensors.events = cfg.student.input == "events"
-        cfg.sensors.depth = cfg.student.input == "depth"
-        cfg.sensors.event_bins = int(cfg.timestep) if cfg.student.input_coding == "time_bins" else 0
-    return cfg
 
 
 def without_sensors(cfg: DictConfig) -> DictConfig:
@@ -63,15 +91,6 @@ def without_sensors(cfg: DictConfig) -> DictConfig:
     return cfg
 
 
-def as_distilled(cfg: DictConfig, payload: dict) -> DictConfig:
-    """The stage config with a loaded student's own keys and T (its T decides its input coding), and its sensor on."""
-    cfg = cfg.copy()
-    for key, value in payload["infos"]["student"].items():
-        cfg.student[key] = value
-    cfg.timestep = int(payload["infos"]["timestep"])
-    return student_sensors(cfg)
-
-
 def saved_iterations(dcfg: DistillConfig) -> list[int]:
     """The iterations whose ``model_N.pt`` a run to the end saves: every ``save_interval``, and the last."""
     last = dcfg.iterations - 1
@@ -80,18 +99,20 @@ def saved_iterations(dcfg: DistillConfig) -> list[int]:
 
 def averaged_sources(dcfg: DistillConfig, out: Path, resume: Path | None, start: int) -> list[Path]:
     """The checkpoints whose mean ``model.pt`` holds: those saved from iteration ``iterations * (1 - average_fraction)``
-    on. Those saved before a resumed ``start`` lie beside its checkpoint, and must be there now rather than after the run."""
-    if not 0.0 <= dcfg.average_fraction < 1.0:
-        raise UserError(f"distill.average_fraction={dcfg.average_fraction}: choose 0 (the last checkpoint alone) up to, not "
-                        "including, 1 (every checkpoint of the run)")
+    on. Those saved before a resumed ``start`` lie beside its checkpoint, and must be there now rather than after the
+    run."""
     first = dcfg.iterations - round(dcfg.average_fraction * dcfg.iterations, 6)  # 0.2 of 500: from 400, not 400.0000001
     saved = saved_iterations(dcfg)
     iterations = [i for i in saved if i >= first] or saved[-1:]
-    sources = [out / f"model_{i}.pt" if i >= start or resume is None else resume.parent / f"model_{i}.pt" for i in iterations]
+    sources = [
+        out / f"model_{i}.pt" if i >= start or resume is None else resume.parent / f"model_{i}.pt" for i in iterations
+    ]
     missing = [p for i, p in zip(iterations, sources) if i < start and not p.is_file()]
     if missing:
-        raise UserError(f"distill.average_fraction={dcfg.average_fraction} needs {missing[0]}, saved before the resumed {resume}, "
-                        "and it is not there; resume from that run's folder or lower distill.average_fraction")
+        raise UserError(
+            f"distill.average_fraction={dcfg.average_fraction} needs {missing[0]}, saved before the resumed {resume}, "
+            "and it is not there; resume from that run's folder or lower distill.average_fraction"
+        )
     return sources
 
 
@@ -102,23 +123,24 @@ def phase_0_state(payload: dict | None) -> dict | None:
     return payload.get("pretrain_state")
 
 
-def holdout_frames(cfg: DictConfig, teacher, dcfg: DistillConfig, group: str, stack: int) -> dict:
+def holdout_frames(cfg: DictConfig, teacher, dcfg: DistillConfig, group: str) -> dict:
     """Phase 0's held-out frames: the teacher driving ``pretrain_holdout`` frames on a terrain of their own."""
-    from esparkour.algorithms.distillation import scandots_in_view
-
     held = cfg.copy()
     with open_dict(held):
         held.terrain.seed = int(dcfg.pretrain_holdout_seed)
     env = make_env(held)
-    print(f"[distill] phase 0: {dcfg.pretrain_holdout} held-out frames on terrain {dcfg.pretrain_holdout_seed}", flush=True)
-    data, _ = collect_frames(env, teacher, group, scandots_in_view(env), int(dcfg.pretrain_holdout), stack, log=lambda line: None)
+    print(
+        f"[distill] phase 0: {dcfg.pretrain_holdout} held-out frames on terrain {dcfg.pretrain_holdout_seed}",
+        flush=True,
+    )
+    data, _ = collect_frames(
+        env, teacher, group, scandots_in_view(env), int(dcfg.pretrain_holdout), log=lambda line: None
+    )
     return data
 
 
 def write_curve(rows: list[dict], path: Path) -> None:
-    """Phase 0's held-out fits, one row per report (``pretrain.csv``), rewritten whole and atomically."""
-    if not rows:
-        return
+    """Phase 0's held-out fits, one row per report (``pretrain.csv``; at least one), rewritten whole and atomically."""
     columns = list(dict.fromkeys(k for row in rows for k in row))
     tmp = path.with_suffix(".csv.tmp")
     with tmp.open("w", newline="") as f:
@@ -130,11 +152,12 @@ def write_curve(rows: list[dict], path: Path) -> None:
 
 def run(cfg: DictConfig, out: Path | None = None) -> Path:
     """Distil; returns the path of the final weights-only student (``model.pt``)."""
+    check_inputs("distill", cfg)
     dcfg = OmegaConf.to_object(cfg.distill)
     use_threads(int(cfg.threads))
     torch.manual_seed(cfg.seed)
     teacher_path = required_teacher(cfg)
-    resume = Path(cfg.checkpoint) if cfg.checkpoint else (latest_checkpoint("distill") if cfg.resume else None)
+    resume = resumed_checkpoint(cfg, "distill")
     payload = load_checkpoint(resume, KIND, RESUME_REQUIRED) if resume is not None else None
     cfg = student_sensors(cfg)
     env = make_env(cfg)
@@ -152,16 +175,22 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     log = CsvLog(out / "metrics.csv", COLUMNS + [f"{m}_{t}" for m in ("success", "fall") for t in env.type_names])
     env_steps, wall = 0, 0.0
     if payload is not None:
-        saved = with_legacy_defaults(payload["infos"])
+        saved = with_legacy_defaults(payload["infos"], resume)
         changed = memory_changes(saved["student"], signature["student"])  # the memory is geometry: it may change
         grown = new_heads(saved["student"], signature["student"])  # and a head may be added
-        allowed = {**{k: now for k, (_, now) in changed.items()}, **{k: True for k in grown}, **new_head_settings(grown, signature["student"])}
+        allowed = {**{k: now for k, (_, now) in changed.items()}, **{k: True for k in grown}}
         check_match(resume, {**saved, "student": {**saved["student"], **allowed}}, signature)
         if changed:
-            print("[distill] the scan memory differs from the checkpoint's: " +
-                  ", ".join(f"student.{k}={now} (checkpoint: {was})" for k, (was, now) in changed.items()), flush=True)
+            print(
+                "[distill] the scan memory differs from the checkpoint's: "
+                + ", ".join(f"student.{k}={now} (checkpoint: {was})" for k, (was, now) in changed.items()),
+                flush=True,
+            )
         if grown:
-            print("[distill] new heads, which the checkpoint has not: " + ", ".join(f"student.{k}=true" for k in grown), flush=True)
+            print(
+                "[distill] new heads, which the checkpoint has not: " + ", ".join(f"student.{k}=true" for k in grown),
+                flush=True,
+            )
         prefixes = tuple(HEAD_KEYS[k] for k in grown)
         load_weights(student, payload["student_state_dict"], resume, "student", prefixes)
         dagger.optimizer.load_state_dict(grow_optimizer_state(payload["optimizer_state_dict"], student, prefixes))
@@ -176,11 +205,22 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     sources = averaged_sources(dcfg, out, resume, dagger.iteration)
 
     def save(name: str, env_steps: int, wall: float, extra: dict | None = None) -> dict:
-        state = {"student_state_dict": student.state_dict(), "optimizer_state_dict": dagger.optimizer.state_dict(),
-                 "iter": dagger.iteration - 1,
-                 "infos": {"kind": KIND, **signature, "teacher": str(teacher_path), "env_steps": env_steps, "wall_s": wall,
-                           "config": config_snapshot(cfg), "versions": versions()},
-                 "rng_state": rng_states(dagger.generator, dagger.rng, env), **(extra or {})}
+        state = {
+            "student_state_dict": student.state_dict(),
+            "optimizer_state_dict": dagger.optimizer.state_dict(),
+            "iter": dagger.iteration - 1,
+            "infos": {
+                "kind": KIND,
+                **signature,
+                "teacher": str(teacher_path),
+                "env_steps": env_steps,
+                "wall_s": wall,
+                "config": config_snapshot(cfg),
+                "versions": versions(),
+            },
+            "rng_state": rng_states(dagger.generator, dagger.rng, env),
+            **(extra or {}),
+        }
         save_atomic(state, out / name)
         if name != "latest.pt":
             save_atomic(state, out / "latest.pt")
@@ -189,25 +229,43 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     first = payload is None  # a resume never repeats phase A; it continues a phase 0 short of its frames
     streamed = phase_0_state(payload)
     phase_a = first and dcfg.actor_pretrain_iterations > 0
-    phase_0 = dcfg.pretrain_frames > 0 and (first or (streamed is not None and streamed["counters"]["frames"] < dcfg.pretrain_frames))
+    phase_0 = dcfg.pretrain_frames > 0 and (
+        first or (streamed is not None and streamed["counters"]["frames"] < dcfg.pretrain_frames)
+    )
     if phase_a:
-        actor_log = CsvLog(out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names])
-        pretrained = pretrain_actor(make_env(without_sensors(cfg), dcfg.actor_pretrain_envs), teacher, student, dcfg,
-                                    dagger.rng, dagger.generator, lambda row: actor_log.append([row]))
+        actor_log = CsvLog(
+            out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names]
+        )
+        pretrained = pretrain_actor(
+            make_env(without_sensors(cfg), dcfg.actor_pretrain_envs),
+            teacher,
+            student,
+            dcfg,
+            dagger.rng,
+            dagger.generator,
+            lambda row: actor_log.append([row]),
+        )
         (out / "actor_pretrain.json").write_text(json.dumps(pretrained, indent=1))
         env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
     if phase_0:
         env_steps, wall = _phase_0(cfg, dcfg, dagger, teacher, streamed, save, out, env_steps, wall)
     elif phase_a:
         save("pretrained.pt", env_steps, wall)
-    print(f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, T={cfg.timestep}) "
-          f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations {dagger.iteration}..{dcfg.iterations - 1}",
-          flush=True)
+    print(
+        f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, "
+        f"T={cfg.timestep}) "
+        f"from {teacher_path}: {env.num_envs} envs x {dcfg.num_steps_per_env} steps, iterations "
+        f"{dagger.iteration}..{dcfg.iterations - 1}",
+        flush=True,
+    )
     with sampled_recording(cfg, env, out, "distill", dcfg.num_steps_per_env, dagger.iteration):
         final = _loop(dagger, dcfg, env, log, save, env_steps, wall)
     if len(sources) > 1:
         final = average_checkpoints(sources)
-        print(f"[distill] model.pt: the mean of the last {len(sources)} checkpoints, {sources[0]} to {sources[-1]}", flush=True)
+        print(
+            f"[distill] model.pt: the mean of the last {len(sources)} checkpoints, {sources[0]} to {sources[-1]}",
+            flush=True,
+        )
     save_atomic({k: v for k, v in final.items() if k != "optimizer_state_dict"}, out / "model.pt")
     metrics_json(out / "metrics.csv")
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")
@@ -215,11 +273,20 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     return out / "model.pt"
 
 
-def _phase_0(cfg: DictConfig, dcfg: DistillConfig, dagger: DAgger, teacher, streamed: dict | None, save, out: Path,
-             env_steps: int, wall: float) -> tuple[int, float]:
+def _phase_0(
+    cfg: DictConfig,
+    dcfg: DistillConfig,
+    dagger: DAgger,
+    teacher,
+    streamed: dict | None,
+    save,
+    out: Path,
+    env_steps: int,
+    wall: float,
+) -> tuple[int, float]:
     """Run (or continue) the streamed phase 0, saving ``latest.pt`` as it goes, ``pretrained_<frames>.pt`` at its
     milestones and ``pretrained.pt`` at its end; returns the run's env steps and wall time after it."""
-    stream = dagger.phase_0(holdout_frames(cfg, teacher, dcfg, vision_group(dagger.student), dagger.student.cfg.frame_stack))
+    stream = dagger.phase_0(holdout_frames(cfg, teacher, dcfg, vision_group(dagger.student)))
     if streamed is not None:
         stream.load_state_dict(streamed)
     before = stream.counters.env_steps, stream.counters.seconds
@@ -229,8 +296,9 @@ def _phase_0(cfg: DictConfig, dcfg: DistillConfig, dagger: DAgger, teacher, stre
 
     def keep(name: str) -> None:
         save(name, *totals(), extra={"pretrain_state": stream.state_dict()})
-        write_curve(stream.counters.rows, out / "pretrain.csv")
-        plot_phase_0_curve(out / "pretrain.csv", out / "pretrain_curve.png", list(dagger.env.type_names))
+        if stream.counters.rows:  # a save may come before the first held-out fit: no curve yet
+            write_curve(stream.counters.rows, out / "pretrain.csv")
+            plot_phase_0_curve(out / "pretrain.csv", out / "pretrain_curve.png", list(dagger.env.type_names))
 
     result = stream.run(lambda: keep("latest.pt"), lambda frames: keep(f"pretrained_{frames}.pt"))
     (out / "pretrain.json").write_text(json.dumps(result, indent=1))
@@ -248,13 +316,25 @@ def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: fl
         steps = env.num_envs * dcfg.num_steps_per_env
         env_steps, wall = env_steps + steps, wall + seconds
         stats = env.drain_episode_stats()
-        row = {"iteration": dagger.iteration - 1, "env_steps": env_steps, "wall_s": round(wall, 2), "steps_per_s": round(steps / seconds, 1),
-               **{k: round(v, 5) for k, v in m.items()},
-               **{f"{k}_{kind}": round(s[k], 3) for kind, s in stats.items() for k in ("success", "fall") if s["episodes"]}}
+        row = {
+            "iteration": dagger.iteration - 1,
+            "env_steps": env_steps,
+            "wall_s": round(wall, 2),
+            "steps_per_s": round(steps / seconds, 1),
+            **{k: round(v, 5) for k, v in m.items()},
+            **{
+                f"{k}_{kind}": round(s[k], 3) for kind, s in stats.items() for k in ("success", "fall") if s["episodes"]
+            },
+        }
         log.append([row])
-        print(f"[distill] it {row['iteration']:>5}  steps {env_steps:>9}  {row['steps_per_s']:>6.0f} steps/s  beta {m['beta']:.2f}  "
-              f"action loss {m['action_loss']:.4f}  yaw loss {m['yaw_loss']:.4f}  scan loss {m['scan_loss']:.4f} (var {m['scan_variance']:.4f})  "
-              f"actor loss {m['actor_loss']:.4f}  vision loss {m['vision_loss']:.4f}", flush=True)
+        print(
+            f"[distill] it {row['iteration']:>5}  steps {env_steps:>9}  {row['steps_per_s']:>6.0f} steps/s  beta "
+            f"{m['beta']:.2f}  "
+            f"action loss {m['action_loss']:.4f}  yaw loss {m['yaw_loss']:.4f}  scan loss {m['scan_loss']:.4f} (var "
+            f"{m['scan_variance']:.4f})  "
+            f"actor loss {m['actor_loss']:.4f}  vision loss {m['vision_loss']:.4f}",
+            flush=True,
+        )
         if (dagger.iteration - 1) % dcfg.save_interval == 0:
             save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)
     return save(f"model_{dagger.iteration - 1}.pt", env_steps, wall)

@@ -20,15 +20,17 @@ from pathlib import Path
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from esparkour.algorithms.distillation import StudentPolicy
-from esparkour.envs.factory import make_env
-from esparkour.errors import UserError
+from esparkour.envs.factory import evaluation_config, make_env
+from esparkour.policies.nir_export import export_student
 from esparkour.policies.student import Student, load_student
+from esparkour.policies.student_policy import (
+    StudentPolicy,
+    as_distilled,
+    student_sensors,
+)
 from esparkour.snn.energy import E_AC_PJ, E_MAC_PJ, OpCounter, energy_table, first_layer
-from esparkour.snn.nir_export import export_student
+from esparkour.stages.checks import UNTRAINED, check_inputs
 from esparkour.stages.common import DEFAULT_STUDENT, log_line, run_dir, use_threads
-from esparkour.stages.distill import as_distilled, student_sensors
-from esparkour.stages.evaluate import evaluation_config
 
 STEPS = 100  # policy steps of rollout behind the firing rates (20 camera frames)
 
@@ -38,8 +40,14 @@ def _gru_macs(gru: torch.nn.GRU) -> int:
 
 
 def measure(student: Student, env, steps: int) -> dict[str, list]:
-    analog_stem = () if student.cfg.input_coding == "time_bins" else (first_layer(student.encoder),)  # count frames are analog
-    counters = {"encoder": OpCounter(student.encoder, analog_stem), "fusion": OpCounter(student.heads()), "actor": OpCounter(student.actor)}
+    analog_stem = (
+        () if student.cfg.input_coding == "time_bins" else (first_layer(student.encoder),)
+    )  # count frames are analog
+    counters = {
+        "encoder": OpCounter(student.encoder, analog_stem),
+        "fusion": OpCounter(student.heads()),
+        "actor": OpCounter(student.actor),
+    }
     policy = StudentPolicy(student, env)
     env.step_hooks.append(policy.after_step)
     obs = env.get_observations()
@@ -64,70 +72,131 @@ def report(student: Student, layers: dict[str, list], trained: bool) -> dict:
         if name == "fusion":  # the GRU sits before the head: analog, MACs in every column
             gru = _gru_macs(student.gru)
             for table in (snn, paper, ann):
-                table["layers"].insert(0, {"layer": "gru", "kind": "GRU", "params": sum(p.numel() for p in student.gru.parameters()),
-                                           "macs_per_step": gru, "input": "analog", "firing_rate": None, "macs": gru, "sops": 0.0,
-                                           "energy_mj": E_MAC_PJ * gru * 1e-9})
+                table["layers"].insert(
+                    0,
+                    {
+                        "layer": "gru",
+                        "kind": "GRU",
+                        "params": sum(p.numel() for p in student.gru.parameters()),
+                        "macs_per_step": gru,
+                        "input": "analog",
+                        "firing_rate": None,
+                        "macs": gru,
+                        "sops": 0.0,
+                        "energy_mj": E_MAC_PJ * gru * 1e-9,
+                    },
+                )
                 table["macs"] += gru
                 table["energy_mj"] += E_MAC_PJ * gru * 1e-9
-        params = sum(r.params for r in recs) + (sum(p.numel() for p in student.gru.parameters()) if name == "fusion" else 0)
-        modules[name] = {"params": params, "ann": ann, "snn": snn, "snn_paper": paper,
-                         "ops_ratio": (snn["macs"] + snn["sops"]) / ann["macs"], "energy_ratio": snn["energy_mj"] / ann["energy_mj"],
-                         "saving": 1 - snn["energy_mj"] / ann["energy_mj"],
-                         "ops_ratio_paper": (paper["macs"] + paper["sops"]) / ann["macs"],
-                         "energy_ratio_paper": paper["energy_mj"] / ann["energy_mj"]}
-    ann_mj, snn_mj, paper_mj = (sum(m[column]["energy_mj"] for m in modules.values())
-                                for column in ("ann", "snn", "snn_paper"))
-    total = {"params": sum(m["params"] for m in modules.values()), "ann_mj": ann_mj, "snn_mj": snn_mj,
-             "snn_paper_mj": paper_mj, "energy_ratio": snn_mj / ann_mj, "energy_ratio_paper": paper_mj / ann_mj}
-    return {"student": student.cfg.name, "encoder": student.cfg.encoder, "spiking": student.cfg.spiking, "timestep": t,
-            "input_coding": ("T binary time-bin event maps (the stem sees spikes: SOPs)" if student.cfg.input_coding == "time_bins"
-                             else "count frame repeated over T (the stem is an analog MAC layer)"), "trained_weights": trained,
-            "e_mac_pj": E_MAC_PJ, "e_ac_pj": E_AC_PJ, "modules": modules, "total": total}
+        params = sum(r.params for r in recs) + (
+            sum(p.numel() for p in student.gru.parameters()) if name == "fusion" else 0
+        )
+        modules[name] = {
+            "params": params,
+            "ann": ann,
+            "snn": snn,
+            "snn_paper": paper,
+            "ops_ratio": (snn["macs"] + snn["sops"]) / ann["macs"],
+            "energy_ratio": snn["energy_mj"] / ann["energy_mj"],
+            "saving": 1 - snn["energy_mj"] / ann["energy_mj"],
+            "ops_ratio_paper": (paper["macs"] + paper["sops"]) / ann["macs"],
+            "energy_ratio_paper": paper["energy_mj"] / ann["energy_mj"],
+        }
+    ann_mj, snn_mj, paper_mj = (
+        sum(m[column]["energy_mj"] for m in modules.values()) for column in ("ann", "snn", "snn_paper")
+    )
+    total = {
+        "params": sum(m["params"] for m in modules.values()),
+        "ann_mj": ann_mj,
+        "snn_mj": snn_mj,
+        "snn_paper_mj": paper_mj,
+        "energy_ratio": snn_mj / ann_mj,
+        "energy_ratio_paper": paper_mj / ann_mj,
+    }
+    return {
+        "student": student.cfg.name,
+        "encoder": student.cfg.encoder,
+        "spiking": student.cfg.spiking,
+        "timestep": t,
+        "input_coding": (
+            "T binary time-bin event maps (the stem sees spikes: SOPs)"
+            if student.cfg.input_coding == "time_bins"
+            else "count frame repeated over T (the stem is an analog MAC layer)"
+        ),
+        "trained_weights": trained,
+        "e_mac_pj": E_MAC_PJ,
+        "e_ac_pj": E_AC_PJ,
+        "modules": modules,
+        "total": total,
+    }
 
 
-CONVENTIONS = ("By input: every layer fed binary spikes is counted as SOPs, the first conv too when it is fed T "
-               "binary time-bin maps. Paper's formula (Sec. III-C, what the paper uses): "
-               "E = E_MAC x MACs(first conv) + E_AC x SOPs(the other layers), the first conv counted as MACs once "
-               "whatever it is fed. The two differ only where the stem sees spikes.")
+CONVENTIONS = (
+    "By input: every layer fed binary spikes is counted as SOPs, the first conv too when it is fed T "
+    "binary time-bin maps. Paper's formula (Sec. III-C, what the paper uses): "
+    "E = E_MAC x MACs(first conv) + E_AC x SOPs(the other layers), the first conv counted as MACs once "
+    "whatever it is fed. The two differ only where the stem sees spikes."
+)
 
 
 def markdown(r: dict) -> str:
     m = r["modules"]
     enc, total = m["encoder"], r["total"]
     source = f"Checkpoint: {r['checkpoint']}. " if r.get("checkpoint") else ""
-    lines = [f"# Energy: {r['student']} ({r['encoder']} encoder, T = {r['timestep']})", "",
-             f"{source}Input coding: {r['input_coding']}. E_MAC = {r['e_mac_pj']} pJ, E_AC = {r['e_ac_pj']} pJ."
-             + ("" if r["trained_weights"] else " **Untrained weights: firing rates are not meaningful, counts are.**"), "",
-             CONVENTIONS, "",
-             "## Operations of the vision encoder (paper Table II)", "",
-             "| Encoder | SNN counted | SNN FLOPs (MACs) | SNN SOPs | ANN FLOPs (MACs) | OPs(SNN):OPs(ANN) |",
-             "|---|---|---|---|---|---|"]
-    for label, table, ratio in (("by input", enc["snn"], enc["ops_ratio"]),
-                                ("paper's formula", enc["snn_paper"], enc["ops_ratio_paper"])):
-        lines.append(f"| {r['encoder']} | {label} | {table['macs']:.3g} | {table['sops']:.3g} | "
-                     f"{enc['ann']['macs']:.3g} | {ratio:.2f} : 1 |")
-    lines += ["", "## Energy per inference (paper Table III)", "",
-              "| Module | Params | ANN (mJ) | SNN by input (mJ) | SNN / ANN | SNN, paper's formula (mJ) | SNN / ANN |",
-              "|---|---|---|---|---|---|---|"]
+    lines = [
+        f"# Energy: {r['student']} ({r['encoder']} encoder, T = {r['timestep']})",
+        "",
+        f"{source}Input coding: {r['input_coding']}. E_MAC = {r['e_mac_pj']} pJ, E_AC = {r['e_ac_pj']} pJ."
+        + ("" if r["trained_weights"] else " **Untrained weights: firing rates are not meaningful, counts are.**"),
+        "",
+        CONVENTIONS,
+        "",
+        "## Operations of the vision encoder (paper Table II)",
+        "",
+        "| Encoder | SNN counted | SNN FLOPs (MACs) | SNN SOPs | ANN FLOPs (MACs) | OPs(SNN):OPs(ANN) |",
+        "|---|---|---|---|---|---|",
+    ]
+    for label, table, ratio in (
+        ("by input", enc["snn"], enc["ops_ratio"]),
+        ("paper's formula", enc["snn_paper"], enc["ops_ratio_paper"]),
+    ):
+        lines.append(
+            f"| {r['encoder']} | {label} | {table['macs']:.3g} | {table['sops']:.3g} | "
+            f"{enc['ann']['macs']:.3g} | {ratio:.2f} : 1 |"
+        )
+    lines += [
+        "",
+        "## Energy per inference (paper Table III)",
+        "",
+        "| Module | Params | ANN (mJ) | SNN by input (mJ) | SNN / ANN | SNN, paper's formula (mJ) | SNN / ANN |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for name, mod in m.items():
-        lines.append(f"| {name} | {mod['params'] / 1e6:.2f} M | {mod['ann']['energy_mj']:.3g} | {mod['snn']['energy_mj']:.3g} | "
-                     f"{100 * mod['energy_ratio']:.1f} % | {mod['snn_paper']['energy_mj']:.3g} | "
-                     f"{100 * mod['energy_ratio_paper']:.1f} % |")
-    lines.append(f"| total | {total['params'] / 1e6:.2f} M | {total['ann_mj']:.3g} | {total['snn_mj']:.3g} | "
-                 f"{100 * total['energy_ratio']:.1f} % | {total['snn_paper_mj']:.3g} | "
-                 f"{100 * total['energy_ratio_paper']:.1f} % |")
-    lines += ["", "## Layers (SNN by input)", "",
-              "| Module | Layer | Kind | Input | Firing rate | MACs (SNN) | SOPs (SNN) | SNN (mJ) | ANN MACs |",
-              "|---|---|---|---|---|---|---|---|---|"]
+        lines.append(
+            f"| {name} | {mod['params'] / 1e6:.2f} M | {mod['ann']['energy_mj']:.3g} | {mod['snn']['energy_mj']:.3g} | "
+            f"{100 * mod['energy_ratio']:.1f} % | {mod['snn_paper']['energy_mj']:.3g} | "
+            f"{100 * mod['energy_ratio_paper']:.1f} % |"
+        )
+    lines.append(
+        f"| total | {total['params'] / 1e6:.2f} M | {total['ann_mj']:.3g} | {total['snn_mj']:.3g} | "
+        f"{100 * total['energy_ratio']:.1f} % | {total['snn_paper_mj']:.3g} | "
+        f"{100 * total['energy_ratio_paper']:.1f} % |"
+    )
+    lines += [
+        "",
+        "## Layers (SNN by input)",
+        "",
+        "| Module | Layer | Kind | Input | Firing rate | MACs (SNN) | SOPs (SNN) | SNN (mJ) | ANN MACs |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
     for name, mod in m.items():
         for s_row, a_row in zip(mod["snn"]["layers"], mod["ann"]["layers"]):
             fr = "" if s_row["firing_rate"] is None else f"{s_row['firing_rate']:.4f}"
-            lines.append(f"| {name} | {s_row['layer']} | {s_row['kind']} | {s_row['input']} | {fr} | {s_row['macs']:.3g} | "
-                         f"{s_row['sops']:.3g} | {s_row['energy_mj']:.3g} | {a_row['macs']:.3g} |")
+            lines.append(
+                f"| {name} | {s_row['layer']} | {s_row['kind']} | {s_row['input']} | {fr} | {s_row['macs']:.3g} | "
+                f"{s_row['sops']:.3g} | {s_row['energy_mj']:.3g} | {a_row['macs']:.3g} |"
+            )
     return "\n".join(lines) + "\n"
-
-
-UNTRAINED = "none"  # checkpoint=none: the configured student with untrained weights, for operation counts
 
 
 def load(cfg: DictConfig) -> tuple[Student, DictConfig, Path | None]:
@@ -139,19 +208,19 @@ def load(cfg: DictConfig) -> tuple[Student, DictConfig, Path | None]:
         student = Student(OmegaConf.to_object(cfg.student), OmegaConf.to_object(cfg.neuron), int(cfg.timestep))
         return student.eval(), student_sensors(cfg), None
     path = Path(cfg.checkpoint) if cfg.checkpoint else DEFAULT_STUDENT
-    if not path.is_file():
-        raise UserError(f"checkpoint not found: {path} (make one with `esparkour distill`, pass checkpoint=PATH, or "
-                        f"checkpoint={UNTRAINED} for the operation counts of an untrained student)")
     student, payload = load_student(path)
     return student, as_distilled(cfg, payload), path
 
 
 def run(cfg: DictConfig, out: Path | None = None) -> dict:
     """Write energy.json / energy.md; returns the report."""
+    check_inputs("energy-report", cfg)
     use_threads(int(cfg.threads))
     student, cfg, checkpoint = load(cfg)
     cfg = evaluation_config(cfg)
-    env = make_env(cfg, num_envs=len(cfg.terrain.types) * int(cfg.terrain.columns_per_type))  # one robot per evaluation track
+    env = make_env(
+        cfg, num_envs=len(cfg.terrain.types) * int(cfg.terrain.columns_per_type)
+    )  # one robot per evaluation track
     r = report(student, measure(student, env, STEPS), trained=checkpoint is not None)
     r["checkpoint"] = str(checkpoint) if checkpoint is not None else f"{UNTRAINED} (untrained, seed {int(cfg.seed)})"
     out = out or run_dir()

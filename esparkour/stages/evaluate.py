@@ -13,69 +13,23 @@ from typing import Callable
 
 import numpy as np
 import torch
-from omegaconf import DictConfig, OmegaConf, open_dict
+from omegaconf import DictConfig, OmegaConf
 
-from esparkour.algorithms.distillation import ESTIMATE_ERRORS, StudentPolicy, policy_actions
-from esparkour.algorithms.teacher import load_teacher_policy
-from esparkour.envs.factory import make_env
+from esparkour.algorithms.teacher import load_teacher_policy, policy_actions
+from esparkour.envs.factory import evaluation_config, make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import load_student
+from esparkour.policies.student_policy import (
+    ESTIMATE_ERRORS,
+    StudentPolicy,
+    as_distilled,
+)
 from esparkour.recording.progress import Progress
 from esparkour.recording.recorder import RolloutRecorder, is_recording
 from esparkour.reports.metrics import binomial_standard_error
 from esparkour.reports.tables import write_results
-from esparkour.stages.common import DEFAULT_STUDENT, DEFAULT_TEACHER, log_line, required_teacher, run_dir, use_threads
-from esparkour.stages.distill import as_distilled
-
-
-def tracks_per_type(ev: DictConfig) -> int:
-    """How many tracks of each terrain type evaluation spreads its episodes over: ``layouts``, or one per episode
-    where there are fewer episodes; each track gets the same number of robots."""
-    if ev.layouts < 1 or ev.episodes < 1:
-        raise UserError(f"evaluate.episodes={ev.episodes}, evaluate.layouts={ev.layouts}: choose both >= 1")
-    tracks = min(int(ev.layouts), int(ev.episodes))
-    if ev.episodes % tracks:
-        raise UserError(f"evaluate.episodes={ev.episodes} does not split evenly over evaluate.layouts={ev.layouts} tracks per "
-                        f"terrain type: choose episodes that are a multiple of layouts")
-    return tracks
-
-
-def evaluation_config(cfg: DictConfig) -> DictConfig:
-    """The stage config with the world pinned for evaluation: fixed level, speed and nominal physics, and
-    ``tracks_per_type`` tracks of each type (the robots of a type are spread evenly over them)."""
-    ev = cfg.evaluate
-    tracks = tracks_per_type(ev)
-    cfg = cfg.copy()
-    with open_dict(cfg):
-        cfg.terrain.seed = ev.terrain_seed
-        cfg.terrain.columns_per_type = tracks
-        cfg.env.curriculum.fixed_level = ev.level
-        cfg.env.commands.fixed_speed = ev.speed
-        cfg.env.randomization.push_interval_s = 0.0
-        cfg.sim.exact_motor_energy = True  # energy per substep, for the motor-energy tables
-        cfg.env.termination.stall_s = 0.0  # a robot may stand: it just does not succeed
-    return cfg
-
-
-def one_terrain_config(terrain: str, level: int, overrides: list[str]) -> DictConfig:
-    """The evaluate config on one terrain type at one level: the world a diagnostic report drives."""
-    from esparkour.config import compose_stage
-
-    return compose_stage("evaluate", [f"terrain.types=[{terrain}]", f"evaluate.level={level}", *overrides])
-
-
-def drive_student(cfg: DictConfig, student, payload: dict, num_envs: int, oracle: str = "none") -> tuple:
-    """Evaluate's world for a loaded student (``cfg`` with the student's own keys and sensor) and the student driving
-    it, its memory reset at every episode end: (env, policy)."""
-    env = make_env(evaluation_config(as_distilled(cfg, payload)), num_envs=num_envs)
-    policy = StudentPolicy(student, env, oracle=oracle)
-    env.step_hooks.append(policy.after_step)
-    return env, policy
-
-
-def memory_overrides(ev: DictConfig) -> dict:
-    """The scan-memory keys ``evaluate.student_memory`` sets (those left None keep the checkpoint's)."""
-    return {k: v for k, v in OmegaConf.to_container(ev.student_memory).items() if v is not None}
+from esparkour.stages.checks import check_inputs, evaluated_checkpoint
+from esparkour.stages.common import log_line, required_teacher, run_dir, use_threads
 
 
 def camera_differences(payload: dict, camera: DictConfig) -> list[str]:
@@ -101,9 +55,11 @@ def few_episodes_warning(episodes: int) -> str | None:
     if episodes >= FEW_EPISODES:
         return None
     worst, enough = binomial_standard_error(0.5, episodes), binomial_standard_error(0.5, FEW_EPISODES)
-    return (f"[evaluate] warning: {episodes} episode{'s' if episodes > 1 else ''} a terrain type: a success rate's "
-            f"standard error reaches {100 * worst:.0f} percentage points, so these figures are noisy; "
-            f"evaluate.episodes={FEW_EPISODES} or more keep it under {100 * enough:.0f}")
+    return (
+        f"[evaluate] warning: {episodes} episode{'s' if episodes > 1 else ''} a terrain type: a success rate's "
+        f"standard error reaches {100 * worst:.0f} percentage points, so these figures are noisy; "
+        f"evaluate.episodes={FEW_EPISODES} or more keep it under {100 * enough:.0f}"
+    )
 
 
 def run_episodes(env, policy, max_steps: int, log: Callable[[str], None] = print) -> dict[str, np.ndarray]:
@@ -121,7 +77,9 @@ def run_episodes(env, policy, max_steps: int, log: Callable[[str], None] = print
             if end is not None:
                 fresh = ~recorded[end["ids"]]
                 for k, v in end.items():
-                    outcome.setdefault(k, np.empty(env.num_envs, dtype=np.asarray(v).dtype))[end["ids"][fresh]] = np.asarray(v)[fresh]
+                    outcome.setdefault(k, np.empty(env.num_envs, dtype=np.asarray(v).dtype))[end["ids"][fresh]] = (
+                        np.asarray(v)[fresh]
+                    )
                 recorded[end["ids"][fresh]] = True
             if recorded.all():
                 break
@@ -148,7 +106,9 @@ def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
             "time_outs": int(outcome["time_out"][m].sum()),
             "motor_energy_j": float(energy.mean()),
             # per metre over the episodes that went somewhere, so a robot that falls at once saves nothing
-            "motor_energy_j_per_m": float(energy[dist > 0.5].sum() / dist[dist > 0.5].sum()) if (dist > 0.5).any() else float("nan"),
+            "motor_energy_j_per_m": float(energy[dist > 0.5].sum() / dist[dist > 0.5].sum())
+            if (dist > 0.5).any()
+            else float("nan"),
             # students: how far their yaw and scandot estimates were from the truth, per step, over the episode
             **{key: float(outcome[key][m].mean()) for key in ESTIMATE_ERRORS if key in outcome},
         }
@@ -163,22 +123,12 @@ def teacher_actor(checkpoint: Path, obs_dims: dict[str, int], num_actions: int):
 
 def run(cfg: DictConfig, out: Path | None = None) -> dict:
     """Evaluate; returns the results (also written as results.json / .md / .csv)."""
+    check_inputs("evaluate", cfg)
     use_threads(int(cfg.threads))
-    ev = cfg.evaluate
-    if ev.policy not in ("teacher", "student"):
-        raise UserError(f"evaluate.policy={ev.policy!r}; choose teacher or student")
-    checkpoint = Path(cfg.checkpoint) if cfg.checkpoint else (DEFAULT_TEACHER if ev.policy == "teacher" else DEFAULT_STUDENT)
-    if not checkpoint.is_file():
-        stage = "train-teacher" if ev.policy == "teacher" else "distill"
-        raise UserError(f"checkpoint not found: {checkpoint} (make one with `esparkour {stage}` or pass checkpoint=PATH)")
-    if ev.student_actor not in ("student", "teacher"):
-        raise UserError(f"evaluate.student_actor={ev.student_actor!r}; choose student or teacher")
-    if ev.student_actor == "teacher" and ev.policy != "student":
-        raise UserError("evaluate.student_actor=teacher hands the teacher a student's estimates: it needs evaluate.policy=student")
+    ev = OmegaConf.to_object(cfg.evaluate)
+    checkpoint = evaluated_checkpoint(cfg)
     teacher = required_teacher(cfg) if ev.student_actor == "teacher" else None
-    memory = memory_overrides(ev)
-    if memory and ev.policy != "student":
-        raise UserError(f"evaluate.student_memory sets {', '.join(memory)}, but evaluate.policy={ev.policy} has no scan memory")
+    memory = ev.memory_overrides()
     student = payload = None
     if ev.policy == "student":
         try:
@@ -205,9 +155,11 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         env.step_hooks.append(policy.after_step)
         name = student.cfg.name if ev.student_oracle == "none" else f"{student.cfg.name}+oracle_{ev.student_oracle}"
         name += "+teacher_actor" if actor is not None else ""
-    log_line(f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types "
-             f"on {cfg.terrain.columns_per_type} tracks each at "
-             f"{ev.speed * cfg.lighting.speed_scale} m/s, lighting {cfg.lighting.name}")
+    log_line(
+        f"[evaluate] {name} {checkpoint}: level {ev.level}, {ev.episodes} episodes x {num_types} terrain types "
+        f"on {cfg.terrain.columns_per_type} tracks each at "
+        f"{ev.speed * cfg.lighting.speed_scale} m/s, lighting {cfg.lighting.name}"
+    )
     warning = few_episodes_warning(int(ev.episodes))
     if warning:
         log_line(warning)
@@ -215,8 +167,9 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     out.mkdir(parents=True, exist_ok=True)
     recorder = None
     if is_recording(cfg.record):  # each robot's first episode, the one scored
-        recorder = RolloutRecorder(OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg),
-                                   f"evaluate-{out.name}", episodes=1)
+        recorder = RolloutRecorder(
+            OmegaConf.to_object(cfg.record), env, out, OmegaConf.to_yaml(cfg), f"evaluate-{out.name}", episodes=1
+        )
         env.step_hooks.append(recorder)
     try:
         with torch.no_grad():
@@ -224,12 +177,19 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
     finally:
         if recorder is not None:
             recorder.close()
-    results = {"policy": name, "checkpoint": str(checkpoint), "level": int(ev.level), "lighting": str(cfg.lighting.name),
-               "seed": int(cfg.seed), "terrain_seed": int(ev.terrain_seed),
-               "layouts": int(cfg.terrain.columns_per_type), "speed": float(ev.speed * cfg.lighting.speed_scale),
-               "camera_pitch_deg": float(cfg.sensors.camera.pitch_deg),
-               **({"student_memory": memory} if memory else {}),
-               "terrains": summarise(outcome)}
+    results = {
+        "policy": name,
+        "checkpoint": str(checkpoint),
+        "level": int(ev.level),
+        "lighting": str(cfg.lighting.name),
+        "seed": int(cfg.seed),
+        "terrain_seed": int(ev.terrain_seed),
+        "layouts": int(cfg.terrain.columns_per_type),
+        "speed": float(ev.speed * cfg.lighting.speed_scale),
+        "camera_pitch_deg": float(cfg.sensors.camera.pitch_deg),
+        **({"student_memory": memory} if memory else {}),
+        "terrains": summarise(outcome),
+    }
     write_results(out, results)
     log_line((out / "results.md").read_text())
     if warning:

@@ -13,14 +13,13 @@ import copy
 import numpy as np
 from omegaconf import DictConfig, OmegaConf, open_dict
 
-from esparkour.config import config_dir
+from esparkour.config import CONDITIONS, config_dir
 from esparkour.envs.factory import make_env
 from esparkour.reports.sensor_strip import plot_sensor_strip
-from esparkour.sensors.lighting import LightingConfig
+from esparkour.sensors.config import LightingConfig
 from esparkour.sensors.suite import SensorSuite
+from esparkour.stages.checks import check_inputs
 from esparkour.stages.common import run_dir
-
-CONDITIONS = ("normal", "overexposed", "underexposed", "high_speed")
 
 
 def dolly(env, suite: SensorSuite, speed: float, frames: int) -> tuple[np.ndarray, np.ndarray]:
@@ -42,6 +41,7 @@ def dolly(env, suite: SensorSuite, speed: float, frames: int) -> tuple[np.ndarra
 
 
 def run(cfg: DictConfig) -> None:
+    check_inputs("sensor-preview", cfg)
     with open_dict(cfg):
         cfg.env.curriculum.fixed_level = cfg.evaluate.level
         cfg.env.spawn_xy_noise = cfg.env.spawn_yaw_noise = 0.0
@@ -55,13 +55,26 @@ def run(cfg: DictConfig) -> None:
         suite = SensorSuite(sensors, lighting, env.layout, 1, seed=int(cfg.seed))
         suite.reset(np.arange(1))
         rows[name] = dolly(env, suite, cfg.evaluate.speed * lighting.speed_scale, frames=6)
-        totals[name] = {"events_per_frame": float(rows[name][1].sum() / len(rows[name][1])),
-                        "depth_holes": float((rows[name][0] == 0).mean())}
+        totals[name] = {
+            "events_per_frame": float(rows[name][1].sum() / len(rows[name][1])),
+            "depth_holes": float((rows[name][0] == 0).mean()),
+        }
     out = run_dir()
     kind = env.layout.types[env.curriculum.col[0]]
-    plot_sensor_strip(rows, out / "sensors.png", sensors.camera.max_depth,
-                      f"{kind} track, level {cfg.evaluate.level}, {cfg.evaluate.speed} m/s, event model {sensors.event_camera.model}")
-    np.savez_compressed(out / "sensors.npz", **{f"{k}_depth": v[0] for k, v in rows.items()}, **{f"{k}_events": v[1] for k, v in rows.items()})
+    plot_sensor_strip(
+        rows,
+        out / "sensors.png",
+        sensors.camera.max_depth,
+        f"{kind} track, level {cfg.evaluate.level}, {cfg.evaluate.speed} m/s, event model {sensors.event_camera.model}",
+    )
+    np.savez_compressed(
+        out / "sensors.npz",
+        **{f"{k}_depth": v[0] for k, v in rows.items()},
+        **{f"{k}_events": v[1] for k, v in rows.items()},
+    )
     for name, t in totals.items():
-        print(f"[sensor-preview] {name:<12} events/frame {t['events_per_frame']:8.0f}  depth holes {100 * t['depth_holes']:5.1f} %")
+        print(
+            f"[sensor-preview] {name:<12} events/frame {t['events_per_frame']:8.0f}  depth holes "
+            f"{100 * t['depth_holes']:5.1f} %"
+        )
     print(f"[sensor-preview] {out / 'sensors.png'}")

@@ -2,27 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import mujoco
 import mujoco.batch
 import numpy as np
-
-
-@dataclass
-class SimConfig:
-    """Physics timing; DESIGN section 2: 5 ms physics, decimation 4 (50 Hz policy), 20 s episodes."""
-
-    dt: float = 0.005
-    decimation: int = 4
-    episode_length_s: float = 20.0
-    nthread: int = 0  # 0: all cores
-    unstable_velocity: float = 500.0  # |qvel| above this (m/s or rad/s) counts as a physics blow-up
-    exact_motor_energy: bool = False  # per-substep motor energy (evaluate turns it on; training does not need it)
-
-    @property
-    def policy_dt(self) -> float:
-        return self.dt * self.decimation
 
 
 def motor_energy(torques: np.ndarray, start_vel: np.ndarray, vel_after: np.ndarray, dt: float) -> np.ndarray:

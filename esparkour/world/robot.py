@@ -2,43 +2,20 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from importlib import resources
-from typing import List
 
 import mujoco
 import numpy as np
+
+from esparkour.world.config import RobotConfig
 
 LEGS = ("FR", "FL", "RR", "RL")
 JOINTS = tuple(f"{leg}_{part}_joint" for leg in LEGS for part in ("hip", "thigh", "calf"))
 
 
-@dataclass
-class RobotConfig:
-    """Go1 figures from DESIGN section 2; gains and limits are written into the model at load time."""
-
-    name: str = "go1"
-    mjcf: str = "go1.xml"  # file in esparkour/world/assets, or an absolute path
-    kp: float = 40.0
-    kd: float = 1.0
-    action_scale: float = 0.25
-    action_clip: float = 4.8  # |action| bound, in units of action_scale rad
-    torque_limits: List[float] = field(default_factory=lambda: [23.7, 23.7, 35.55])  # hip, thigh, calf (N m)
-    velocity_limits: List[float] = field(default_factory=lambda: [30.1, 30.1, 20.06])  # rad/s
-    default_hip: List[float] = field(default_factory=lambda: [-0.1, 0.1, -0.1, 0.1])  # FR, FL, RR, RL
-    default_thigh: List[float] = field(default_factory=lambda: [0.8, 0.8, 1.0, 1.0])
-    default_calf: List[float] = field(default_factory=lambda: [-1.5, -1.5, -1.5, -1.5])
-    spawn_height: float = 0.32
-    foot_friction: float = 1.0
-    penalised_contact_bodies: List[str] = field(default_factory=lambda: ["trunk", "thigh", "calf", "hip"])
-
-    def default_pose(self) -> np.ndarray:
-        """(12,) default joint angles in JOINTS order."""
-        return np.stack([self.default_hip, self.default_thigh, self.default_calf], axis=1).reshape(-1).astype(np.float64)
-
-    def per_joint(self, values: List[float]) -> np.ndarray:
-        """Expand a (hip, thigh, calf) triple to the 12 joints."""
-        return np.tile(np.asarray(values, dtype=np.float64), len(LEGS))
+def default_pose(cfg: RobotConfig) -> np.ndarray:
+    """(12,) the robot's default joint angles in JOINTS order."""
+    return np.stack([cfg.default_hip, cfg.default_thigh, cfg.default_calf], axis=1).reshape(-1).astype(np.float64)
 
 
 def robot_spec(cfg: RobotConfig) -> mujoco.MjSpec:

@@ -13,61 +13,14 @@ column ``c`` occupies y in [c W, (c+1) W].
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import List
+from dataclasses import dataclass
 
 import numba
 import numpy as np
 
-TERRAIN_TYPES = ("gap", "step", "hurdle", "parkour", "flat")
-DIFFICULTY_LEVELS = 10  # Extreme Parkour's grid: level r has difficulty d = r / 9
+from esparkour.world.config import DIFFICULTY_LEVELS, TerrainConfig
+
 FLOOR_Z = -1.0  # everything sits on a floor plane here; pits reach down to at most this depth
-
-
-def _pair(a: float, b: float) -> List[float]:
-    return field(default_factory=lambda: [a, b])
-
-
-@dataclass
-class TerrainConfig:
-    """Terrain grid and per-type obstacle sizes.
-
-    A ``[a, b]`` pair is the value at the easiest (d = 0) and hardest (d = 1) level, linearly
-    interpolated in between; a ``*_lo`` / ``*_hi`` pair bounds a uniform draw.
-    """
-
-    types: List[str] = field(default_factory=lambda: list(TERRAIN_TYPES))
-    columns_per_type: int = 1
-    num_levels: int = 10  # rows 0..num_levels-1 of the 10-level difficulty scale
-    length: float = 18.0
-    width: float = 4.0
-    start_platform: float = 2.5
-    num_goals: int = 8
-    seed: int = 0
-    resolution: float = 0.05  # height map cell size (m)
-    border: float = 3.0  # flat ground around the grid, so a robot that strays off the edge does not fall off the world
-    # Roughness: walking surfaces are tiled and each tile raised by U[-a, a], a = lerp(roughness, d).
-    # Off by default: Extreme Parkour's [0.02, 0.06] needs ~12k tile boxes, which cut physics
-    # throughput 4.5x on 2 cores (measured: 13.8k -> 3.0k policy steps/s at 256 envs).
-    roughness: List[float] = _pair(0.0, 0.0)
-    roughness_tile: float = 0.5
-    pit_depth: List[float] = _pair(0.2, 1.0)  # uniform range, same at every level
-    gap_width: List[float] = _pair(0.1, 0.8)
-    gap_platform: List[float] = _pair(0.8, 1.5)  # uniform range of platform lengths between gaps
-    step_height: List[float] = _pair(0.1, 0.45)
-    step_length: List[float] = _pair(0.8, 1.5)  # uniform range of block (and spacing) lengths
-    hurdle_height_lo: List[float] = _pair(0.1, 0.2)
-    hurdle_height_hi: List[float] = _pair(0.15, 0.4)
-    hurdle_thickness: List[float] = _pair(0.1, 0.4)
-    hurdle_spacing: List[float] = _pair(1.2, 2.2)  # uniform range
-    stone_length_lo: List[float] = _pair(0.9, 0.6)
-    stone_length_hi: List[float] = _pair(1.0, 0.8)
-    stone_gap_lo: List[float] = _pair(-0.1, -0.1)
-    stone_gap_hi: List[float] = _pair(0.1, 0.4)
-    stone_y_lo: List[float] = _pair(0.2, 0.2)
-    stone_y_hi: List[float] = _pair(0.3, 0.4)
-    stone_incline: List[float] = _pair(0.0, 0.25)  # height change across a stone's width (m)
-    stone_width: float = 1.0
 
 
 @dataclass
@@ -161,7 +114,7 @@ class TerrainLayout:
         return self.origins.shape[1]
 
 
-def lerp(pair: List[float], d: float) -> float:
+def lerp(pair: list[float], d: float) -> float:
     return float(pair[0] + (pair[1] - pair[0]) * d)
 
 
@@ -174,7 +127,9 @@ class _Track:
         self.goals: list[tuple[float, float, float]] = []
         self.rough = lerp(cfg.roughness, d)
 
-    def box(self, x0: float, x1: float, y0: float, y1: float, z0: float, z1: float, roll: float = 0.0, rough: float = 0.0) -> None:
+    def box(
+        self, x0: float, x1: float, y0: float, y1: float, z0: float, z1: float, roll: float = 0.0, rough: float = 0.0
+    ) -> None:
         if x1 - x0 > 1e-6 and y1 - y0 > 1e-6:
             self.boxes.append((x0, x1, y0, y1, z0, z1, roll, rough))
 
@@ -277,7 +232,9 @@ def _build_parkour(t: _Track) -> dict:
     incline = lerp(cfg.stone_incline, d)
     lengths = t.rng.uniform(lerp(cfg.stone_length_lo, d), lerp(cfg.stone_length_hi, d), n)
     gaps = t.rng.uniform(lerp(cfg.stone_gap_lo, d), lerp(cfg.stone_gap_hi, d), n)
-    offsets = t.rng.uniform(lerp(cfg.stone_y_lo, d), lerp(cfg.stone_y_hi, d), n) * np.where(np.arange(n) % 2 == 0, 1.0, -1.0)
+    offsets = t.rng.uniform(lerp(cfg.stone_y_lo, d), lerp(cfg.stone_y_hi, d), n) * np.where(
+        np.arange(n) % 2 == 0, 1.0, -1.0
+    )
     room = cfg.length - cfg.start_platform - 1.0
     scale = min(1.0, room / float(np.sum(lengths + np.maximum(gaps, 0.0))))
     lengths, gaps = lengths * scale, gaps * scale
@@ -295,7 +252,13 @@ def _build_parkour(t: _Track) -> dict:
         t.goal(x + lengths[k] / 2, y)
         x += lengths[k] + gaps[k]
     t.finish(max(x, end))
-    return {"pit_depth": depth, "stone_lengths": lengths.tolist(), "stone_gaps": gaps.tolist(), "stone_y_offsets": offsets.tolist(), "stone_incline": incline}
+    return {
+        "pit_depth": depth,
+        "stone_lengths": lengths.tolist(),
+        "stone_gaps": gaps.tolist(),
+        "stone_y_offsets": offsets.tolist(),
+        "stone_incline": incline,
+    }
 
 
 def _build_flat(t: _Track) -> dict:
@@ -304,7 +267,13 @@ def _build_flat(t: _Track) -> dict:
     return {}
 
 
-BUILDERS = {"gap": _build_gap, "step": _build_step, "hurdle": _build_hurdle, "parkour": _build_parkour, "flat": _build_flat}
+BUILDERS = {
+    "gap": _build_gap,
+    "step": _build_step,
+    "hurdle": _build_hurdle,
+    "parkour": _build_parkour,
+    "flat": _build_flat,
+}
 
 
 def _top_height(x0, x1, y0, y1, z1, roll, ys: np.ndarray) -> np.ndarray:
@@ -348,14 +317,7 @@ def _border_boxes(length: float, width: float, border: float) -> Boxes:
 
 
 def generate_terrain(cfg: TerrainConfig) -> TerrainLayout:
-    """Generate the full grid, deterministic in ``cfg.seed``."""
-    unknown = [t for t in cfg.types if t not in BUILDERS]
-    if unknown:
-        raise ValueError(f"unknown terrain type(s) {unknown}; choose from {list(BUILDERS)}")
-    if cfg.num_levels < 1 or cfg.columns_per_type < 1 or not cfg.types:
-        raise ValueError("terrain needs at least one level, one type and one column per type")
-    if cfg.num_levels > DIFFICULTY_LEVELS:
-        raise ValueError(f"terrain.num_levels={cfg.num_levels}: the difficulty scale has {DIFFICULTY_LEVELS} levels (0..{DIFFICULTY_LEVELS - 1})")
+    """Generate the full grid, deterministic in ``cfg.seed`` (its keys checked by ``TerrainConfig``)."""
     types = [t for t in cfg.types for _ in range(cfg.columns_per_type)]
     rng = np.random.default_rng(cfg.seed)
     n_rows, n_cols = cfg.num_levels, len(types)
@@ -364,7 +326,7 @@ def generate_terrain(cfg: TerrainConfig) -> TerrainLayout:
     pad = int(round(cfg.border / res))
     grid = (n_rows * (local_shape[0] - 1) + 1, n_cols * (local_shape[1] - 1) + 1)
     heights = np.zeros((grid[0] + 2 * pad, grid[1] + 2 * pad), np.float32)  # the border is ground at z = 0
-    heights[pad:pad + grid[0], pad:pad + grid[1]] = FLOOR_Z
+    heights[pad : pad + grid[0], pad : pad + grid[1]] = FLOOR_Z
     edges = np.zeros(heights.shape, bool)
     world_boxes = [_border_boxes(n_rows * cfg.length, n_cols * cfg.width, pad * res)] if pad else []
     origins = np.zeros((n_rows, n_cols, 3))

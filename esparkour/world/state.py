@@ -28,8 +28,17 @@ class RobotState:
     trunk_contact: np.ndarray  # (N,) bool: the trunk itself touches something
 
     @staticmethod
-    def read(qpos: np.ndarray, qvel: np.ndarray, xpos: np.ndarray, cfrc_ext: np.ndarray, touch: np.ndarray,
-             foot_bodies: np.ndarray, penalised_bodies: np.ndarray, trunk_body: int, contact_threshold: float = 1.0) -> "RobotState":
+    def read(
+        qpos: np.ndarray,
+        qvel: np.ndarray,
+        xpos: np.ndarray,
+        cfrc_ext: np.ndarray,
+        touch: np.ndarray,
+        foot_bodies: np.ndarray,
+        penalised_bodies: np.ndarray,
+        trunk_body: int,
+        contact_threshold: float = 1.0,
+    ) -> "RobotState":
         q, v = qpos.copy(), qvel.copy()  # two copies; the fields below are views of them
         derived = _derive(q, v, cfrc_ext, penalised_bodies, trunk_body, contact_threshold)
         return RobotState(
@@ -77,5 +86,9 @@ def _derive(q, v, cfrc_ext, penalised, trunk, threshold):
             f = cfrc_ext[e, b, 3] ** 2 + cfrc_ext[e, b, 4] ** 2 + cfrc_ext[e, b, 5] ** 2
             touching += f > 0.01  # 0.1 N
         out[e, 9] = touching
-        out[e, 10] = 1.0 if cfrc_ext[e, trunk, 3] ** 2 + cfrc_ext[e, trunk, 4] ** 2 + cfrc_ext[e, trunk, 5] ** 2 > threshold**2 else 0.0
+        out[e, 10] = (
+            1.0
+            if cfrc_ext[e, trunk, 3] ** 2 + cfrc_ext[e, trunk, 4] ** 2 + cfrc_ext[e, trunk, 5] ** 2 > threshold**2
+            else 0.0
+        )
     return out

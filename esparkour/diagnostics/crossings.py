@@ -1,4 +1,4 @@
-"""How a policy crosses raised obstacles: ``python -m esparkour.reports.crossings``.
+"""How a policy crosses raised obstacles: ``python -m esparkour.diagnostics.crossings``.
 
 Two things evaluate's success rate does not say (evaluate's world, one terrain type, the teacher or a student
 driving):
@@ -14,19 +14,30 @@ driving):
 
 Writes ``crossings.md`` and ``crossings.json`` to ``--out``; the last line printed is the JSON.
 
-    python -m esparkour.reports.crossings [--student PATH] [--terrain hurdle] [--level 3] [--robots 32] [--steps 1000] [overrides]
+    python -m esparkour.diagnostics.crossings [--student PATH] [--terrain hurdle] [--level 3] [--robots 32] \
+        [--steps 1000] [overrides]
 """
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from esparkour.algorithms.raised_weight import RAISED_HEIGHT
-from esparkour.reports.tables import write_report
+from esparkour.algorithms.config import RAISED_HEIGHT
+from esparkour.algorithms.teacher import load_teacher_policy
+from esparkour.diagnostics.probe import (
+    markdown_table,
+    one_terrain_config,
+    pin_threads,
+    probe_parser,
+    write_report,
+)
+from esparkour.envs.factory import evaluation_config, make_env
+from esparkour.policies.student import load_student
+from esparkour.policies.student_policy import drive_student
+from esparkour.stages.common import DEFAULT_TEACHER
 
 LEGS = ("FL", "FR", "RL", "RR")
 FAILURE_BINS = (-np.inf, -0.2, 0.0, 0.2, 0.45, np.inf)  # base x less the nearest front edge (m)
@@ -53,12 +64,16 @@ class PassageLog:
         self.current[robots] = np.inf
 
 
-def nearest_front_edge(heightmap, xy: np.ndarray, start_height: np.ndarray, reach: float = 1.5, step: float = 0.01) -> np.ndarray:
-    """Per point (N, 2), its x less the nearest x along the track (+x) where the ground rises to ``RAISED_HEIGHT`` m above
-    ``start_height`` (N,) within ``reach`` m; NaN where there is none."""
+def nearest_front_edge(
+    heightmap, xy: np.ndarray, start_height: np.ndarray, reach: float = 1.5, step: float = 0.01
+) -> np.ndarray:
+    """Per point (N, 2), its x less the nearest x along the track (+x) where the ground rises to ``RAISED_HEIGHT`` m
+    above ``start_height`` (N,) within ``reach`` m; NaN where there is none."""
     offsets = np.arange(-reach, reach + step / 2, step)
     xs = xy[:, :1] + offsets[None]
-    ground = heightmap.height(np.stack([xs, np.broadcast_to(xy[:, 1:2], xs.shape)], -1).reshape(-1, 2)).reshape(xs.shape)
+    ground = heightmap.height(np.stack([xs, np.broadcast_to(xy[:, 1:2], xs.shape)], -1).reshape(-1, 2)).reshape(
+        xs.shape
+    )
     raised = ground - start_height[:, None] >= RAISED_HEIGHT
     rises = raised[:, 1:] & ~raised[:, :-1]
     distance = np.where(rises, xy[:, :1] - xs[:, 1:], np.nan)
@@ -71,38 +86,37 @@ def summarise(passages: list[list[float]], failures: dict[str, list[float]], out
     feet = {}
     for leg, values in zip(LEGS, passages):
         v = np.asarray(values)
-        feet[leg] = {"passages": len(v), **({f"p{q}": float(np.percentile(v, q)) for q in (5, 25, 50)} if len(v) else {}),
-                     "share_below_0.02": float((v < 0.02).mean()) if len(v) else None}
+        feet[leg] = {
+            "passages": len(v),
+            **({f"p{q}": float(np.percentile(v, q)) for q in (5, 25, 50)} if len(v) else {}),
+            "share_below_0.02": float((v < 0.02).mean()) if len(v) else None,
+        }
     labels = [f"{lo:+.2f}..{hi:+.2f}" for lo, hi in zip(FAILURE_BINS[:-1], FAILURE_BINS[1:])]
-    where = {kind: dict(zip(labels, np.histogram(np.asarray(d)[np.isfinite(d)], FAILURE_BINS)[0].tolist()))
-             | {"none within 1.5 m": int(np.sum(~np.isfinite(d)))} for kind, d in failures.items()}
+    where = {
+        kind: dict(zip(labels, np.histogram(np.asarray(d)[np.isfinite(d)], FAILURE_BINS)[0].tolist()))
+        | {"none within 1.5 m": int(np.sum(~np.isfinite(d)))}
+        for kind, d in failures.items()
+    }
     return {"feet": feet, "outcomes": outcomes, "failures_by_base_x_less_edge_m": where}
 
 
 def main(argv: list[str] | None = None) -> dict:
-    from esparkour.algorithms.teacher import load_teacher_policy
-    from esparkour.envs.factory import make_env
-    from esparkour.policies.student import load_student
-    from esparkour.stages.common import DEFAULT_TEACHER
-    from esparkour.stages.evaluate import drive_student, evaluation_config, one_terrain_config
-
-    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p = probe_parser(__doc__)
     p.add_argument("--student", default=None, help="a student checkpoint (default: the teacher drives)")
     p.add_argument("--teacher", default=str(DEFAULT_TEACHER))
     p.add_argument("--terrain", default="hurdle")
     p.add_argument("--level", type=int, default=3)
     p.add_argument("--robots", type=int, default=32)
     p.add_argument("--steps", type=int, default=1000, help="policy steps of every robot (1000: one 20 s episode)")
-    p.add_argument("--out", default=".")
-    p.add_argument("overrides", nargs="*", help="Hydra overrides of the evaluate config")
-    args = p.parse_args(argv)
-    torch.set_num_threads(1)
-    cfg = one_terrain_config(args.terrain, args.level, ["threads=1", "sim.nthread=1", *args.overrides])
+    args = p.parse_intermixed_args(argv)
+    cfg = one_terrain_config(args.terrain, args.level, [*pin_threads(args.threads), *args.overrides])
     if args.student:
         env, policy = drive_student(cfg, *load_student(args.student), args.robots)
     else:
         env = make_env(evaluation_config(cfg), num_envs=args.robots)
-        policy, _ = load_teacher_policy(args.teacher, {k: int(v.shape[1]) for k, v in env.get_observations().items()}, env.num_actions)
+        policy, _ = load_teacher_policy(
+            args.teacher, {k: int(v.shape[1]) for k, v in env.get_observations().items()}, env.num_actions
+        )
     radius = env.physics.model.geom_size[env.foot_geoms, 0]
     heightmap = env.layout.heightmap
     start = heightmap.height(env.state.base_pos[:, :2])
@@ -128,19 +142,41 @@ def main(argv: list[str] | None = None) -> dict:
             for kind in failures:
                 failures[kind] += edge[end[kind]].tolist()
             start[ids] = heightmap.height(env.state.base_pos[ids, :2])  # where each new episode starts
-    result = {"policy": args.student or args.teacher, "terrain": args.terrain, "level": args.level, "robots": args.robots,
-              "steps": args.steps, **summarise(log.closed, failures, outcomes)}
+    result = {
+        "policy": args.student or args.teacher,
+        "terrain": args.terrain,
+        "level": args.level,
+        "robots": args.robots,
+        "steps": args.steps,
+        **summarise(log.closed, failures, outcomes),
+    }
     columns = list(next(iter(result["failures_by_base_x_less_edge_m"].values())))
-    lines = [f"# Crossings: {result['policy']} on {args.terrain}, level {args.level}, {args.robots} robots x {args.steps} steps", "",
-             "| foot | passages over raised ground | clearance p5 (m) | p25 | p50 | share below 0.02 m |", "|---|---|---|---|---|---|"]
-    for leg, f in result["feet"].items():
-        lines.append(f"| {leg} | {f['passages']} | " + (" | ".join(f"{f[k]:.3f}" for k in ("p5", "p25", "p50")) + f" | {f['share_below_0.02']:.2f} |"
-                                                           if f["passages"] else "| | | |"))
-    lines += ["", f"Episodes: {outcomes['success']} succeeded, {outcomes['fall']} fell, {outcomes['time_out']} timed out.", "",
-              "Failed episodes by where the base ended: its x less the nearest front edge of raised ground (m)", "",
-              "| ended | " + " | ".join(columns) + " |", "|---|" + "---|" * len(columns)]
-    for kind, bins in result["failures_by_base_x_less_edge_m"].items():
-        lines.append(f"| {kind} | " + " | ".join(str(v) for v in bins.values()) + " |")
+    clearance = ["foot", "passages over raised ground", "clearance p5 (m)", "p25", "p50", "share below 0.02 m"]
+    feet = [
+        [
+            leg,
+            f["passages"],
+            *(
+                [f"{f[k]:.3f}" for k in ("p5", "p25", "p50")] + [f"{f['share_below_0.02']:.2f}"]
+                if f["passages"]
+                else ["", "", "", ""]
+            ),
+        ]
+        for leg, f in result["feet"].items()
+    ]
+    ends = [[kind, *bins.values()] for kind, bins in result["failures_by_base_x_less_edge_m"].items()]
+    lines = [
+        f"# Crossings: {result['policy']} on {args.terrain}, level {args.level}, {args.robots} robots x {args.steps} "
+        "steps",
+        "",
+        *markdown_table(clearance, feet),
+        "",
+        f"Episodes: {outcomes['success']} succeeded, {outcomes['fall']} fell, {outcomes['time_out']} timed out.",
+        "",
+        "Failed episodes by where the base ended: its x less the nearest front edge of raised ground (m)",
+        "",
+        *markdown_table(["ended", *columns], ends),
+    ]
     return write_report(Path(args.out), "crossings", lines, result)
 
 

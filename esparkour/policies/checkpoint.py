@@ -24,14 +24,16 @@ def save_atomic(payload: dict[str, Any], path: str | Path) -> None:
 
 
 def load_checkpoint(path: str | Path, kind: str | None, required: tuple[str, ...]) -> dict[str, Any]:
-    """Load ``path`` and check it is an esparkour checkpoint of ``kind`` (None: of any kind) holding ``required`` keys."""
+    """Load ``path`` and check it is an esparkour checkpoint of ``kind`` (None: of any kind) holding ``required``
+    keys."""
     path = Path(path)
     if not path.is_file():
         raise UserError(f"checkpoint not found: {path}")
     try:
         payload = torch.load(path, map_location="cpu", weights_only=False)
     except (RuntimeError, EOFError, pickle.UnpicklingError, zipfile.BadZipFile, ValueError, OSError) as err:
-        raise UserError(f"checkpoint {path} is corrupt or truncated ({type(err).__name__}: {str(err).splitlines()[0][:120]})") from err
+        reason = " ".join(line.strip() for line in str(err).splitlines() if line.strip())  # the whole reason, one line
+        raise UserError(f"checkpoint {path} is corrupt or truncated ({type(err).__name__}: {reason})") from err
     if not isinstance(payload, dict):
         raise UserError(f"checkpoint {path} is not an esparkour checkpoint (holds a {type(payload).__name__})")
     infos = payload.get("infos") or {}
@@ -45,8 +47,8 @@ def load_checkpoint(path: str | Path, kind: str | None, required: tuple[str, ...
 
 
 def load_weights(module: torch.nn.Module, state: dict, path: str | Path, what: str, new: tuple[str, ...] = ()) -> None:
-    """load_state_dict, turning a shape mismatch into a UserError that names the file. Weights under the prefixes ``new``
-    (a head the checkpoint predates) may be missing from it, and keep their initial values."""
+    """load_state_dict, turning a shape mismatch into a UserError that names the file. Weights under the prefixes
+    ``new`` (a head the checkpoint predates) may be missing from it, and keep their initial values."""
     try:
         missing, unexpected = module.load_state_dict(state, strict=not new)
     except RuntimeError as err:
@@ -57,9 +59,9 @@ def load_weights(module: torch.nn.Module, state: dict, path: str | Path, what: s
 
 
 def grow_optimizer_state(state: dict, module: torch.nn.Module, new: tuple[str, ...]) -> dict:
-    """An optimiser state saved before ``module``'s parameters under the prefixes ``new`` existed: the same state, its one
-    parameter group listing them too, with no moments yet (Adam starts them as it starts any). They must come after all
-    the others, as a head registered last does."""
+    """An optimiser state saved before ``module``'s parameters under the prefixes ``new`` existed: the same state, its
+    one parameter group listing them too, with no moments yet (Adam starts them as it starts any). They must come after
+    all the others, as a head registered last does."""
     names = [name for name, _ in module.named_parameters()]
     added = [i for i, name in enumerate(names) if name.startswith(new)]
     if not added:
@@ -80,8 +82,12 @@ def check_match(path: str | Path, saved: dict[str, Any], current: dict[str, Any]
 def rng_states(generator: torch.Generator, rng: np.random.Generator, env) -> dict:
     """Every random state a distillation run draws from: its torch generator, torch's global one, its numpy generator
     and the env's (spawns, pushes, tracks)."""
-    return {"generator": generator.get_state(), "torch": torch.get_rng_state(), "numpy": rng.bit_generator.state,
-            "env": env.rng.bit_generator.state}
+    return {
+        "generator": generator.get_state(),
+        "torch": torch.get_rng_state(),
+        "numpy": rng.bit_generator.state,
+        "env": env.rng.bit_generator.state,
+    }
 
 
 def restore_rng_states(states: dict, generator: torch.Generator, rng: np.random.Generator, env) -> None:

@@ -85,19 +85,36 @@ class _GraphBuilder:
             name = self.add("affine", nir.Affine(layer.weight.detach().numpy(), bias), src)
         elif isinstance(layer, nn.Conv2d):
             bias = layer.bias.detach().numpy() if layer.bias is not None else np.zeros(layer.out_channels, np.float32)
-            name = self.add("conv", nir.Conv2d(shape[1:], layer.weight.detach().numpy(), layer.stride, layer.padding, layer.dilation,
-                                               layer.groups, bias), src)
+            name = self.add(
+                "conv",
+                nir.Conv2d(
+                    shape[1:],
+                    layer.weight.detach().numpy(),
+                    layer.stride,
+                    layer.padding,
+                    layer.dilation,
+                    layer.groups,
+                    bias,
+                ),
+                src,
+            )
         elif isinstance(layer, nn.MaxPool2d):
             if not bool(torch.all((x == 0) | (x == 1))):
                 raise UserError(f"max pooling over non-binary values (input {shape}) has no NIR equivalent")
-            pooled = self.add("sumpool", nir.SumPool2d(_pair(layer.kernel_size), _pair(layer.stride), _pair(layer.padding)), src)
+            pooled = self.add(
+                "sumpool", nir.SumPool2d(_pair(layer.kernel_size), _pair(layer.stride), _pair(layer.padding)), src
+            )
             name = self.add("maxpool_threshold", nir.Threshold(np.full(layer(x).shape[1:], 0.5, np.float32)), [pooled])
         elif isinstance(layer, nn.AvgPool2d):
-            name = self.add("avgpool", nir.AvgPool2d(_pair(layer.kernel_size), _pair(layer.stride), _pair(layer.padding)), src)
+            name = self.add(
+                "avgpool", nir.AvgPool2d(_pair(layer.kernel_size), _pair(layer.stride), _pair(layer.padding)), src
+            )
         elif isinstance(layer, nn.AdaptiveAvgPool2d):
             if _pair(layer.output_size).tolist() != [1, 1]:
                 raise UserError(f"adaptive average pooling to {layer.output_size} has no NIR equivalent here")
-            name = self.add("avgpool", nir.AvgPool2d(np.array(shape[1:]), np.array(shape[1:]), np.zeros(2, np.int64)), src)
+            name = self.add(
+                "avgpool", nir.AvgPool2d(np.array(shape[1:]), np.array(shape[1:]), np.zeros(2, np.int64)), src
+            )
         elif isinstance(layer, nn.Flatten):
             name = self.add("flatten", nir.Flatten({"input": np.array(shape)}, start_dim=0), src)
         elif isinstance(layer, SpikingNeuron):
@@ -118,7 +135,13 @@ def _neuron(layer: SpikingNeuron, shape: tuple[int, ...]) -> nir.NIRNode:
     if c.kind == "if":
         return nir.IF(r=full(1.0), v_threshold=full(c.v_threshold), v_reset=full(c.v_reset))
     tau = 1.0 / (1.0 - layer.beta)
-    return nir.LIF(tau=full(tau), r=full(layer.gamma * tau), v_leak=full(c.v_reset), v_threshold=full(c.v_threshold), v_reset=full(c.v_reset))
+    return nir.LIF(
+        tau=full(tau),
+        r=full(layer.gamma * tau),
+        v_leak=full(c.v_reset),
+        v_threshold=full(c.v_threshold),
+        v_reset=full(c.v_reset),
+    )
 
 
 def export(net: nn.Module, input_shape: tuple[int, ...]) -> nir.NIRGraph:
@@ -163,11 +186,21 @@ def run_graph(graph: nir.NIRGraph, x: torch.Tensor) -> torch.Tensor:
             if isinstance(node, nir.Affine):
                 h = h @ torch.as_tensor(node.weight).T + torch.as_tensor(node.bias)
             elif isinstance(node, nir.Conv2d):
-                h = torch.nn.functional.conv2d(h, torch.as_tensor(node.weight), torch.as_tensor(node.bias), tuple(node.stride),
-                                               tuple(node.padding), tuple(node.dilation), node.groups)
+                h = torch.nn.functional.conv2d(
+                    h,
+                    torch.as_tensor(node.weight),
+                    torch.as_tensor(node.bias),
+                    tuple(node.stride),
+                    tuple(node.padding),
+                    tuple(node.dilation),
+                    node.groups,
+                )
             elif isinstance(node, (nir.SumPool2d, nir.AvgPool2d)):  # a sum pool is an average pool with divisor 1
-                h = torch.nn.functional.avg_pool2d(h, *(tuple(int(v) for v in p) for p in (node.kernel_size, node.stride, node.padding)),
-                                                   divisor_override=1 if isinstance(node, nir.SumPool2d) else None)
+                h = torch.nn.functional.avg_pool2d(
+                    h,
+                    *(tuple(int(v) for v in p) for p in (node.kernel_size, node.stride, node.padding)),
+                    divisor_override=1 if isinstance(node, nir.SumPool2d) else None,
+                )
             elif isinstance(node, nir.Threshold):
                 h = (h - torch.as_tensor(node.threshold) >= 0).float()
             elif isinstance(node, nir.Flatten):
@@ -194,8 +227,10 @@ def export_student(student, out_dir: Path) -> dict[str, str]:
     """Write the spiking encoder and actor of a student as .nir files; returns what went where."""
     out_dir.mkdir(parents=True, exist_ok=True)
     files = {}
-    for name, net, shape in (("encoder", student.encoder.net, (student.in_channels, 58, 87)),
-                             ("actor", student.actor, (student.actor[0].layer.in_features,))):
+    for name, net, shape in (
+        ("encoder", student.encoder.net, (student.in_channels, 58, 87)),
+        ("actor", student.actor, (student.actor[0].layer.in_features,)),
+    ):
         path = out_dir / f"student_{name}.nir"
         try:
             nir.write(str(path), export(net, shape))
