@@ -69,7 +69,9 @@ def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
 
 def plot_phase_0_curve(pretrain_csv: Path, out_png: Path, type_names: list[str] | None = None) -> None:
     """Phase 0's held-out fit against fresh frames (``pretrain.csv``): R^2 overall and per terrain type, log frames.
-    The worst type decides whether a student reaches its teacher, so each type gets its own line."""
+    The worst type decides whether a student reaches its teacher, so each type gets its own line, except a type whose
+    scandots hardly vary (under 1 % of the overall variance: flat ground, 9e-5 m^2 against 0.030), where R^2 divides by
+    almost nothing and reads -10 for an error that costs nothing."""
     rows = read_rows(pretrain_csv)
     if not rows:
         return
@@ -83,8 +85,10 @@ def plot_phase_0_curve(pretrain_csv: Path, out_png: Path, type_names: list[str] 
     )
     fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.semilogx(frames, _column(rows, "held_out_r2"), "k-o", lw=2, label="all in-view scandots")
+    overall = float(rows[-1]["held_out_variance"])
     for name in types:
-        if f"held_out_{name}_r2" in rows[-1]:
+        variance = rows[-1].get(f"held_out_{name}_variance")
+        if variance not in (None, "") and float(variance) >= 0.01 * overall:
             ax.semilogx(frames, _column(rows, f"held_out_{name}_r2"), "-o", ms=3, label=name)
     ax.axhline(0.0, color="grey", lw=0.8, ls=":")
     ax.set_xlabel("fresh teacher-driven frames")
