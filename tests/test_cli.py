@@ -2,6 +2,7 @@
 
 import subprocess
 import sys
+from importlib import metadata
 
 import pytest
 import yaml
@@ -271,6 +272,7 @@ def test_evaluate_hands_the_teachers_actor_a_students_estimates_and_names_a_new_
     results = json.loads((tmp_path / "results.json").read_text())
     assert results["policy"] == "event_snn+teacher_actor" and results["terrains"]["hurdle"]["episodes"] == 4
     assert results["camera_pitch_deg"] == pitch
+    assert results["versions"]["mujoco"] == metadata.version("mujoco"), "the physics behind the figures"
     assert f"sensors.camera.pitch_deg={pitch} (distilled: {distilled['pitch_deg']})" in out.stdout
     assert "mount" not in out.stdout.split("note:")[1].splitlines()[0], "only the keys that differ are named"
     missing = esparkour(

@@ -30,6 +30,7 @@ from esparkour.reports.metrics import binomial_standard_error
 from esparkour.reports.tables import write_results
 from esparkour.stages.checks import check_inputs, evaluated_checkpoint
 from esparkour.stages.common import log_line, required_teacher, run_dir, use_threads
+from esparkour.versions import versions
 
 
 def camera_differences(payload: dict, camera: DictConfig) -> list[str]:
@@ -188,6 +189,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         "speed": float(ev.speed * cfg.lighting.speed_scale),
         "camera_pitch_deg": float(cfg.sensors.camera.pitch_deg),
         **({"student_memory": memory} if memory else {}),
+        "versions": versions(),  # the physics and libraries behind the figures
         "terrains": summarise(outcome),
     }
     write_results(out, results)
