@@ -1,5 +1,7 @@
 """Teacher training state and evaluation metrics: resume, refusing bad checkpoints, hand-checked numbers."""
 
+from importlib import metadata
+
 import numpy as np
 import pytest
 import torch
@@ -29,6 +31,7 @@ def test_resume_continues_iteration_and_optimizer_state(tmp_path):
     first = _runner(tmp_path / "a")
     first.learn(2)
     saved = load_teacher_checkpoint(tmp_path / "a" / "latest.pt")
+    assert saved["infos"]["versions"]["mujoco"] == metadata.version("mujoco"), "the physics it was trained with"
     assert saved["iter"] == 1 and saved["infos"]["env_steps"] == 2 * 4 * 4
     assert saved["infos"]["curriculum_level"] == first.env.curriculum.level.tolist()
     second = _runner(tmp_path / "b")

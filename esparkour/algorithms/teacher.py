@@ -23,6 +23,7 @@ from esparkour.policies.checkpoint import (
     save_atomic,
 )
 from esparkour.reports.metrics import CsvLog
+from esparkour.versions import versions
 
 KIND = "teacher"
 REQUIRED = ("actor_state_dict", "critic_state_dict", "optimizer_state_dict", "iter")
@@ -124,6 +125,7 @@ class TeacherRunner(OnPolicyRunner):
             "wall_s": self.wall_s,
             "curriculum_level": self.env.curriculum.level.tolist(),
             "config": self.config_snapshot,
+            "versions": versions(),
             **(infos or {}),
         }
         save_atomic(payload, path)
