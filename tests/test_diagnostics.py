@@ -33,7 +33,12 @@ def test_every_probe_runs_as_a_module_and_answers_help_with_its_docstring():
     import subprocess
     import sys
 
-    probes = ["scan_rows", "crossings", "state_probe", "encoder_fit", "scan_errors"]
+    import pkgutil
+
+    import esparkour.diagnostics
+
+    probes = sorted(m.name for m in pkgutil.iter_modules(esparkour.diagnostics.__path__) if m.name != "probe")
+    assert len(probes) >= 6
     script = (
         "import runpy, sys\n"
         f"for name in {probes!r}:\n"

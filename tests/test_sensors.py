@@ -124,6 +124,24 @@ def test_moving_edge_gives_predicted_polarity_and_count_in_both_models(speed):
         assert lin_counts.sum() == pytest.approx(fd_counts.sum(), rel=0.10), "models agree for slow motion"
 
 
+@pytest.mark.parametrize("speed", [20.0, 95.0])
+def test_linearized_events_of_a_moving_ramp_lead_the_exact_ones_by_half_its_travel(speed):
+    """The suite renders once a window, at its end: `linearized` reads the last image's gradient (docs/sensors.md)."""
+    cfg = EventCameraConfig(threshold_pos=0.1, threshold_neg=0.1, threshold_sigma=0.0, refractory_s=0.0)
+    window, subframes, width = 0.1, 50, 200
+    x = np.arange(width, dtype=np.float32)
+    ramp = lambda k: -np.clip((x - 60.0 - speed * k * window / subframes) / 8.0, -1, 1)[None, None]  # noqa: E731
+    fd = FrameDiffEventModel(cfg, 1, 1, width)
+    fd.render(ramp(0), window / subframes)
+    exact = sum(fd.render(ramp(k), window / subframes) for k in range(1, subframes + 1))
+    flow = np.zeros((1, 1, width, 2), np.float32)
+    flow[..., 0] = speed
+    linear = LinearizedEventModel(cfg, 1, 1, width).window(ramp(subframes), flow, window)
+    centre = lambda counts: (counts.sum(axis=(0, 1, 2)) * x).sum() / counts.sum()  # noqa: E731
+    assert centre(linear) - centre(exact) == pytest.approx(speed * window / 2, abs=0.1)
+    assert linear.sum() == pytest.approx(exact.sum(), rel=0.05), "the same number of events, displaced"
+
+
 def test_static_scene_gives_only_noise_at_the_configured_rate():
     cfg = EventCameraConfig(threshold_sigma=0.0)
     shape = (4, 58, 87)
@@ -138,6 +156,19 @@ def test_static_scene_gives_only_noise_at_the_configured_rate():
     pixels = np.prod(shape)
     assert noisy[:, 0].sum() / pixels == pytest.approx((shot / 2 + leak) * 0.1, rel=0.05)
     assert noisy[:, 1].sum() / pixels == pytest.approx(shot / 2 * 0.1, rel=0.05)
+
+
+@pytest.mark.parametrize("dark_share", [0.2, 0.5, 0.9])
+def test_shot_noise_averages_its_rate_on_any_image_with_dark_pixels_boosted(dark_share):
+    shape = (4, 58, 87)
+    lin = LinearizedEventModel(EventCameraConfig(threshold_sigma=0.0), *shape)
+    image = np.zeros(shape, np.float32)
+    image[:, : round(dark_share * shape[1])] = -1.0  # the top rows are dark
+    dark = image < image.mean(axis=(1, 2), keepdims=True)
+    shot, window = 5.0, 0.1
+    noisy = lin.noise(np.zeros((4, 2) + shape[1:], np.float32), image, window, shot, 0.0, dark_boost=4.0).sum(1)
+    assert noisy.mean() == pytest.approx(shot * window, rel=0.03), "the mean rate is shot_hz whatever the dark share"
+    assert noisy[dark].mean() / noisy[~dark].mean() == pytest.approx(4.0, rel=0.08), "dark pixels get 4x the rate"
 
 
 def _suite_frames(lighting: LightingConfig, events_model: str = "linearized"):

@@ -69,7 +69,8 @@ class _EventModel:
 
         ``shot_hz`` and ``leak_hz`` are per-pixel rates, one for every robot or one per robot (N,). Pixels
         darker than their image's mean log brightness get ``dark_boost`` times the shot rate of the brighter ones
-        (DESIGN section 5).
+        (DESIGN section 5), scaled by each image's dark share so that its mean shot rate is ``shot_hz`` whatever
+        that share is.
         """
         n = counts.shape[0]
         shot = np.broadcast_to(np.asarray(shot_hz, dtype=np.float64), (n,))
@@ -77,9 +78,10 @@ class _EventModel:
         if not (shot > 0).any() and not (leak > 0).any():
             return counts
         dark = log_i < log_i.mean(axis=(1, 2), keepdims=True)
+        bright_weight = 1 / (1 + (dark_boost - 1) * dark.mean(axis=(1, 2)))  # the bright pixels' share of shot_hz
         for channel, channel_leak in ((0, leak), (1, np.zeros(n))):
             flat = np.zeros(dark.size)
-            for mask, weight in ((dark, 2 * dark_boost / (1 + dark_boost)), (~dark, 2 / (1 + dark_boost))):
+            for mask, weight in ((dark, dark_boost * bright_weight), (~dark, bright_weight)):
                 flat += self._scatter_poisson(mask, (shot / 2 * weight + channel_leak) * window_s)
             counts[:, channel] += flat.reshape(counts[:, channel].shape).astype(counts.dtype)
         return counts
