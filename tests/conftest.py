@@ -2,6 +2,10 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
+from pathlib import Path
+
 import pytest
 
 from esparkour.envs.config import EnvConfig
@@ -19,6 +23,44 @@ def make_test_env(
         env_cfg.spawn_xy_noise = env_cfg.spawn_yaw_noise = 0.0
     terrain = TerrainConfig(types=list(types), num_levels=levels)
     return ParkourEnv(num_envs, env_cfg, RobotConfig(), terrain, SimConfig(nthread=1), seed=seed)
+
+
+def tiny_teacher(tmp_path: Path) -> Path:
+    """A real (one-iteration, 16-unit) teacher checkpoint written by the project's runner."""
+    from esparkour.algorithms.config import TeacherConfig
+    from esparkour.algorithms.teacher import TeacherRunner
+
+    runner = TeacherRunner(
+        make_test_env(num_envs=2),
+        TeacherConfig(num_steps_per_env=2, actor_hidden=[16], critic_hidden=[16], save_interval=1),
+        tmp_path / "teacher",
+        {},
+    )
+    runner.learn(1)
+    return tmp_path / "teacher" / "latest.pt"
+
+
+TINY_DISTILL = {
+    "num_envs": "2",
+    "distill.num_steps_per_env": "5",
+    "student.hidden": "32",
+    "student.actor_hidden": "[32]",
+    "record.mcap": "false",
+    "record.rerun": "false",
+}
+
+
+def tiny_distill(teacher: Path, *overrides: str) -> list[str]:
+    """The command line of a distill of a tiny student in seconds (2 robots, 5 steps an iteration, 32 units, no
+    recordings); ``overrides`` add keys or replace these."""
+    keys = {"teacher": str(teacher), **TINY_DISTILL}
+    keys.update(override.split("=", 1) for override in overrides)
+    return [sys.executable, "-m", "esparkour.cli", "distill", *(f"{k}={v}" for k, v in keys.items())]
+
+
+def run_command(command: list[str], timeout: float = 300) -> subprocess.CompletedProcess:
+    """Run a command line as a user would, capturing its output as text."""
+    return subprocess.run(command, capture_output=True, text=True, timeout=timeout)
 
 
 @pytest.fixture

@@ -30,10 +30,9 @@ def test_a_probes_table_and_files_hold_what_it_printed(tmp_path, capsys):
 
 
 def test_every_probe_runs_as_a_module_and_answers_help_with_its_docstring():
+    import pkgutil
     import subprocess
     import sys
-
-    import pkgutil
 
     import esparkour.diagnostics
 

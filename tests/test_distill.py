@@ -1,8 +1,6 @@
 """Distillation: who acts in warm-up and DAgger, recurrent memory at episode ends, checkpoint round trip."""
 
 import math
-import subprocess
-import sys
 from dataclasses import asdict
 
 import numpy as np
@@ -30,6 +28,7 @@ from esparkour.sensors.config import SensorConfig
 from esparkour.snn.config import NeuronConfig
 from esparkour.stages.common import DEFAULT_STUDENT
 from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
+from tests.conftest import run_command, tiny_distill, tiny_teacher
 
 
 class ConstantTeacher(torch.nn.Module):
@@ -299,30 +298,13 @@ def test_the_heading_observation_is_the_robots_yaw_about_the_track():
 
 
 def test_distill_checkpoint_round_trip(tmp_path):
-    from tests.test_recording import _tiny_teacher  # a tiny real teacher checkpoint
-
-    teacher = _tiny_teacher(tmp_path)
+    teacher = tiny_teacher(tmp_path)
     run = tmp_path / "distill"
-    out = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "esparkour.cli",
-            "distill",
-            f"teacher={teacher}",
-            "num_envs=2",
-            "distill.warmup_iterations=1",
-            "distill.dagger_iterations=1",
-            "distill.num_steps_per_env=5",
-            "distill.pretrain_frames=0",
-            "distill.actor_pretrain_iterations=0",
-            "student.hidden=32",
-            "student.actor_hidden=[32]",
-            f"hydra.run.dir={run}",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+    fresh = ["distill.warmup_iterations=1", "distill.num_steps_per_env=5", "distill.actor_pretrain_iterations=0"]
+    out = run_command(
+        tiny_distill(
+            teacher, *fresh, "distill.dagger_iterations=1", "distill.pretrain_frames=0", f"hydra.run.dir={run}"
+        )
     )
     assert out.returncode == 0, out.stderr
     student, payload = load_student(run / "latest.pt")
@@ -332,45 +314,20 @@ def test_distill_checkpoint_round_trip(tmp_path):
     shipped, weights_only = load_student(run / "model.pt")  # the file to ship: same weights, no optimiser
     assert "optimizer_state_dict" not in weights_only and weights_only["iter"] == 1
     assert all(torch.equal(shipped.state_dict()[k], v) for k, v in payload["student_state_dict"].items())
-    refused = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "esparkour.cli",
-            "distill",
-            f"teacher={teacher}",
-            "num_envs=2",
-            "student.hidden=32",
-            "student.actor_hidden=[32]",
-            f"checkpoint={run / 'model.pt'}",
-            f"hydra.run.dir={tmp_path / 'no-optimiser'}",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+    refused = run_command(
+        tiny_distill(teacher, f"checkpoint={run / 'model.pt'}", f"hydra.run.dir={tmp_path / 'no-optimiser'}")
     )
     assert refused.returncode == 2 and "lacks optimizer_state_dict" in refused.stderr
-    resumed = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "esparkour.cli",
-            "distill",
-            f"teacher={teacher}",
-            "num_envs=2",
-            "distill.warmup_iterations=1",
+    resumed = run_command(
+        tiny_distill(
+            teacher,
+            *fresh,
             "distill.dagger_iterations=2",
-            "distill.num_steps_per_env=5",
-            "student.hidden=32",
-            "student.actor_hidden=[32]",
             "student.memory_decay=0.7",
             "student.scan_raised_class=true",
             f"checkpoint={run / 'latest.pt'}",
             f"hydra.run.dir={tmp_path / 'resumed'}",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+        )
     )
     assert resumed.returncode == 0 and "resumed from" in resumed.stdout and "it     2" in resumed.stdout, resumed.stderr
     assert "student.memory_decay=0.7 (checkpoint: 1.0)" in resumed.stdout, (
@@ -386,52 +343,27 @@ def test_distill_checkpoint_round_trip(tmp_path):
     assert len(grown_payload["optimizer_state_dict"]["state"]) == len(list(grown.parameters())), (
         "the new head is trained and its optimiser state saved with the rest"
     )
-    mismatch = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "esparkour.cli",
-            "distill",
-            f"teacher={teacher}",
-            "num_envs=2",
-            "student.hidden=64",
-            f"checkpoint={run / 'latest.pt'}",
-            f"hydra.run.dir={tmp_path / 'bad'}",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+    mismatch = run_command(
+        tiny_distill(
+            teacher, "student.hidden=64", f"checkpoint={run / 'latest.pt'}", f"hydra.run.dir={tmp_path / 'bad'}"
+        )
     )
     assert mismatch.returncode == 2 and "does not match" in mismatch.stderr
 
 
 def test_model_pt_is_the_mean_of_the_last_checkpoints_and_a_resume_keeps_the_learning_rate(tmp_path):
-    from tests.test_recording import _tiny_teacher
-
-    teacher = _tiny_teacher(tmp_path)
+    teacher = tiny_teacher(tmp_path)
     common = [
-        sys.executable,
-        "-m",
-        "esparkour.cli",
-        "distill",
-        f"teacher={teacher}",
-        "num_envs=2",
         "distill.warmup_iterations=1",
-        "distill.num_steps_per_env=5",
         "distill.pretrain_frames=0",
         "distill.actor_pretrain_iterations=0",
         "distill.save_interval=1",
-        "student.hidden=32",
-        "student.actor_hidden=[32]",
-        "record.mcap=false",
-        "record.rerun=false",
     ]
     run = tmp_path / "averaged"
-    done = subprocess.run(
-        common + ["distill.dagger_iterations=3", "distill.average_fraction=0.75", f"hydra.run.dir={run}"],
-        capture_output=True,
-        text=True,
-        timeout=300,
+    done = run_command(
+        tiny_distill(
+            teacher, *common, "distill.dagger_iterations=3", "distill.average_fraction=0.75", f"hydra.run.dir={run}"
+        )
     )
     assert done.returncode == 0, done.stderr
     saved = [torch.load(run / f"model_{i}.pt", weights_only=False)["student_state_dict"] for i in (1, 2, 3)]
@@ -442,11 +374,14 @@ def test_model_pt_is_the_mean_of_the_last_checkpoints_and_a_resume_keeps_the_lea
     assert any(not torch.equal(saved[0][k], saved[2][k]) for k in weights), "training moved the weights"
     for k in weights:
         assert torch.allclose(shipped["student_state_dict"][k], sum(s[k] for s in saved) / 3, atol=1e-6), k
-    everything = subprocess.run(
-        common + ["distill.dagger_iterations=3", "distill.average_fraction=1", f"hydra.run.dir={tmp_path / 'all'}"],
-        capture_output=True,
-        text=True,
-        timeout=300,
+    everything = run_command(
+        tiny_distill(
+            teacher,
+            *common,
+            "distill.dagger_iterations=3",
+            "distill.average_fraction=1",
+            f"hydra.run.dir={tmp_path / 'all'}",
+        )
     )
     assert everything.returncode == 2 and "distill.average_fraction=1.0: choose 0" in everything.stderr
     assert not (tmp_path / "all" / "model_0.pt").exists(), "refused before training"
@@ -455,17 +390,15 @@ def test_model_pt_is_the_mean_of_the_last_checkpoints_and_a_resume_keeps_the_lea
     (alone / "model_2.pt").write_bytes(
         (run / "model_2.pt").read_bytes()
     )  # its run's earlier checkpoints are not beside it
-    orphan = subprocess.run(
-        common
-        + [
+    orphan = run_command(
+        tiny_distill(
+            teacher,
+            *common,
             "distill.dagger_iterations=4",
             "distill.average_fraction=0.8",
             f"checkpoint={alone / 'model_2.pt'}",
             f"hydra.run.dir={tmp_path / 'orphan'}",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+        )
     )
     assert (
         orphan.returncode == 2
@@ -473,17 +406,15 @@ def test_model_pt_is_the_mean_of_the_last_checkpoints_and_a_resume_keeps_the_lea
         and f"needs {alone / 'model_1.pt'}" in orphan.stderr
     )
     slower = tmp_path / "slower"
-    resumed = subprocess.run(
-        common
-        + [
+    resumed = run_command(
+        tiny_distill(
+            teacher,
+            *common,
             "distill.dagger_iterations=4",
             "distill.learning_rate=0.0002",
             f"checkpoint={run / 'model_3.pt'}",
             f"hydra.run.dir={slower}",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+        )
     )
     assert resumed.returncode == 0, resumed.stderr
     groups = torch.load(slower / "latest.pt", weights_only=False)["optimizer_state_dict"]["param_groups"]

@@ -3,7 +3,6 @@
 import os
 import signal
 import subprocess
-import sys
 import time
 
 import numpy as np
@@ -13,6 +12,7 @@ import torch
 from esparkour.algorithms.config import DistillConfig
 from esparkour.algorithms.frame_stream import FrameRing, StreamSettings
 from esparkour.policies.checkpoint import restore_rng_states, rng_states
+from tests.conftest import run_command, tiny_distill, tiny_teacher
 
 
 def _frames(first: int, count: int, size: int = 16) -> torch.Tensor:
@@ -92,26 +92,14 @@ def _phase_0_state(path) -> dict:
 def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
     """SIGKILL a phase 0 that saves every 0.1 s, leave a half-written file beside its checkpoint, and resume: the run
     goes on from the counters, curve and optimiser it last saved, and finishes its frames."""
-    from tests.test_recording import _tiny_teacher
-
     run = tmp_path / "run"
-    command = [
-        sys.executable,
-        "-m",
-        "esparkour.cli",
-        "distill",
-        f"teacher={_tiny_teacher(tmp_path)}",
-        "num_envs=2",
+    command = tiny_distill(
+        tiny_teacher(tmp_path),
         "threads=1",
         "sim.nthread=1",
         "distill.warmup_iterations=1",
         "distill.dagger_iterations=0",
-        "distill.num_steps_per_env=5",
         "distill.vision_batch=8",
-        "student.hidden=32",
-        "student.actor_hidden=[32]",
-        "record.mcap=false",
-        "record.rerun=false",
         "distill.actor_pretrain_iterations=0",
         "distill.pretrain_frames=600",
         "distill.pretrain_ring=64",
@@ -119,7 +107,7 @@ def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_
         "distill.pretrain_report_every=100",
         "distill.pretrain_save_minutes=0.0017",
         f"hydra.run.dir={run}",
-    ]
+    )
     job = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 240
     while time.monotonic() < deadline:
@@ -136,7 +124,7 @@ def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_
     adam_steps = {int(s["step"]) for s in saved["optimizer"]["state"].values()}
     assert adam_steps == {updates}, "the optimiser saved with the counters it belongs to"
     (run / "latest.pt.tmp").write_bytes(b"half a checkpoint")  # as a kill during a save leaves it
-    resumed = subprocess.run([*command, f"checkpoint={run / 'latest.pt'}"], capture_output=True, text=True, timeout=300)
+    resumed = run_command([*command, f"checkpoint={run / 'latest.pt'}"])
     assert resumed.returncode == 0, resumed.stderr
     assert f"phase 0 streamed: {frames}/600 frames made, {updates}/" in resumed.stdout
     assert "scaled to fire" not in resumed.stdout, "a resumed encoder keeps the firing scale it was fitted at"

@@ -24,6 +24,8 @@ from esparkour.recording.schemas import pack_events, unpack_events
 from esparkour.sensors.config import SensorConfig
 from esparkour.sensors.events import event_list
 from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
+from tests.conftest import tiny_teacher
+from tests.conftest import tiny_teacher as _tiny_teacher  # noqa: F401  (other tests still import it here)
 
 STEPS = 40
 
@@ -312,24 +314,8 @@ def test_a_killed_run_leaves_a_readable_recording(tmp_path):
     assert joints >= flushed - 10, f"recovered {joints} steps, {flushed} were flushed"
 
 
-def _tiny_teacher(tmp_path: Path) -> Path:
-    """A real (one-iteration, 16-unit) teacher checkpoint written by the project's runner."""
-    from esparkour.algorithms.config import TeacherConfig
-    from esparkour.algorithms.teacher import TeacherRunner
-    from tests.conftest import make_test_env
-
-    runner = TeacherRunner(
-        make_test_env(num_envs=2),
-        TeacherConfig(num_steps_per_env=2, actor_hidden=[16], critic_hidden=[16], save_interval=1),
-        tmp_path / "teacher",
-        {},
-    )
-    runner.learn(1)
-    return tmp_path / "teacher" / "latest.pt"
-
-
 def test_evaluate_records_files_that_rerun_verifies(tmp_path):
-    teacher = _tiny_teacher(tmp_path)
+    teacher = tiny_teacher(tmp_path)
     run = tmp_path / "eval"
     out = subprocess.run(
         [

@@ -1,8 +1,6 @@
 """Phase 0 of distillation: firing-rate calibration, teacher-driven frame collection, the encoder's fit, the stage."""
 
 import json
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -26,6 +24,7 @@ from esparkour.snn.calibration import calibrate_firing
 from esparkour.snn.config import NeuronConfig
 from esparkour.snn.neurons import MultiStep, SpikingNeuron
 from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
+from tests.conftest import run_command, tiny_distill, tiny_teacher
 from tests.test_distill import ConstantTeacher, _dagger
 
 
@@ -186,24 +185,11 @@ def test_pretraining_needs_a_batch_of_frames_to_train_on():
 
 
 def test_distill_streams_phase_0_once_a_resume_starts_warm_up_and_more_frames_extend_the_fit(tmp_path):
-    from tests.test_recording import _tiny_teacher
-
-    teacher = _tiny_teacher(tmp_path)
+    teacher = tiny_teacher(tmp_path)
     common = [
-        sys.executable,
-        "-m",
-        "esparkour.cli",
-        "distill",
-        f"teacher={teacher}",
-        "num_envs=2",
         "distill.warmup_iterations=1",
         "distill.dagger_iterations=0",
-        "distill.num_steps_per_env=5",
         "distill.vision_batch=8",
-        "student.hidden=32",
-        "student.actor_hidden=[32]",
-        "record.mcap=false",
-        "record.rerun=false",
         "distill.pretrain_holdout=8",
         "distill.pretrain_report_every=12",
         "distill.pretrain_ring=16",
@@ -215,11 +201,15 @@ def test_distill_streams_phase_0_once_a_resume_starts_warm_up_and_more_frames_ex
         "distill.actor_pretrain_envs=3",
         "distill.actor_pretrain_batch=8",
     ]
-    out = subprocess.run(
-        [*common, *phases, "distill.pretrain_frames=24", "distill.pretrain_milestones=[12]", f"hydra.run.dir={run}"],
-        capture_output=True,
-        text=True,
-        timeout=300,
+    out = run_command(
+        tiny_distill(
+            teacher,
+            *common,
+            *phases,
+            "distill.pretrain_frames=24",
+            "distill.pretrain_milestones=[12]",
+            f"hydra.run.dir={run}",
+        )
     )
     assert out.returncode == 0, out.stderr
     assert "phase 0 frames 24/24" in out.stdout and "actor pretrain: 3 robots without a camera" in out.stdout
@@ -232,32 +222,28 @@ def test_distill_streams_phase_0_once_a_resume_starts_warm_up_and_more_frames_ex
     _, pretrained = load_student(run / "pretrained.pt")
     assert pretrained["iter"] == -1 and pretrained["infos"]["env_steps"] == report["env_steps"] + actor["env_steps"]
     assert load_student(run / "pretrained_12.pt")[1]["pretrain_state"]["counters"]["frames"] == 12
-    resumed = subprocess.run(
-        [
+    resumed = run_command(
+        tiny_distill(
+            teacher,
             *common,
             *phases,
             "distill.pretrain_frames=24",
             f"checkpoint={run / 'pretrained.pt'}",
             f"hydra.run.dir={tmp_path / 'resumed'}",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+        )
     )
     assert resumed.returncode == 0, resumed.stderr
     assert "phase 0" not in resumed.stdout and "iterations 0..0" in resumed.stdout
     more = tmp_path / "more"  # the same fit on 24 more frames, no phase A, the encoder's firing scale kept
-    extended = subprocess.run(
-        [
+    extended = run_command(
+        tiny_distill(
+            teacher,
             *common,
             *phases,
             "distill.pretrain_frames=48",
             f"checkpoint={run / 'pretrained.pt'}",
             f"hydra.run.dir={more}",
-        ],
-        capture_output=True,
-        text=True,
-        timeout=300,
+        )
     )
     assert extended.returncode == 0, extended.stderr
     assert "phase 0 streamed: 24/48 frames made" in extended.stdout and "scaled to fire" not in extended.stdout
@@ -282,7 +268,6 @@ def test_distill_streams_phase_0_once_a_resume_starts_warm_up_and_more_frames_ex
 def test_encoder_fit_scores_variants_on_shared_frames_and_names_a_malformed_variant(tmp_path, capsys):
     from esparkour.diagnostics.encoder_fit import main, parse_variant
     from esparkour.errors import UserError
-    from tests.test_recording import _tiny_teacher
 
     with pytest.raises(UserError, match="NAME=OVERRIDE"):
         parse_variant("student=event_ann")
@@ -295,7 +280,7 @@ def test_encoder_fit_scores_variants_on_shared_frames_and_names_a_malformed_vari
             "--epochs",
             "1",
             "--teacher",
-            str(_tiny_teacher(tmp_path)),
+            str(tiny_teacher(tmp_path)),
             "--out",
             str(tmp_path / "fit"),
             "--variant",
