@@ -101,8 +101,8 @@ def _usage() -> str:
     lines += [f"  {name:<16} {desc}" for name, (_, _, desc) in TOOLS.items()]
     lines += [
         "",
-        "Config groups: terrain, robot, sim, lighting, profile, student, encoder, neuron. "
-        "Example: esparkour train-teacher profile=quick",
+        "Config groups: terrain, robot, sim, lighting, profile, student, encoder, neuron, recipe. "
+        "Example: esparkour train-teacher profile=quick; a shipped model's recipe: esparkour distill recipe=event_snn",
         "A stage's groups, options and keys: esparkour STAGE --help",
     ]
     return "\n".join(lines)
@@ -114,8 +114,13 @@ def _fail(stage: str, message: str) -> None:
 
 
 def _one_line(err: BaseException) -> str:
-    """Hydra/OmegaConf errors span several lines; keep what names the problem."""
+    """Hydra/OmegaConf errors span several lines; keep what names the problem, and the key it is about (OmegaConf
+    names it on a line of its own, in an error Hydra's message is raised from)."""
     parts: list[str] = []
+    key, seen = None, err
+    while seen is not None:
+        key = key or getattr(seen, "full_key", None)
+        seen = seen.__cause__ or seen.__context__
     while err is not None:
         text = " ".join(
             line.strip()
@@ -126,7 +131,8 @@ def _one_line(err: BaseException) -> str:
         if text and text not in parts:
             parts.append(text)
         err = err.__cause__
-    return ": ".join(parts) or "invalid configuration"
+    message = ": ".join(parts) or "invalid configuration"
+    return f"{message} (key {key})" if key and key not in message else message
 
 
 def unknown_key(key: str, known: list[str], groups: list[str]) -> str | None:
@@ -176,6 +182,8 @@ def validate_overrides(stage: str, args: list[str]) -> None:
                 cfg = compose(config_name=stage, overrides=variant)
             except Exception as err:
                 _fail(stage, _one_line(err))
+            if cfg.stage != stage:  # a recipe (conf/recipe/) names the stage it is for
+                _fail(stage, f"this config is for `esparkour {cfg.stage}` (a recipe= of that stage?), not {stage}")
             if not parsed.cfg:  # --cfg only shows the config
                 try:
                     check_inputs(stage, cfg)

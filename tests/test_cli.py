@@ -139,7 +139,7 @@ def test_a_truncated_checkpoint_is_refused_whole_in_one_line_and_leaves_no_run_f
     assert out.returncode == 2, out.stderr
     lines = [line for line in out.stderr.splitlines() if line.strip()]
     assert len(lines) == 1 and "corrupt or truncated" in lines[0], out.stderr
-    assert lines[0].endswith("the file was modified after saving.)"), "torch's reason whole, not cut off mid-word"
+    assert lines[0].endswith(f"its {len(data) // 2} bytes are no whole torch archive: cut short, or not a checkpoint)")
     assert not (tmp_path / "runs").exists(), "the folders Hydra made for the refused run are gone"
     kept = tmp_path / "earlier"
     kept.mkdir()
@@ -173,9 +173,9 @@ def test_terrain_preview_writes_a_png_and_the_sampled_sizes(tmp_path):
 def test_a_two_job_sweep_runs_and_report_aggregates_it(tmp_path):
     import json
 
-    from tests.test_recording import _tiny_teacher
+    from tests.conftest import tiny_teacher
 
-    teacher = _tiny_teacher(tmp_path)
+    teacher = tiny_teacher(tmp_path)
     sweep = tmp_path / "sweep"
     out = esparkour(
         "evaluate",

@@ -25,7 +25,6 @@ from esparkour.sensors.config import SensorConfig
 from esparkour.sensors.events import event_list
 from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 from tests.conftest import tiny_teacher
-from tests.conftest import tiny_teacher as _tiny_teacher  # noqa: F401  (other tests still import it here)
 
 STEPS = 40
 

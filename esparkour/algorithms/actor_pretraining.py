@@ -13,6 +13,10 @@ step several times faster, so here ``actor_pretrain_envs`` of them run DAgger fo
 
 Each iteration logs the success of the episodes that ended in it. Once the teacher's share is 0, that is the
 actor's own success on the true observation: what ``evaluate.student_oracle=yaw_scandots`` measures later.
+
+Why checkpoints (every ``save_interval`` iterations): phase A takes about 9 minutes on one core, and a run killed in
+it used to start over. The replay memory is not kept (40 iterations of 256 robots' samples take 190 MB): a resumed
+phase A refills it, so its first updates draw from fewer iterations than an uninterrupted run's.
 """
 
 from __future__ import annotations
@@ -23,7 +27,14 @@ import numpy as np
 import torch
 from torch import nn
 
-from esparkour.algorithms.distillation import mix_actions, optimiser_step, teacher_share
+from esparkour.algorithms.distillation import (
+    adam_steps,
+    curriculum_state,
+    mix_actions,
+    optimiser_step,
+    restore_curriculum,
+    teacher_share,
+)
 from esparkour.algorithms.replay import ReplayBuffer
 from esparkour.policies.student import Student
 
@@ -37,21 +48,52 @@ def pretrain_actor(
     generator: torch.Generator,
     on_iteration=None,
     log=print,
+    state: dict | None = None,
+    save=None,
 ) -> dict[str, float]:
     """Run ``cfg.actor_pretrain_iterations`` of actor-only DAgger on ``env`` (a ``DistillConfig``'s keys); calls
-    ``on_iteration(row)`` with each iteration's metrics and returns the last iteration's with the totals."""
+    ``on_iteration(row)`` with each iteration's metrics and returns the last iteration's with the totals.
+
+    ``save(state)`` gets, every ``cfg.save_interval`` iterations and after the last, what a killed run needs to go on:
+    the iterations done, the optimiser, the env's random state and curriculum, and the totals; ``state`` (one of those)
+    continues from there. ``rng`` and ``generator`` are the caller's to save and restore."""
     n, steps, clip = env.num_envs, cfg.num_steps_per_env, env.robot_cfg.action_clip
+    optimizer = torch.optim.Adam(student.actor.parameters(), lr=cfg.learning_rate)
+    done, before, row = 0, 0.0, {}
+    if state is not None:
+        optimizer.load_state_dict(state["optimizer"])
+        env.rng.bit_generator.state = state["env_rng"]
+        restore_curriculum(env, state["curriculum"]["level"], state["curriculum"]["col"])
+        done, before, row = int(state["iteration"]), float(state["seconds"]), dict(state["row"])
+        log(
+            f"[distill] actor pretrain: resumed at iteration {done} of {cfg.actor_pretrain_iterations} (optimizer step "
+            f"{adam_steps(optimizer.state_dict())})"
+        )
     obs = env.get_observations()
     memory = ReplayBuffer(
         cfg.actor_pretrain_buffer * steps * n,
         {"obs": ((int(obs["policy"].shape[1]),), torch.float32), "label": ((env.num_actions,), torch.float32)},
         generator,
     )
-    optimizer = torch.optim.Adam(student.actor.parameters(), lr=cfg.learning_rate)
     student.train()
-    started, row = time.perf_counter(), {}
+    started = time.perf_counter()
+
+    def seconds() -> float:
+        return round(before + time.perf_counter() - started, 1)
+
+    def progress(iterations: int) -> dict:
+        return {
+            "iteration": iterations,
+            "optimizer": optimizer.state_dict(),
+            "env_rng": env.rng.bit_generator.state,
+            "curriculum": curriculum_state(env),
+            "env_steps": iterations * steps * n,
+            "seconds": seconds(),
+            "row": row,
+        }
+
     log(f"[distill] actor pretrain: {n} robots without a camera, {cfg.actor_pretrain_iterations} iterations")
-    for iteration in range(cfg.actor_pretrain_iterations):
+    for iteration in range(done, cfg.actor_pretrain_iterations):
         beta = teacher_share(iteration, 0, cfg.actor_pretrain_mixing)
         teacher_acted = 0
         with torch.no_grad():
@@ -72,7 +114,7 @@ def pretrain_actor(
         row = {
             "iteration": iteration,
             "env_steps": (iteration + 1) * steps * n,
-            "wall_s": round(time.perf_counter() - started, 1),
+            "wall_s": seconds(),
             "beta": round(beta, 4),
             "teacher_fraction": round(teacher_acted / (steps * n), 4),
             "actor_loss": round(loss, 5),
@@ -84,4 +126,7 @@ def pretrain_actor(
             f"[distill] actor pretrain: it {iteration:>4}  beta {beta:.2f}  actor loss {loss:.4f}  success "
             + " ".join(f"{kind}={rate:.2f}" for kind, rate in success.items())
         )
-    return {**row, "robots": n, "seconds": round(time.perf_counter() - started, 1)}
+        last = iteration + 1 == cfg.actor_pretrain_iterations
+        if save is not None and ((iteration + 1) % cfg.save_interval == 0 or last):
+            save(progress(iteration + 1))
+    return {**row, "robots": n, "seconds": seconds()}

@@ -131,6 +131,31 @@ def mix_actions(
     return torch.where(teacher_acts[:, None], teacher, student.detach()), teacher_acts
 
 
+def adam_steps(state: dict) -> int:
+    """The most steps any parameter has taken in an Adam ``state_dict`` (0 for a fresh one): what a resumed run
+    reports, to be checked against the checkpoint it continued."""
+    return max((int(s["step"]) for s in state["state"].values()), default=0)
+
+
+def curriculum_state(env) -> dict[str, list[int]]:
+    """Each robot's level and track, as a checkpoint keeps them."""
+    return {"level": env.curriculum.level.tolist(), "col": env.curriculum.col.tolist()}
+
+
+def restore_curriculum(env, level: list[int] | None, col: list[int] | None = None) -> None:
+    """Put each robot back on its saved level (and track, where saved) and respawn it there, so that a resumed run's
+    robots go on where they were instead of where the run began. Only where the robots are as many and the
+    curriculum moves them (``active``, or ``resampling`` at episode ends): a frozen one keeps the levels its config
+    drew. The next episode ends draw from the current config, which may differ from the saved run's."""
+    curriculum = env.curriculum
+    if level is None or len(level) != env.num_envs or not (curriculum.active or curriculum.resampling):
+        return
+    curriculum.level[:] = level
+    if col is not None:
+        curriculum.col[:] = col
+    env.reset()
+
+
 def optimiser_step(optimizer: torch.optim.Optimizer, loss: torch.Tensor, parameters, max_grad_norm: float) -> None:
     """One clipped step on ``loss``; parameters without a gradient keep their Adam state untouched."""
     parameters = list(parameters)
@@ -215,7 +240,7 @@ class DAgger:
     def phase_0(self, holdout: dict) -> StreamedPhase0:
         """Phase 0 for this student on this env's teacher-driven frames, its fit held out on ``holdout``
         (``vision_pretraining.collect_frames`` on a terrain of their own); ``run`` it, then DAgger starts from the new
-        observations (``after_phase_0``)."""
+        observations (``observe_env``)."""
         in_view = scandots_in_view(self.env)
         mirror = mirror_permutation(self.env.scan_pattern[in_view]) if self.cfg.pretrain_mirror else None
         return StreamedPhase0(
@@ -232,7 +257,8 @@ class DAgger:
             self.env.type_names,
         )
 
-    def after_phase_0(self) -> None:
+    def observe_env(self) -> None:
+        """Take the env's observations anew: after phase 0 drove it, or a resume respawned its robots."""
         self.obs = self.env.get_observations()
 
     def beta(self, iteration: int) -> float:

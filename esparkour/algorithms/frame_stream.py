@@ -18,7 +18,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 import torch
@@ -127,6 +127,7 @@ class StreamCounters:
     updates: int = 0
     env_steps: int = 0
     seconds: float = 0.0  # wall time over every run of this phase 0
+    unstable_resets: int = 0  # robots reset after a physics blow-up while the teacher drove (each counts as a fall)
     calibrated: bool = False  # a spiking encoder was scaled to its firing rate (once, on the first frames)
     rows: list[dict] = field(default_factory=list)  # the curve: one held-out fit per ``report_every`` frames
 
@@ -215,7 +216,8 @@ class StreamedPhase0:
                     save()
                     last_save = time.perf_counter()
             with torch.no_grad():
-                obs = self.env.step(self.teacher(obs).clamp(-clip, clip))[0]
+                obs, _, _, extras = self.env.step(self.teacher(obs).clamp(-clip, clip))
+            c.unstable_resets += int(extras["log"]["Episode/unstable_resets"])
             fresh = self.env.sensors.new_frame
             c.env_steps += n
         save()
@@ -277,6 +279,7 @@ class StreamedPhase0:
             "updates": c.updates,
             "env_steps": c.env_steps,
             "wall_s": round(c.seconds, 1),
+            "unstable_resets": c.unstable_resets,
             "train_mse": self._train_loss / self._train_steps if self._train_steps else math.nan,
             **fit,
         }
@@ -289,6 +292,7 @@ class StreamedPhase0:
             + "".join(f", {k} {fit[f'held_out_{k}_r2']:.3f}" for k in self.type_names if f"held_out_{k}_r2" in fit)
             + f")  {frames_per_s:.0f} frames/s  {c.seconds:.0f} s, about "
             f"{(self.s.frames - c.frames) / max(frames_per_s, 1e-9):.0f} s left"
+            + (f"  {c.unstable_resets} robots reset after a physics blow-up" if c.unstable_resets else "")
         )
 
     # ---- checkpoints ---------------------------------------------------------------------------------------------
@@ -303,7 +307,34 @@ class StreamedPhase0:
         }
 
     def load_state_dict(self, state: dict) -> None:
+        """Go on from a saved ``state_dict``; one that does not fit this student and camera is refused
+        (``check_state``)."""
+        check_state(state, self.probe.in_features, self.probe.out_features)
         self.probe.load_state_dict(state["probe"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.counters = StreamCounters(**state["counters"])
         self.calibrated_rates = list(state["calibrated_rates"])
+
+
+STATE_KEYS = ("probe", "optimizer", "counters", "calibrated_rates")
+
+
+def check_state(state: dict, features: int, in_view: int) -> None:
+    """Refuse (``ValueError``) a saved phase-0 state that cannot go on with a student of ``features`` encoder features
+    and a camera that sees ``in_view`` scandots: parts missing, a probe of other sizes (the camera moved: another
+    ``sensors.camera`` sees other scandots), or counters this version does not know. Why here and not by torch: its
+    errors name neither the file's part nor the key to set."""
+    missing = [k for k in STATE_KEYS if k not in state]
+    if missing:
+        raise ValueError(f"its phase-0 state lacks {', '.join(missing)}")
+    weight = state["probe"].get("weight") if isinstance(state["probe"], dict) else None
+    shape = tuple(weight.shape) if isinstance(weight, torch.Tensor) else None
+    if shape != (in_view, features):
+        saved = f"{shape[1]} encoder features to {shape[0]}" if shape is not None and len(shape) == 2 else "nothing to"
+        raise ValueError(
+            f"its phase-0 probe maps {saved} scandots in view, this student and camera {features} to {in_view}: "
+            "resume with the sensors.camera and student.feature_dim it was saved with"
+        )
+    unknown = sorted(set(state["counters"]) - {f.name for f in fields(StreamCounters)})
+    if unknown:
+        raise ValueError(f"its phase-0 counters hold {', '.join(unknown)}, which this esparkour does not know")

@@ -1,4 +1,5 @@
-"""The privileged teacher: rsl-rl PPO config, a runner that keeps esparkour's logs, and inference loading."""
+"""The privileged teacher: rsl-rl PPO config, a runner that keeps esparkour's logs and resumes whole, and inference
+loading."""
 
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from tensordict import TensorDict
 from torch import nn
 
 from esparkour.algorithms.config import TeacherConfig
+from esparkour.algorithms.distillation import adam_steps, curriculum_state, restore_curriculum
 from esparkour.policies.checkpoint import (
     check_match,
     load_checkpoint,
@@ -123,19 +125,22 @@ class TeacherRunner(OnPolicyRunner):
             **self.signature,
             "env_steps": self.env_steps,
             "wall_s": self.wall_s,
-            "curriculum_level": self.env.curriculum.level.tolist(),
+            **{f"curriculum_{k}": v for k, v in curriculum_state(self.env).items()},
             "config": self.config_snapshot,
             "versions": versions(),
             **(infos or {}),
         }
+        payload["rng_state"] = {"torch": torch.get_rng_state(), "env": self.env.rng.bit_generator.state}
         save_atomic(payload, path)
         save_atomic(payload, Path(path).with_name("latest.pt"))
 
     def resume_from(self, path: str | Path, payload: dict) -> None:
-        """Continue from a checkpoint ``load_teacher_checkpoint`` returned: weights, optimizer, iteration, log,
-        and each robot's curriculum level (which would otherwise restart at U{0..5}). A frozen curriculum
-        (``env.curriculum.enabled=false``) keeps the levels its config drew instead: the way to fine-tune a teacher on
-        a fixed spread of levels, such as level-6 gaps that its curriculum seldom reached."""
+        """Continue from a checkpoint ``load_teacher_checkpoint`` returned: weights, optimizer, iteration, log, the
+        random states (torch's, which draws the actions and minibatches, and the env's; older checkpoints saved none)
+        and each robot's curriculum level and track (which would otherwise restart at U{0..5}), the robots then
+        spawned there. A frozen curriculum (``env.curriculum.enabled=false``, no ``resample``) keeps the levels its
+        config drew instead: the way to fine-tune a teacher on a fixed spread of levels, such as level-6 gaps that its
+        curriculum seldom reached."""
         check_match(path, payload["infos"], self.signature)
         self.alg.load(payload, None, True)
         cap = self.teacher_cfg.max_noise_std
@@ -145,12 +150,19 @@ class TeacherRunner(OnPolicyRunner):
         self.current_learning_iteration = int(payload["iter"]) + 1  # rsl-rl stores the last finished iteration
         self.env_steps = int(payload["infos"].get("env_steps", 0))
         self.wall_s = float(payload["infos"].get("wall_s", 0.0))
-        levels = payload["infos"].get("curriculum_level")
-        if (
-            levels is not None and len(levels) == self.env.num_envs and self.env.curriculum.active
-        ):  # robots keep their levels
-            self.env.curriculum.level[:] = levels
+        if "rng_state" in payload:
+            torch.set_rng_state(payload["rng_state"]["torch"])
+            self.env.rng.bit_generator.state = payload["rng_state"]["env"]
+        infos = payload["infos"]
+        restore_curriculum(self.env, infos.get("curriculum_level"), infos.get("curriculum_col"))
         self.log.copy_from(Path(path).parent / "metrics.csv", int(payload["iter"]))
+
+    def resumed_state(self) -> str:
+        """What a resume restored, as the stage prints it: env steps, optimizer steps and the robots' mean level."""
+        return (
+            f"{self.env_steps} env steps, optimizer step {adam_steps(self.alg.optimizer.state_dict())}, mean level "
+            f"{float(self.env.curriculum.level.mean()):.2f}"
+        )
 
     def _log_iteration(self, **kw: Any) -> None:
         lg = self.logger
@@ -184,6 +196,7 @@ class TeacherRunner(OnPolicyRunner):
             },
             **{f"success_{t}": round(s["success"], 3) for t, s in stats.items() if s["episodes"]},
             **{f"level_{t}": round(s["level"], 2) for t, s in stats.items()},
+            "unstable_resets": sum(s["unstable_resets"] for s in stats.values()),  # a count, not the steps' mean
         }
         self.log.append([row])
         per_type = " ".join(f"{t}={row.get('success_' + t, float('nan')):.2f}@{row['level_' + t]:.1f}" for t in stats)

@@ -106,7 +106,9 @@ class ParkourEnv(VecEnv):
         self.step_hooks: list = []  # called as hook(actions, rewards, extras) after every step (recorders)
         self.type_names = sorted(set(self.layout.types))
         self._type_of_col = np.array([self.type_names.index(t) for t in self.layout.types])
-        self.finished = {k: np.zeros(len(self.type_names)) for k in ("episodes", "success", "fall", "time_out")}
+        self.finished = {
+            k: np.zeros(len(self.type_names)) for k in ("episodes", "success", "fall", "time_out", "unstable_resets")
+        }
         self.state: RobotState
         self.reset()
 
@@ -158,6 +160,7 @@ class ParkourEnv(VecEnv):
         if unstable.any():  # never let a blown-up simulation poison the batch
             bad = np.flatnonzero(unstable)
             self.unstable_resets += len(bad)
+            np.add.at(self.finished["unstable_resets"], self.track_types()[bad], 1)
             self._reset_envs(bad)
         self.state = self._read_state()
         self.goals.update(self.state.base_pos[:, :2])
@@ -196,7 +199,7 @@ class ParkourEnv(VecEnv):
         done_ids = np.flatnonzero(done)
         if len(done_ids):
             extras["log"] = self._episode_log(done_ids, fell, success)
-            extras["episode_end"] = self._episode_outcome(done_ids, fell, success, time_out)
+            extras["episode_end"] = self._episode_outcome(done_ids, fell, success, time_out, unstable)
             extras["final_state"] = self._final_state(done_ids)
             self._finish_episodes(done_ids, fell)
             self._reset_envs(done_ids)
@@ -259,14 +262,16 @@ class ParkourEnv(VecEnv):
         return np.linalg.norm(self.physics.qpos[ids, :2] - self.origin[ids, :2], axis=1)
 
     def _episode_outcome(
-        self, ids: np.ndarray, fell: np.ndarray, success: np.ndarray, time_out: np.ndarray
+        self, ids: np.ndarray, fell: np.ndarray, success: np.ndarray, time_out: np.ndarray, unstable: np.ndarray
     ) -> dict[str, np.ndarray]:
-        """What evaluation needs of each episode that just ended, before its robot is reset."""
+        """What evaluation needs of each episode that just ended, before its robot is reset; one that the physics blew
+        up in (``unstable``, reset at once) counts as a fall."""
         return {
             "ids": ids,
             "success": success[ids],
             "fall": fell[ids],
             "time_out": time_out[ids],
+            "unstable": unstable[ids],
             "goals_reached": np.minimum(self.goals.index[ids], self.goals.num_goals),
             "distance_m": self.distance_travelled(ids),
             "motor_energy_j": self.motor_energy[ids].copy(),
@@ -310,8 +315,9 @@ class ParkourEnv(VecEnv):
         return log
 
     def drain_episode_stats(self) -> dict[str, dict[str, float]]:
-        """Per terrain type: episodes finished since the last call, their success and fall rates, and the mean level of
-        the robots on it now (NaN where no robot is, as with fewer robots than types)."""
+        """Per terrain type: episodes finished since the last call, their success and fall rates, the robots reset
+        after a physics blow-up (``unstable_resets``; their episodes count as falls too), and the mean level of the
+        robots on it now (NaN where no robot is, as with fewer robots than types)."""
         stats = {}
         types = self.track_types()
         for t, kind in enumerate(self.type_names):
@@ -321,6 +327,7 @@ class ParkourEnv(VecEnv):
                 "episodes": float(n),
                 "level": float(levels.mean()) if len(levels) else float("nan"),
                 **{k: float(self.finished[k][t] / n) if n else float("nan") for k in ("success", "fall", "time_out")},
+                "unstable_resets": int(self.finished["unstable_resets"][t]),
             }
         for v in self.finished.values():
             v[:] = 0.0

@@ -7,8 +7,9 @@ Topics (per file, one robot): /tf (foxglove.FrameTransforms, world -> each robot
 The run's config is an attachment (config.yaml) and the run's identity a metadata record.
 A topic is declared with its first message, so a file declares only what it holds: a teacher's, without a camera,
 has no camera topics, and a recording without an episode end no /episode.
-Chunks are flushed every ``flush_every`` steps, so a killed run stays readable up to its last flush
-(read it with ``mcap.stream_reader.StreamReader`` or a non-seeking reader).
+The header, metadata and config are on disk as the file opens, and chunks are flushed every ``flush_every`` steps, so
+a killed run's file opens and reads up to its last flush (with ``mcap.reader.NonSeekingReader`` or
+``mcap.stream_reader.StreamReader``: it has no footer, which a seeking reader needs).
 """
 
 from __future__ import annotations
@@ -64,6 +65,7 @@ class McapLog:
         for name in scene.bodies:
             self._transforms.transforms.add(parent_frame_id="world", child_frame_id=name)
         self._stamp = Timestamp()
+        self.file.flush()  # a run killed before its first flush leaves a file that opens, not an empty one
 
     def _channel(self, topic: str) -> int:
         cls = TOPICS[topic]

@@ -4,8 +4,9 @@ Entities: world/terrain (Boxes3D, static), world/robot/BODY (Transform3D per ste
 logged once), camera/depth (DepthImage), camera/events (Image, red +, blue -), joints/*, reward,
 terrain_level, success (Scalars). Timelines: ``step`` and ``sim_time``. The blueprint opens on the
 3D view (its eye on the robot's track), the camera images the run records (none for a teacher) and the plots.
-``flush()`` every ``flush_every`` steps keeps a killed run readable up to its last flush (``rerun rrd merge``
-writes the missing footer).
+The static scene is flushed as the file opens and ``flush()`` runs every ``flush_every`` steps, so a killed run's file
+is readable up to its last flush: it lacks only the footer written at close (``rerun rrd verify --check-footers=false``
+passes; ``rerun rrd merge`` writes a copy with one).
 """
 
 from __future__ import annotations
@@ -115,6 +116,7 @@ class RerunLog:
         names = joint_names()
         for group in ("position", "velocity", "torque"):
             rec.log(f"joints/{group}", rr.SeriesLines(names=names), static=True)
+        rec.flush()  # a run killed before its first flush leaves a file that opens, not an empty one
 
     def write(self, step: Step) -> None:
         """Buffer the step's numbers (sent as columns at each flush: far cheaper than a log call each);

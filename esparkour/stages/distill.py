@@ -1,10 +1,12 @@
 """``esparkour distill teacher=PATH``: distill the teacher into a student (warm-up, then DAgger).
 
 Writes ``model_N.pt`` / ``latest.pt`` (student weights, optimiser, iteration, the student, neuron
-and sensor configs), ``metrics.csv`` / ``.json`` and ``training_curves.png`` to the run directory;
-``resume=true`` or ``checkpoint=PATH`` continues a run with the same optimiser state. With
+and sensor configs, random states and each robot's level and track), ``metrics.csv`` / ``.json`` and
+``training_curves.png`` to the run directory; ``resume=true`` or ``checkpoint=PATH`` continues a run in the phase its
+checkpoint was saved in, with the same optimiser and random states. With
 ``distill.actor_pretrain_iterations`` > 0 the actor is first fitted to the teacher by DAgger on robots without a
-camera (phase A, ``algorithms.actor_pretraining``; ``actor_pretrain.csv`` / ``.json``), and with
+camera (phase A, ``algorithms.actor_pretraining``; ``actor_pretrain.csv`` / ``.json``; ``latest.pt`` every
+``distill.save_interval`` of its iterations and at its end), and with
 ``distill.pretrain_frames`` > 0 the encoder to teacher-driven frames (phase 0, ``algorithms.vision_pretraining``):
 its held-out fit goes to ``pretrain.json``. ``pretrained.pt`` is the checkpoint after them, which a resume starts
 warm-up from. At the end it also writes ``model.pt``, the file to ship: the last checkpoint without the optimiser (a
@@ -24,7 +26,8 @@ from omegaconf import DictConfig, OmegaConf, open_dict
 
 from esparkour.algorithms.actor_pretraining import pretrain_actor
 from esparkour.algorithms.config import DistillConfig
-from esparkour.algorithms.distillation import DAgger
+from esparkour.algorithms.distillation import DAgger, adam_steps, curriculum_state, restore_curriculum
+from esparkour.algorithms.frame_stream import check_state
 from esparkour.algorithms.teacher import load_teacher_policy
 from esparkour.algorithms.vision_pretraining import collect_frames
 from esparkour.algorithms.weight_average import average_checkpoints
@@ -78,6 +81,7 @@ COLUMNS = [
     "scan_variance",
     "actor_loss",
     "vision_loss",
+    "unstable_resets",
 ]
 ACTOR_PRETRAIN_COLUMNS = ["iteration", "env_steps", "wall_s", "beta", "teacher_fraction", "actor_loss"]
 
@@ -169,6 +173,25 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         dagger = DAgger(env, teacher, student, dcfg, int(cfg.seed))
     except ValueError as err:
         raise UserError(str(err)) from err
+    # a resume goes on in the phase its checkpoint was saved in: phase A (then phase 0 from its start), phase 0 short of
+    # its frames, else DAgger
+    actor_state = payload.get("actor_pretrain_state") if payload is not None else None
+    streamed = phase_0_state(payload)
+    before_phase_0 = payload is None or actor_state is not None
+    phase_a = dcfg.actor_pretrain_iterations > 0 and (
+        payload is None or (actor_state is not None and actor_state["iteration"] < dcfg.actor_pretrain_iterations)
+    )
+    phase_0 = dcfg.pretrain_frames > 0 and (
+        before_phase_0
+        or (streamed is not None and streamed.get("counters", {}).get("frames", 0) < dcfg.pretrain_frames)
+    )
+    # a state that does not fit (one without counters: as if no frame was made) is refused before the run folder is
+    # written to, and before phase 0 drives its held-out frames
+    if phase_0 and streamed is not None:
+        try:
+            check_state(streamed, student_cfg.feature_dim, int(scandots_in_view(env).sum()))
+        except ValueError as err:
+            raise UserError(f"checkpoint {resume}: {err}") from err
     signature = {"student": asdict(student_cfg), "neuron": asdict(neuron), "timestep": int(cfg.timestep)}
     out = out or run_dir()
     out.mkdir(parents=True, exist_ok=True)
@@ -199,9 +222,16 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         dagger.iteration = int(payload["iter"]) + 1
         if "rng_state" in payload:  # checkpoints before 0.2.0 saved none
             restore_rng_states(payload["rng_state"], dagger.generator, dagger.rng, env)
+        saved_curriculum = payload["infos"].get("curriculum") or {}  # older checkpoints saved none
+        restore_curriculum(env, saved_curriculum.get("level"), saved_curriculum.get("col"))
+        dagger.observe_env()
         env_steps, wall = int(payload["infos"]["env_steps"]), float(payload["infos"]["wall_s"])
         log.copy_from(resume.parent / "metrics.csv", int(payload["iter"]))
-        print(f"[distill] resumed from {resume} at iteration {dagger.iteration}", flush=True)
+        print(
+            f"[distill] resumed from {resume} at iteration {dagger.iteration} ({env_steps} env steps, optimizer step "
+            f"{adam_steps(dagger.optimizer.state_dict())})",
+            flush=True,
+        )
     sources = averaged_sources(dcfg, out, resume, dagger.iteration)
 
     def save(name: str, env_steps: int, wall: float, extra: dict | None = None) -> dict:
@@ -217,6 +247,7 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
                 "wall_s": wall,
                 "config": config_snapshot(cfg),
                 "versions": versions(),
+                "curriculum": curriculum_state(env),
             },
             "rng_state": rng_states(dagger.generator, dagger.rng, env),
             **(extra or {}),
@@ -226,30 +257,11 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
             save_atomic(state, out / "latest.pt")
         return state
 
-    first = payload is None  # a resume never repeats phase A; it continues a phase 0 short of its frames
-    streamed = phase_0_state(payload)
-    phase_a = first and dcfg.actor_pretrain_iterations > 0
-    phase_0 = dcfg.pretrain_frames > 0 and (
-        first or (streamed is not None and streamed["counters"]["frames"] < dcfg.pretrain_frames)
-    )
     if phase_a:
-        actor_log = CsvLog(
-            out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in env.type_names]
-        )
-        pretrained = pretrain_actor(
-            make_env(without_sensors(cfg), dcfg.actor_pretrain_envs),
-            teacher,
-            student,
-            dcfg,
-            dagger.rng,
-            dagger.generator,
-            lambda row: actor_log.append([row]),
-        )
-        (out / "actor_pretrain.json").write_text(json.dumps(pretrained, indent=1))
-        env_steps, wall = env_steps + pretrained["env_steps"], wall + pretrained["seconds"]
+        env_steps, wall = _phase_a(cfg, dcfg, dagger, teacher, actor_state, save, out, resume)
     if phase_0:
         env_steps, wall = _phase_0(cfg, dcfg, dagger, teacher, streamed, save, out, env_steps, wall)
-    elif phase_a:
+    elif phase_a or actor_state is not None:
         save("pretrained.pt", env_steps, wall)
     print(
         f"[distill] {student_cfg.name} ({student_cfg.encoder}, {neuron.kind if student_cfg.spiking else 'ANN'}, "
@@ -271,6 +283,40 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")
     print(f"[distill] done: {out / 'model.pt'}", flush=True)
     return out / "model.pt"
+
+
+def _phase_a(
+    cfg: DictConfig,
+    dcfg: DistillConfig,
+    dagger: DAgger,
+    teacher,
+    state: dict | None,
+    save,
+    out: Path,
+    resume: Path | None,
+) -> tuple[int, float]:
+    """Run phase A, or continue it from a checkpoint's ``state``, saving ``latest.pt`` every ``save_interval``
+    iterations and at its end; returns the run's env steps and wall time after it (phase A comes first: its own)."""
+    actor_log = CsvLog(
+        out / "actor_pretrain.csv", ACTOR_PRETRAIN_COLUMNS + [f"success_{t}" for t in dagger.env.type_names]
+    )
+    if state is not None and resume is not None:
+        actor_log.copy_from(resume.parent / "actor_pretrain.csv", int(state["iteration"]) - 1)
+    result = pretrain_actor(
+        make_env(without_sensors(cfg), dcfg.actor_pretrain_envs),
+        teacher,
+        dagger.student,
+        dcfg,
+        dagger.rng,
+        dagger.generator,
+        lambda row: actor_log.append([row]),
+        state=state,
+        save=lambda progress: save(
+            "latest.pt", progress["env_steps"], progress["seconds"], extra={"actor_pretrain_state": progress}
+        ),
+    )
+    (out / "actor_pretrain.json").write_text(json.dumps(result, indent=1))
+    return result["env_steps"], result["seconds"]
 
 
 def _phase_0(
@@ -303,7 +349,7 @@ def _phase_0(
     result = stream.run(lambda: keep("latest.pt"), lambda frames: keep(f"pretrained_{frames}.pt"))
     (out / "pretrain.json").write_text(json.dumps(result, indent=1))
     keep("pretrained.pt")
-    dagger.after_phase_0()
+    dagger.observe_env()
     return totals()
 
 
@@ -325,6 +371,7 @@ def _loop(dagger: DAgger, dcfg, env, log: CsvLog, save, env_steps: int, wall: fl
             **{
                 f"{k}_{kind}": round(s[k], 3) for kind, s in stats.items() for k in ("success", "fall") if s["episodes"]
             },
+            "unstable_resets": sum(s["unstable_resets"] for s in stats.values()),
         }
         log.append([row])
         print(

@@ -15,7 +15,7 @@ import numpy as np
 import torch
 from omegaconf import DictConfig, OmegaConf
 
-from esparkour.algorithms.teacher import load_teacher_policy, policy_actions
+from esparkour.algorithms.teacher import load_teacher_checkpoint, load_teacher_policy, policy_actions
 from esparkour.envs.factory import evaluation_config, make_env
 from esparkour.errors import UserError
 from esparkour.policies.student import load_student
@@ -104,6 +104,7 @@ def summarise(outcome: dict[str, np.ndarray]) -> dict[str, dict]:
             "goals_reached": float(outcome["goals_reached"][m].mean()),
             "distance_m": float(dist.mean()),
             "falls": int(outcome["fall"][m].sum()),
+            "unstable_resets": int(outcome["unstable"][m].sum()),  # falls the physics blew up in, its robot reset
             "time_outs": int(outcome["time_out"][m].sum()),
             "motor_energy_j": float(energy.mean()),
             # per metre over the episodes that went somewhere, so a robot that falls at once saves nothing
@@ -140,6 +141,8 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         differences = camera_differences(payload, cfg.sensors.camera)
         if differences:
             log_line(f"[evaluate] note: {checkpoint} was distilled with another camera: {', '.join(differences)}")
+    else:
+        load_teacher_checkpoint(checkpoint)  # a damaged file is refused before the world is built
     cfg = evaluation_config(cfg)
     num_types = len(cfg.terrain.types)
     env = make_env(cfg, num_envs=ev.episodes * num_types)
@@ -192,6 +195,9 @@ def run(cfg: DictConfig, out: Path | None = None) -> dict:
         "versions": versions(),  # the physics and libraries behind the figures
         "terrains": summarise(outcome),
     }
+    blown_up = sum(t["unstable_resets"] for t in results["terrains"].values())
+    if blown_up:
+        log_line(f"[evaluate] warning: the physics blew up in {blown_up} episodes, scored as falls (robots reset)")
     write_results(out, results)
     log_line((out / "results.md").read_text())
     if warning:

@@ -31,7 +31,9 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
     if resume_path is not None:
         runner.resume_from(resume_path, payload)
         print(
-            f"[train-teacher] resumed from {resume_path} at iteration {runner.current_learning_iteration}", flush=True
+            f"[train-teacher] resumed from {resume_path} at iteration {runner.current_learning_iteration} "
+            f"({runner.resumed_state()})",
+            flush=True,
         )
     remaining = teacher.iterations - runner.current_learning_iteration
     if remaining <= 0:
