@@ -3,6 +3,7 @@ defaults:
   - common
   - profile: full
   - _self_
+  - recipe: null  # recipe=NAME: one of conf/recipe/, the overrides that made a model (its card names it)
 
 stage: distill
 num_envs: 32  # the paper's

@@ -3,6 +3,7 @@ defaults:
   - common
   - profile: full
   - _self_
+  - recipe: null  # recipe=NAME: one of conf/recipe/, the overrides that made a model (its card names it)
 
 stage: train-teacher
 record:  # a sampled rollout of one robot every 200 iterations (10 s), in MCAP and Rerun

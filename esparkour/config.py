@@ -105,21 +105,39 @@ class EvaluateConfig:
 
 
 CONDITIONS = ["normal", "overexposed", "underexposed", "high_speed"]
+TRAINING = ("none", "quick", "full")  # `pipeline.train`: the shipped models, or trained at that profile's size
 
 
 @dataclass
 class PipelineConfig:
     """What `esparkour pipeline` runs (``stages/pipeline.py``)."""
 
-    students: List[str] = field(default_factory=lambda: ["event_snn", "event_ann", "depth_ann"])  # students to distil
+    train: str = "none"
+    """`none`: measure the shipped models (`models/teacher/model.pt`, `models/student/NAME/model.pt`); `quick`: distil
+    the students at the quick profile's size first (a smoke test in minutes); `full`: at the full profile's (the real
+    recipe, hours)"""
+    students: List[str] = field(
+        default_factory=lambda: ["event_snn", "event_ann", "depth_ann"]
+    )  # students to measure (`train=none`) or to distil
     lightings: List[str] = field(
         default_factory=lambda: list(CONDITIONS)
     )  # lighting conditions of the robustness table
     robustness: List[str] = field(
         default_factory=lambda: ["event_snn", "depth_ann"]
     )  # students evaluated under every lighting
+    # 16 a type fit the default job in 15 minutes on 2 cores (README, "The main job"); 32 are `evaluate`'s
+    episodes: int = 16  # episodes per terrain type of every evaluation (a multiple of `evaluate.layouts`)
+    jobs: int = 2  # evaluations run side by side, each with `threads` / `jobs` threads
     stage_overrides: List[str] = field(default_factory=list)
-    """overrides passed to every child stage, e.g. `[evaluate.episodes=16]`"""
+    """overrides passed to every child stage after the pipeline's own, e.g. `[evaluate.layouts=2]`"""
+
+    def __post_init__(self) -> None:
+        if self.train not in TRAINING:
+            raise ValueError(
+                f"pipeline.train={self.train!r}; choose none (the shipped models), quick (minutes) or full (hours)"
+            )
+        if self.episodes < 1 or self.jobs < 1:
+            raise ValueError(f"pipeline.episodes={self.episodes}, pipeline.jobs={self.jobs}: choose both >= 1")
 
 
 @dataclass
@@ -127,7 +145,9 @@ class ExperimentConfig:
     """Keys at the root of the tree."""
 
     stage: str = "???"  # which stage runs; each `conf/STAGE.yaml` sets it (do not set it by hand)
-    profile: str = "full"  # run size: `full` (long CPU runs) or `quick` (minutes on 2 cores); `pipeline` uses `quick`
+    profile: str = "full"
+    """run size: `full` (long CPU runs) or `quick` (minutes on 2 cores); the pipeline's children take theirs from
+    `pipeline.train`"""
     seed: int = 0  # random seed of the run (terrain layout, robots, networks)
     num_envs: int = 512  # number of robots stepped in parallel
     timestep: int = 4

@@ -6,9 +6,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 RUN=runs/campaign/event_snn
-RECIPE=(teacher=models/teacher/model.pt seed=1 threads=2 sim.nthread=2 lighting=randomized student.scan_raised_class=true
-        distill.pretrain_frames=4000000 distill.pretrain_reuse=1 'distill.pretrain_milestones=[400000,1000000,2000000,4000000]'
-        distill.pretrain_report_every=100000 hydra.run.dir=$RUN)
+# conf/recipe/event_snn_campaign.yaml: the overrides it started with, which compose the same config (tests/test_recipes.py)
+RECIPE=(recipe=event_snn_campaign hydra.run.dir=$RUN)
 newest=$(python - "$RUN/latest.pt" campaigns/event_snn/latest.pt <<'PY'
 import sys, torch
 best, frames = "", -1
