@@ -10,7 +10,7 @@ profile (a few robots and small networks: seconds to a minute of work), at ``thr
 
 Per stage: an uninterrupted run first (the reference, which also times a save interval), then the same run killed
 ``--kills`` times. A kill waits until the stage's phase is under way and a checkpoint exists, then strikes after a
-random delay of 0.2 to 3 save intervals (``--seed``); one kill instead strikes the moment a checkpoint's ``.pt.tmp``
+random delay of 0.2 to 2 save intervals (``--seed``); one kill instead strikes the moment a checkpoint's ``.pt.tmp``
 appears, mid-write (tried again at the next kill until a ``.tmp`` is left behind). After each kill:
 
 - every ``.pt`` of the killed segment must load (none half-written);
@@ -89,7 +89,7 @@ STAGES = {
         (
             *SMALL,
             "num_envs=8",
-            "teacher_training.iterations=48",
+            "teacher_training.iterations=96",
             "teacher_training.num_steps_per_env=8",
             "teacher_training.save_interval=4",
             "teacher_training.actor_hidden=[256,256]",  # a checkpoint of 3 MB: a write a kill can land in
@@ -109,7 +109,7 @@ STAGES = {
             *UNRECORDED,
             "num_envs=2",
             "distill.pretrain_frames=0",
-            "distill.actor_pretrain_iterations=60",
+            "distill.actor_pretrain_iterations=120",
             "distill.actor_pretrain_envs=8",
             "distill.actor_pretrain_batch=64",
             "distill.actor_pretrain_updates=2",
@@ -153,7 +153,7 @@ STAGES = {
             *NO_PHASES,
             *RECORDED,
             "num_envs=4",
-            "distill.warmup_iterations=48",
+            "distill.warmup_iterations=96",
             "distill.dagger_iterations=0",
             "distill.save_interval=4",
         ),
@@ -171,7 +171,7 @@ STAGES = {
             *RECORDED,
             "num_envs=4",
             "distill.warmup_iterations=1",
-            "distill.dagger_iterations=47",
+            "distill.dagger_iterations=95",
             "distill.mixing_iterations=20",
             "distill.save_interval=4",
         ),
@@ -457,7 +457,7 @@ def campaign(name: str, kills: int, rng: random.Random, work: Path, rerun: str, 
     while plan:
         kind = plan.pop(0)
         folder = runs / f"segment{index}" if stage.resumable else cwd / "evaluated"
-        lo, hi = (0.2, 3.0) if stage.resumable else (0.1, 0.9)
+        lo, hi = (0.2, 2.0) if stage.resumable else (0.1, 0.9)
         checkpoint = newest_checkpoint(cwd) if resume else None
         payload = load(checkpoint) if checkpoint is not None else None
         print(f"[fault-campaign] {name}: segment {index}, kill {kind}", file=sys.stderr, flush=True)
@@ -522,13 +522,14 @@ def main() -> None:
     args = parser.parse_args()
     os.nice(args.nice)
     rng = random.Random(args.seed)
-    work = Path(args.work or tempfile.mkdtemp(prefix="fault-campaign-"))
+    work = Path(args.work or tempfile.mkdtemp(prefix="fault-campaign-")).resolve()  # each run has its own cwd
     rerun = str(Path(sys.executable).with_name("rerun"))
     env = {**os.environ, "XDG_CONFIG_HOME": str(work), "XDG_DATA_HOME": str(work)}  # no analytics notice
     results = {}
     try:
         for name in args.stages:
             results[name] = campaign(name, args.kills, rng, work, rerun, env)
+            print(f"[fault-campaign] {name}: {json.dumps(results[name])}", file=sys.stderr, flush=True)
     finally:
         if args.work is None:
             shutil.rmtree(work, ignore_errors=True)
