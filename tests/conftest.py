@@ -69,3 +69,16 @@ def flat_env() -> ParkourEnv:
     from esparkour.envs.config import TerminationConfig
 
     return make_test_env(randomize=False, termination=TerminationConfig(stall_s=0.0))
+
+
+@pytest.fixture(scope="module")
+def threads_kept():
+    """The stages cap torch's and numba's threads for the whole process: give the tests after a module's theirs back
+    (a module that runs stages in-process marks itself ``pytest.mark.usefixtures("threads_kept")``)."""
+    import numba
+    import torch
+
+    threads = torch.get_num_threads(), numba.get_num_threads()
+    yield
+    torch.set_num_threads(threads[0])
+    numba.set_num_threads(threads[1])

@@ -20,7 +20,6 @@ import shutil
 import sys
 from pathlib import Path
 
-import numba
 import numpy as np
 import pytest
 import torch
@@ -72,13 +71,7 @@ TINY_EVALUATE = [
 ROOT = Path(__file__).resolve().parents[1]
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _threads_kept():
-    """The stages cap torch's and numba's threads for the whole process: give the tests after these theirs back."""
-    threads = torch.get_num_threads(), numba.get_num_threads()
-    yield
-    torch.set_num_threads(threads[0])
-    numba.set_num_threads(threads[1])
+pytestmark = pytest.mark.usefixtures("threads_kept")
 
 
 class BlowUp:

@@ -10,7 +10,6 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-import numba
 import pytest
 import torch
 
@@ -57,13 +56,7 @@ TIMING = {"wall_s", "steps_per_s", "collect_s", "learn_s"}  # wall-clock columns
 RESTORED = ("iteration", "env_steps", "beta", "teacher_fraction")
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _threads_kept():
-    """The stages cap torch's and numba's threads for the whole process: give the tests after these theirs back."""
-    threads = torch.get_num_threads(), numba.get_num_threads()
-    yield
-    torch.set_num_threads(threads[0])
-    numba.set_num_threads(threads[1])
+pytestmark = pytest.mark.usefixtures("threads_kept")
 
 
 def untimed_rows(run: Path) -> list[dict]:
