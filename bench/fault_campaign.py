@@ -25,8 +25,9 @@ appears, mid-write (tried again at the next kill until a ``.tmp`` is left behind
 
 The last segment runs to the end. Its run must hold what the reference holds: the same last iteration, env steps
 and, per parameter, Adam step count (no optimizer step was lost or repeated across the kills); its logs one row per
-iteration; its recordings complete, footers and all. The random states are not visible from outside:
-tests/test_repeatability.py checks that a resume restores them.
+iteration (phase 0: one row per report of frames, and no env-step or Adam-step check, since its robots and ring of
+frames are not checkpointed: a resume resets the robots and refills the ring); its recordings complete, footers and
+all. The random states are not visible from outside: tests/test_repeatability.py checks that a resume restores them.
 
 Evaluate has no checkpoint to resume. Its promise: the recordings up to a kill read back as above, and a rerun of
 the same command (the same ``hydra.run.dir``; a rerun never overwrites a recording) gives the complete result, the
@@ -398,11 +399,11 @@ def intervals_lost(name: str, stage: Stage, segment: Segment, checkpoint: Path |
     return max(0, finished - held) / stage.interval
 
 
-def log_rows(path: Path) -> list[int]:
+def log_rows(path: Path, column: str = "iteration") -> list[int]:
     if not path.is_file():
         return []
     with path.open(newline="") as f:
-        return [int(r["iteration"]) for r in csv.DictReader(f)]
+        return [int(r[column]) for r in csv.DictReader(f)]
 
 
 def compare_final(name: str, stage: Stage, reference: Path, final: Path) -> list[str]:
@@ -417,18 +418,21 @@ def compare_final(name: str, stage: Stage, reference: Path, final: Path) -> list
     for key in ("iter",):
         if ref[key] != got[key]:
             problems.append(f"{key} {got[key]} vs {ref[key]}")
-    if ref["infos"]["env_steps"] != got["infos"]["env_steps"]:
+    # Phase 0's robots are not in its checkpoint: a resume starts them from a reset, so the env steps between camera
+    # frames after it differ, and the same frames take other env steps. Its log's frame rows are held equal instead.
+    if name != "phase-0" and ref["infos"]["env_steps"] != got["infos"]["env_steps"]:
         problems.append(f"env steps {got['infos']['env_steps']} vs {ref['infos']['env_steps']}")
     if name != "phase-0":  # phase 0's ring of frames is not kept, so its updates after a resume differ
         steps = [{k: int(s["step"]) for k, s in p["optimizer_state_dict"]["state"].items()} for p in (ref, got)]
         if steps[0] != steps[1]:
             problems.append("optimizer step counts differ from the uninterrupted run's")
-    logs = {"phase-a": "actor_pretrain.csv", "phase-0": None}.get(name, "metrics.csv")
-    if logs is not None:
-        want, have = log_rows(reference / logs), log_rows(final / logs)
-        if have != want:
-            extra = len(have) - len(set(have))
-            problems.append(f"{logs}: {len(have)} rows ({extra} repeated) where the uninterrupted run has {len(want)}")
+    logs, column = {"phase-a": ("actor_pretrain.csv", "iteration"), "phase-0": ("pretrain.csv", "frames")}.get(
+        name, ("metrics.csv", "iteration")
+    )
+    want, have = log_rows(reference / logs, column), log_rows(final / logs, column)
+    if have != want:
+        extra = len(have) - len(set(have))
+        problems.append(f"{logs}: {len(have)} rows ({extra} repeated) where the uninterrupted run has {len(want)}")
     return problems
 
 
