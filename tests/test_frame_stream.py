@@ -34,12 +34,12 @@ def test_a_ring_never_holds_more_than_its_capacity_and_draws_every_frame_as_ofte
         ring.add(frames, torch.zeros(3, 1), torch.zeros(3, dtype=torch.long), 2.0, generator)
     assert len(ring) == 6 and ring.pending == 12
     while ring.pending:
-        frames, _, _ = ring.take(5, generator)
+        frames, _, _, _ = ring.take(5, generator)
         drawn += _ids(frames)
     assert sorted(drawn) == sorted(list(range(6)) * 2), "each frame drawn exactly twice"
     ring.add(_frames(6, 20), torch.zeros(20, 1), torch.zeros(20, dtype=torch.long), 1.0, generator)
     assert len(ring) == 8 and ring.frames.shape == (8, 16), "the ring keeps its bound"
-    frames, _, _ = ring.take(100, generator)
+    frames, _, _, _ = ring.take(100, generator)
     assert sorted(_ids(frames)) == list(range(18, 26)), "the newest 8 are held, each owed its one draw"
 
 
@@ -47,7 +47,7 @@ def test_a_ring_drops_the_draws_of_the_frames_it_overwrites():
     ring, generator = FrameRing(4, 16, binary=True, target_dim=1), torch.Generator().manual_seed(1)
     ring.add(_frames(0, 4), torch.zeros(4, 1), torch.zeros(4, dtype=torch.long), 3.0, generator)
     ring.add(_frames(4, 2), torch.zeros(2, 1), torch.zeros(2, dtype=torch.long), 1.0, generator)
-    frames, _, _ = ring.take(100, generator)
+    frames, _, _, _ = ring.take(100, generator)
     assert sorted(_ids(frames)) == [2, 2, 2, 3, 3, 3, 4, 5], "frames 0 and 1 were overwritten before their draws"
 
 
@@ -91,7 +91,8 @@ def _phase_0_state(path) -> dict:
 
 def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
     """SIGKILL a phase 0 that saves every 0.1 s, leave a half-written file beside its checkpoint, and resume: the run
-    goes on from the counters, curve and optimiser it last saved, and finishes its frames."""
+    goes on from the counters, curve and optimisers it last saved (the depth target's head included), and finishes
+    its frames."""
     run = tmp_path / "run"
     command = tiny_distill(
         tiny_teacher(tmp_path),
@@ -106,6 +107,7 @@ def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_
         "distill.pretrain_holdout=16",
         "distill.pretrain_report_every=100",
         "distill.pretrain_save_minutes=0.0017",
+        "distill.pretrain_depth_weight=1",
         f"hydra.run.dir={run}",
     )
     job = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
@@ -123,12 +125,16 @@ def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_
     assert 200 <= frames < 600 and updates > 0 and len(saved["counters"]["rows"]) == frames // 100
     adam_steps = {int(s["step"]) for s in saved["optimizer"]["state"].values()}
     assert adam_steps == {updates}, "the optimiser saved with the counters it belongs to"
+    depth_steps = {int(s["step"]) for s in saved["depth_optimizer"]["state"].values()}
+    assert depth_steps == {saved["counters"]["depth_updates"]} == {updates}, "every update fitted the depth too"
     (run / "latest.pt.tmp").write_bytes(b"half a checkpoint")  # as a kill during a save leaves it
     resumed = run_command([*command, f"checkpoint={run / 'latest.pt'}"])
     assert resumed.returncode == 0, resumed.stderr
     assert f"phase 0 streamed: {frames}/600 frames made, {updates}/" in resumed.stdout
     assert "scaled to fire" not in resumed.stdout, "a resumed encoder keeps the firing scale it was fitted at"
+    assert "depth target on a 24 x 39 grid at weight 1, its head resumed" in resumed.stdout
     done = _phase_0_state(run / "pretrained.pt")["counters"]
     assert done["frames"] == 600 and done["updates"] > updates
     assert [r["frames"] for r in done["rows"]] == list(range(100, 601, 100)), "one curve across the kill"
     assert done["rows"][: len(saved["counters"]["rows"])] == saved["counters"]["rows"]
+    assert all(0 < row["train_depth_mse"] < 1 for row in done["rows"]), "depth in [0, 1] is fitted"

@@ -120,6 +120,9 @@ class DistillConfig:
     pretrain_learning_rate: float = 3.0e-3  # phase 0: learning rate
     pretrain_firing_rate: float = 0.1  # phase 0: scale a spiking encoder to fire at this rate first (0: not)
     pretrain_mirror: bool = False  # phase 0: flip half of each batch left to right, scandots swapped to match
+    pretrain_depth_weight: float = 0.0
+    """phase 0: weight of the camera's true depth, predicted from the encoder's last map, against the scandots (0:
+    off; ``algorithms.depth_target``)"""
     actor_pretrain_iterations: int = 0
     """phase A: iterations of actor-only DAgger on robots without a camera (0: no phase A)"""
     actor_pretrain_envs: int = 256  # phase A: robots
@@ -168,15 +171,16 @@ class DistillConfig:
             "pretrain_ring": self.pretrain_ring >= self.vision_batch,
             "pretrain_report_every": self.pretrain_report_every >= 1,
             "pretrain_save_minutes": self.pretrain_save_minutes > 0,
+            "pretrain_depth_weight": self.pretrain_depth_weight >= 0,
         }
         bad = [k for k, ok in checks.items() if not ok]
         if bad:
             raise ValueError(
                 f"distill.{bad[0]}: the streamed phase 0 needs pretrain_frames and pretrain_ring at least "
-                f"distill.vision_batch={self.vision_batch}, pretrain_reuse > 0, pretrain_report_every >= 1 and "
-                f"pretrain_save_minutes > 0 (got frames {self.pretrain_frames}, reuse {self.pretrain_reuse}, ring "
-                f"{self.pretrain_ring}, report every {self.pretrain_report_every}, save every "
-                f"{self.pretrain_save_minutes} min)"
+                f"distill.vision_batch={self.vision_batch}, pretrain_reuse > 0, pretrain_report_every >= 1, "
+                f"pretrain_save_minutes > 0 and pretrain_depth_weight >= 0 (got frames {self.pretrain_frames}, reuse "
+                f"{self.pretrain_reuse}, ring {self.pretrain_ring}, report every {self.pretrain_report_every}, save "
+                f"every {self.pretrain_save_minutes} min, depth weight {self.pretrain_depth_weight})"
             )
 
     @property

@@ -235,6 +235,7 @@ class DAgger:
             save_minutes=c.pretrain_save_minutes,
             raised_weight=c.scan_raised_weight,
             raised_height=c.scan_raised_height,
+            depth_weight=c.pretrain_depth_weight,
         )
 
     def phase_0(self, holdout: dict) -> StreamedPhase0:

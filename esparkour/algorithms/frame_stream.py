@@ -24,6 +24,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from esparkour.algorithms.depth_target import build_depth_head, depth_target, spatial_map
 from esparkour.algorithms.frame_store import FrameStore
 from esparkour.algorithms.raised_weight import raised_weighted_mse
 from esparkour.algorithms.vision_pretraining import (
@@ -37,20 +38,24 @@ from esparkour.snn.calibration import calibrate_firing
 
 
 class FrameRing:
-    """The last ``capacity`` flat frames with their targets and terrain types, and the draws still owed to them.
+    """The last ``capacity`` flat frames with their targets, terrain types and (with a ``depth_grid``) depth
+    targets, and the draws still owed to them.
 
     Each frame added is owed ``draws`` draws (a fraction as a chance of one more), held as tickets; ``take`` draws a
     batch of tickets uniformly without replacement, so every frame is trained on as often as it is owed, at a random
     moment while it waits: a shuffle buffer. Tickets of a frame that is overwritten before they are drawn are dropped.
     """
 
-    def __init__(self, capacity: int, frame_size: int, binary: bool, target_dim: int):
+    def __init__(
+        self, capacity: int, frame_size: int, binary: bool, target_dim: int, depth_grid: tuple[int, int] | None = None
+    ):
         if capacity < 1:
             raise ValueError(f"a frame ring needs a capacity of at least 1 frame, got {capacity}")
         self.capacity = capacity
         self.frames = FrameStore(capacity, frame_size, binary)
         self.target = torch.zeros(capacity, target_dim)
         self.type = torch.zeros(capacity, dtype=torch.long)
+        self.depth = None if depth_grid is None else torch.zeros(capacity, *depth_grid, dtype=torch.float16)
         self.tickets = torch.zeros(0, dtype=torch.long)  # ring slots owed a draw, one entry per draw
         self.next = 0  # where the next frame goes
         self.count = 0  # frames held
@@ -65,12 +70,22 @@ class FrameRing:
 
     @property
     def nbytes(self) -> int:
-        return self.frames.nbytes + self.target.numel() * 4 + self.type.numel() * 8
+        depth = 0 if self.depth is None else self.depth.numel() * 2
+        return self.frames.nbytes + self.target.numel() * 4 + self.type.numel() * 8 + depth
 
     def add(
-        self, frames: torch.Tensor, target: torch.Tensor, types: torch.Tensor, draws: float, generator: torch.Generator
+        self,
+        frames: torch.Tensor,
+        target: torch.Tensor,
+        types: torch.Tensor,
+        draws: float,
+        generator: torch.Generator,
+        depth: torch.Tensor | None = None,
     ) -> None:
-        """Write frames (B, size), targets (B, K) and types (B,) over the oldest held, each owed ``draws`` draws."""
+        """Write frames (B, size), targets (B, K), types (B,) and, in a ring with a depth grid, depth targets (B, *grid)
+        over the oldest held, each owed ``draws`` draws."""
+        if (depth is None) != (self.depth is None):
+            raise ValueError("a ring with a depth grid takes depth targets with every frame, and one without none")
         frames, target, types = frames[-self.capacity :], target[-self.capacity :], types[-self.capacity :]
         slots = (self.next + torch.arange(len(frames))) % self.capacity
         if self.count == self.capacity:
@@ -78,19 +93,25 @@ class FrameRing:
         self.frames[slots] = frames
         self.target[slots] = target
         self.type[slots] = types
+        if depth is not None:
+            self.depth[slots] = depth[-self.capacity :].to(torch.float16)
         whole = int(draws)
         extra = (torch.rand(len(slots), generator=generator) < draws - whole).long()
         self.tickets = torch.cat([self.tickets, slots.repeat_interleave(whole + extra)])
         self.next = (self.next + len(frames)) % self.capacity
         self.count = min(self.capacity, self.count + len(frames))
 
-    def take(self, batch: int, generator: torch.Generator) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
-        """Up to ``batch`` frames (float32), targets and types, their tickets drawn uniformly and spent."""
+    def take(
+        self, batch: int, generator: torch.Generator
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None]:
+        """Up to ``batch`` frames (float32), targets, types and depth targets (float32; None without a depth grid),
+        their tickets drawn uniformly and spent."""
         if not self.pending:
             raise ValueError("no draws are owed to the frames in this ring")
         order = torch.randperm(self.pending, generator=generator)
         slots, self.tickets = self.tickets[order[:batch]], self.tickets[order[batch:]]
-        return self.frames[slots], self.target[slots], self.type[slots]
+        depth = None if self.depth is None else self.depth[slots].float()
+        return self.frames[slots], self.target[slots], self.type[slots], depth
 
 
 @dataclass
@@ -108,6 +129,7 @@ class StreamSettings:
     save_minutes: float = 5.0
     raised_weight: float = 1.0
     raised_height: float = 0.1
+    depth_weight: float = 0.0  # weight of the dense depth target against the scandots' (0: off; ``depth_target``)
 
     @property
     def window(self) -> int:
@@ -130,6 +152,7 @@ class StreamCounters:
     unstable_resets: int = 0  # robots reset after a physics blow-up while the teacher drove (each counts as a fall)
     calibrated: bool = False  # a spiking encoder was scaled to its firing rate (once, on the first frames)
     rows: list[dict] = field(default_factory=list)  # the curve: one held-out fit per ``report_every`` frames
+    depth_updates: int = 0  # updates that also fitted the depth target (a run may add it to a phase 0 without it)
 
 
 class StreamedPhase0:
@@ -164,11 +187,23 @@ class StreamedPhase0:
         )  # its bias is set to the first frames' mean as updates start: a constant guess
         self.params = list(student.encoder.parameters()) + list(self.probe.parameters())
         self.optimizer = torch.optim.Adam(self.params, lr=settings.learning_rate)
+        self.depth_head = self.depth_optimizer = None
+        if settings.depth_weight > 0:
+            self.depth_head = build_depth_head(student.encoder, student.in_channels, student.timesteps)
+            self.depth_optimizer = torch.optim.Adam(self.depth_head.parameters(), lr=settings.learning_rate)
+        self.max_depth = env.sensors.cfg.camera.max_depth
         frame_size = int(env.get_observations()[group].shape[1])
-        self.ring = FrameRing(settings.ring, frame_size, env.sensors.cfg.binary(group), int(self.view.sum()))
+        self.ring = FrameRing(
+            settings.ring,
+            frame_size,
+            env.sensors.cfg.binary(group),
+            int(self.view.sum()),
+            None if self.depth_head is None else self.depth_head.grid,
+        )
         self.counters = StreamCounters()
         self.calibrated_rates: list[float] = []
-        self._train_loss, self._train_steps = 0.0, 0
+        self.depth_resumed = False  # the depth head was loaded from a saved state (else it starts anew)
+        self._train_loss, self._train_steps, self._depth_loss = 0.0, 0, 0.0
 
     # ---- the run -------------------------------------------------------------------------------------------------
     def run(
@@ -184,12 +219,18 @@ class StreamedPhase0:
             "batch "
             f"taken once {s.window} draws wait; held-out fit on {len(self.holdout['target'])} frames every "
             f"{s.report_every}"
+            + (
+                f"; depth target on a {self.depth_head.grid[0]} x {self.depth_head.grid[1]} grid at weight "
+                f"{s.depth_weight:g}, its head {'resumed' if self.depth_resumed else 'new'}"
+                if self.depth_head is not None
+                else ""
+            )
         )
         obs = self.env.get_observations()
         clip = self.env.robot_cfg.action_clip
         started = last_save = time.perf_counter()
         seconds_before, frames_before = c.seconds, c.frames
-        fresh = True
+        fresh = self.depth_head is None or self.env.sensors.last_render is not None  # depth comes with a render
         while c.frames < s.frames:
             if fresh:
                 take = min(n, s.frames - c.frames)
@@ -200,6 +241,7 @@ class StreamedPhase0:
                     torch.from_numpy(self.env.track_types()[:take]),
                     s.reuse,
                     self.generator,
+                    self._depth_of_frame(take),
                 )
                 passed = [m for m in s.milestones if c.frames < m <= c.frames + take]
                 reports = (c.frames + take) // s.report_every - c.frames // s.report_every
@@ -253,20 +295,42 @@ class StreamedPhase0:
             self._train_loss += self.update()
             self._train_steps += 1
 
+    def _depth_of_frame(self, take: int) -> torch.Tensor | None:
+        """The depth targets of the frame just made (its render's true depth), or None with the depth target off."""
+        if self.depth_head is None:
+            return None
+        depth = torch.from_numpy(self.env.sensors.last_render.depth[:take])
+        return depth_target(depth, self.depth_head.grid, self.max_depth)
+
     def update(self) -> float:
-        """One step of the encoder and probe on a batch drawn from the ring (half of it mirrored where ``mirror``)."""
+        """One step of the encoder and probe (and the depth head) on a batch drawn from the ring (half of it mirrored
+        where ``mirror``); returns the scandots' loss."""
         self.student.encoder.train()
-        frames, target, _ = self.ring.take(self.s.batch, self.generator)
+        frames, target, _, depth = self.ring.take(self.s.batch, self.generator)
         if self.mirror is not None:
             flip = torch.rand(len(frames), generator=self.generator) < 0.5
             frames = torch.where(flip[:, None], mirror_frames(frames), frames)
             target = torch.where(flip[:, None], target[:, self.mirror], target)
-        estimate = self.probe(encoder_features(self.student, frames))
+            if depth is not None:
+                depth = torch.where(flip[:, None, None], depth.flip(-1), depth)
+        if self.depth_head is None:
+            estimate = self.probe(encoder_features(self.student, frames))
+        else:
+            with spatial_map(self.student.encoder) as seen:
+                estimate = self.probe(encoder_features(self.student, frames))
+            depth_loss = ((self.depth_head(seen["map"]) - depth) ** 2).mean()
         loss = raised_weighted_mse((estimate - target) ** 2, target, self.s.raised_weight, self.s.raised_height).mean()
+        total = loss if self.depth_head is None else loss + self.s.depth_weight * depth_loss
         self.optimizer.zero_grad(set_to_none=True)
-        loss.backward()
+        if self.depth_optimizer is not None:
+            self.depth_optimizer.zero_grad(set_to_none=True)
+        total.backward()
         nn.utils.clip_grad_norm_(self.params, 1.0)
         self.optimizer.step()
+        if self.depth_optimizer is not None:
+            self.depth_optimizer.step()
+            self.counters.depth_updates += 1
+            self._depth_loss += depth_loss.item()
         self.counters.updates += 1
         return loss.item()
 
@@ -281,9 +345,14 @@ class StreamedPhase0:
             "wall_s": round(c.seconds, 1),
             "unstable_resets": c.unstable_resets,
             "train_mse": self._train_loss / self._train_steps if self._train_steps else math.nan,
+            **(
+                {}
+                if self.depth_head is None
+                else {"train_depth_mse": self._depth_loss / self._train_steps if self._train_steps else math.nan}
+            ),
             **fit,
         }
-        self._train_loss, self._train_steps = 0.0, 0
+        self._train_loss, self._train_steps, self._depth_loss = 0.0, 0, 0.0
         c.rows.append(row)
         log(
             f"[distill] phase 0 frames {c.frames}/{self.s.frames}  updates {c.updates}  train mse "
@@ -299,11 +368,15 @@ class StreamedPhase0:
     def state_dict(self) -> dict:
         """The probe, optimiser, counters and curve; the RNGs it draws from are its caller's to save
         (``rng_states``)."""
+        depth = {}
+        if self.depth_head is not None:
+            depth = {"depth_head": self.depth_head.state_dict(), "depth_optimizer": self.depth_optimizer.state_dict()}
         return {
             "probe": self.probe.state_dict(),
             "optimizer": self.optimizer.state_dict(),
             "counters": asdict(self.counters),
             "calibrated_rates": self.calibrated_rates,
+            **depth,
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -314,6 +387,10 @@ class StreamedPhase0:
         self.optimizer.load_state_dict(state["optimizer"])
         self.counters = StreamCounters(**state["counters"])
         self.calibrated_rates = list(state["calibrated_rates"])
+        if self.depth_head is not None and "depth_head" in state:  # a state without one (or the target off) starts anew
+            self.depth_head.load_state_dict(state["depth_head"])
+            self.depth_optimizer.load_state_dict(state["depth_optimizer"])
+            self.depth_resumed = True
 
 
 STATE_KEYS = ("probe", "optimizer", "counters", "calibrated_rates")

@@ -1,0 +1,77 @@
+"""A dense target for phase 0: the camera's true depth image, predicted from the encoder's last spatial map.
+
+Why (issue #43): a frame gives the scandot probe 41 numbers in view to learn from, and the campaign's held-out fit of
+them grew ever more slowly with frames (R^2 0.43 at 0.4 M frames, 0.48 at 1 M; hurdles still below a constant guess).
+The simulator renders the true depth of every pixel for free, so a head on the encoder's last map before it is
+flattened, asked for that depth too, hands the convolutions hundreds of numbers a frame about the terrain's shape.
+The head is a 1x1 convolution, a linear read of each map cell into ``upscale`` x ``upscale`` depth pixels: the map
+must itself carry the depth, not a deeper head. It trains in phase 0 only, beside the scandot probe, and is dropped
+with it: the student's weights keep their shape, so every later stage runs as before.
+
+Depth is scaled by the camera's ``max_depth`` (what a pixel that sees nothing reads) to [0, 1] and average-pooled from
+the camera's 58 x 87 pixels to the head's grid.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+
+import torch
+import torch.nn.functional as F
+from torch import nn
+
+from esparkour.policies.encoders import INPUT_SHAPE, Encoder
+from esparkour.snn.neurons import MultiStep
+
+UPSCALE = 3  # depth pixels per map cell along each axis (at most): the cnn's 8 x 13 map predicts 24 x 39 pixels
+
+
+def flatten_index(encoder: Encoder) -> int:
+    """The position in ``encoder.net`` of the layer that ends its spatial maps (a Flatten or a global pooling)."""
+    for i, module in enumerate(encoder.net):
+        if isinstance(module, MultiStep) and isinstance(module.layer, (nn.Flatten, nn.AdaptiveAvgPool2d)):
+            return i
+    raise ValueError("this encoder has no spatial map to predict depth from: its net holds no Flatten or global pool")
+
+
+@contextmanager
+def spatial_map(encoder: Encoder):
+    """While open, each forward of ``encoder`` leaves its last spatial map, averaged over time steps (B, C, H, W), in
+    the yielded dict's ``"map"``."""
+    seen: dict[str, torch.Tensor] = {}
+    hook = encoder.net[flatten_index(encoder)].register_forward_pre_hook(
+        lambda _module, args: seen.__setitem__("map", args[0].mean(0))
+    )
+    try:
+        yield seen
+    finally:
+        hook.remove()
+
+
+class DepthHead(nn.Module):
+    """The encoder's last map (B, C, H, W) -> depth scaled to [0, 1] on an (H * s, W * s) grid."""
+
+    def __init__(self, channels: int, map_shape: tuple[int, int]):
+        super().__init__()
+        h, w = map_shape
+        self.upscale = max(1, min(UPSCALE, INPUT_SHAPE[1] // h, INPUT_SHAPE[2] // w))
+        self.grid = (h * self.upscale, w * self.upscale)
+        self.read = nn.Conv2d(channels, self.upscale**2, 1)
+        self.shuffle = nn.PixelShuffle(self.upscale)
+
+    def forward(self, feature_map: torch.Tensor) -> torch.Tensor:
+        return self.shuffle(self.read(feature_map))[:, 0]
+
+
+def build_depth_head(encoder: Encoder, in_channels: int, timesteps: int) -> DepthHead:
+    """A head sized to ``encoder``'s last map, found by one forward of a blank frame."""
+    with spatial_map(encoder) as seen, torch.no_grad():
+        encoder(torch.zeros(timesteps, 1, in_channels, *INPUT_SHAPE[1:]))
+    _, channels, h, w = seen["map"].shape
+    return DepthHead(channels, (h, w))
+
+
+def depth_target(depth: torch.Tensor, grid: tuple[int, int], max_depth: float) -> torch.Tensor:
+    """Flat true depth images (B, 58 * 87) in metres -> (B, *grid) in [0, 1], average-pooled to the head's grid."""
+    image = depth.reshape(len(depth), 1, *INPUT_SHAPE[1:]).clamp(0.0, max_depth) / max_depth
+    return F.adaptive_avg_pool2d(image, grid)[:, 0]
