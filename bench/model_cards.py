@@ -13,7 +13,11 @@ record.mcap=false record.rerun=false`` from the repository root; identical comma
 folder under ``--out`` already holds its results is not run again (so an interrupted bench resumes). A figure moved
 when the re-measured rate differs from the card's by more than two standard errors of the difference of two binomial
 rates at their episode counts, sqrt(p1 (1 - p1) / n1 + p2 (1 - p2) / n2).
-Usage: nice -n 5 python bench/model_cards.py [--cards teacher student/event_snn ...] [--threads 1] [--out DIR]
+After a deliberate change that moves figures (a dependency upgraded, the sensors or evaluation changed), ``--update``
+writes each row's re-measured figures into its card: ``figures`` and ``measured`` (the commit the results.json
+recorded, and today's date) in card.yaml, and the row's cells in the README's tables. Held-out figures stay out of the
+cards, and the cards' prose is left for their author to reread.
+Usage: nice -n 5 python bench/model_cards.py [--cards teacher ...] [--threads 1] [--out DIR] [--update]
 Prints one line per row and a JSON last line: {"figures": N, "moved": M, "held_out": {...}, "cards": {...}}.
 """
 
@@ -206,11 +210,38 @@ def five(figures: dict[str, float]) -> str:
     return " / ".join(percent_cell(round(figures[t], 1)).removesuffix(" %") for t in TYPES)
 
 
+def update_card(card: Card, compared: list[dict], measured: str) -> None:
+    """Write the re-measured figures of ``card``'s rows (``compare``'s, held-out ones skipped) into its card.yaml and
+    README tables, each row's ``measured`` set to ``measured``; comments and every other line stay as they are."""
+    now = {r["label"]: r["now"] for r in compared if not r["held_out"]}
+    path = MODELS / card.name / CARD_FILE
+    lines, label = path.read_text().splitlines(keepends=True), None
+    for i, line in enumerate(lines):
+        found = re.match(r"\s*- label: (.*)$", line)
+        if found:
+            label = yaml.safe_load(found.group(1))
+        elif label in now and re.match(r"\s*figures: ", line):
+            figures = ", ".join(f"{t}: {now[label][t]:.1f}" for t in TYPES)
+            lines[i] = f"{line[: line.index('figures:')]}figures: {{{figures}}}\n"
+        elif label in now and re.match(r"\s*measured: ", line):
+            lines[i] = f"{line[: line.index('measured:')]}measured: {measured}\n"
+    path.write_text("".join(lines))
+    readme = card.readme.read_text().splitlines(keepends=True)
+    for i, line in enumerate(readme):
+        cells = [c.strip() for c in line.strip().strip("|").split("|")] if line.startswith("|") else []
+        if cells and cells[0] in now and len(cells) in (6, 7):
+            new = [percent_cell(now[cells[0]][t]) for t in TYPES]
+            new += [str(points(now[cells[0]]))] if len(cells) == 7 else []
+            readme[i] = "| " + " | ".join([cells[0], *new]) + " |\n"
+    card.readme.write_text("".join(readme))
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--cards", nargs="+", default=None, help=f"cards to re-measure (default: all; {card_names()})")
     parser.add_argument("--threads", type=int, default=1, help="threads= and sim.nthread= of each evaluate")
     parser.add_argument("--out", type=Path, default=None, help="where the runs go (default runs/bench/model_cards/NOW)")
+    parser.add_argument("--update", action="store_true", help="write the re-measured figures into the cards")
     args = parser.parse_args()
     cards = [load_card(name) for name in (args.cards or card_names())]
     out = (args.out or ROOT / "runs" / "bench" / "model_cards" / time.strftime("%Y-%m-%d_%H-%M-%S")).resolve()
@@ -220,12 +251,14 @@ def main() -> None:
     print("|---|---|---|---|---|---|")
     for card in cards:
         files = {name: git_file(spec, out / "git") for name, spec in card.git_files.items()}
-        compared = []
+        compared, commits = [], set()
         for row in card.rows:
             seeds = [(row.terrain_seed, False)] + ([(row.held_out_seed, True)] if row.picked else [])
             for seed, held_out in seeds:
                 evaluate_args = command(row.overrides, seed, row.episodes, args.threads, files)
-                found = compare(row, *results(evaluate_args, out), held_out)
+                measured, folder = results(evaluate_args, out)
+                found = compare(row, measured, folder, held_out)
+                commits.add(measured["versions"]["esparkour_commit"])
                 compared.append(found)
                 moved = ", ".join(f"{t} {m['card']} -> {m['now']} ({m['se']})" for t, m in found["moved"].items())
                 label = row.label + (" (held out)" if held_out else "")
@@ -233,6 +266,10 @@ def main() -> None:
                     f"| {card.name} | {label} | {seed} | {five(row.figures)} | {five(found['now'])} | {moved} |",
                     flush=True,
                 )
+        if args.update:
+            if len(commits) > 1:
+                raise SystemExit(f"model_cards: {card.name}: its rows were measured at {sorted(commits)}: rerun")
+            update_card(card, compared, f"{commits.pop()}, {time.strftime('%Y-%m-%d')}")
         report[card.name] = {
             "figures": len(TYPES) * sum(not r["held_out"] for r in compared),
             "moved": sum(len(r["moved"]) for r in compared if not r["held_out"]),

@@ -131,3 +131,31 @@ def test_a_rows_command_fills_in_its_terrain_episodes_threads_and_git_files(tmp_
         "record.mcap=false",
     ):
         assert key in args
+
+
+def test_update_writes_the_re_measured_figures_into_card_yaml_and_the_readme_and_keeps_the_rest(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+):
+    import shutil
+
+    name = "student/event_snn"
+    shutil.copytree(ROOT / "models" / name, tmp_path / name, ignore=shutil.ignore_patterns("*.pt"))
+    monkeypatch.setattr(model_cards, "MODELS", tmp_path)
+    card = model_cards.load_card(name)
+    first, second = card.rows[0], card.rows[1]
+    now = {"flat": 100.0, "gap": 0.0, "hurdle": 12.5, "parkour": 87.5, "step": 62.5}
+    compared = [
+        {"label": first.label, "held_out": False, "now": now},
+        {"label": first.label, "held_out": True, "now": dict.fromkeys(model_cards.TYPES, 1.0)},  # not a card figure
+    ]
+    before = (tmp_path / name / "card.yaml").read_text()
+    model_cards.update_card(card, compared, "abc1234, 2026-12-24")
+    after = model_cards.load_card(name)
+    assert after.rows[0].figures == now and after.rows[0].measured == "abc1234, 2026-12-24"
+    assert after.rows[1] == second, "a row not re-measured stays as it was"
+    kept = [line for line in before.splitlines() if line.startswith("#")]
+    assert [line for line in after.readme.with_name("card.yaml").read_text().splitlines() if line[:1] == "#"] == kept
+    table = measured_rows(after.readme.read_text())
+    assert table[first.label] == ["100 %", "0 %", "12.5 %", "87.5 %", "62.5 %", "262"]
+    for row in after.rows:  # the card still holds its README to its card.yaml
+        assert table[row.label] == expected_cells(row, with_points=len(table[row.label]) == 6)
