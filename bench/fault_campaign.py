@@ -20,8 +20,10 @@ appears, mid-write (tried again at the next kill until a ``.tmp`` is left behind
 - the next segment, ``resume=true``, must report the checkpoint that ``resume=true`` names: its iteration + 1, env
   steps and optimizer step (train-teacher: the robots' mean level too; phase A: its iterations and optimizer step;
   phase 0: its frames and updates);
-- intervals lost: the work done since that checkpoint, in save intervals (iterations; phase 0 saves every
-  ``distill.pretrain_save_minutes``, so seconds there). Target: at most 1.
+- intervals lost: the work done since that checkpoint, in save intervals (iterations; phase 0 saves by the clock,
+  every ``distill.pretrain_save_minutes``, so seconds there: since the last rewrite of ``latest.pt``, over the mean
+  spacing of its rewrites in the uninterrupted run, which is save_minutes plus the step under way when a save fell
+  due). Target: at most 1.
 
 The last segment runs to the end. Its run must hold what the reference holds: the same last iteration, env steps
 and, per parameter, Adam step count (no optimizer step was lost or repeated across the kills); its logs one row per
@@ -222,6 +224,7 @@ class Segment:
     killed_at: float | None = None
     mid_write: str | None = None  # the .tmp a kill left behind
     returncode: int | None = None
+    saves: list[float] = field(default_factory=list)  # when latest.pt was rewritten (only where watched)
 
     def first(self, pattern: str) -> tuple[float, re.Match] | None:
         for t, line in self.lines:
@@ -255,6 +258,13 @@ def run_segment(stage: Stage, cwd: Path, folder: Path, resume: bool, kill: str |
     reader = threading.Thread(target=read, daemon=True)
     reader.start()
     armed, under_way, over, seen = None, False, False, 0
+    while kill is None and stage.progress is None and stage.resumable and proc.poll() is None:
+        # phase 0 saves by the clock: watch latest.pt's rewrites to time the spacing of its saves
+        latest = folder / "latest.pt"
+        mtime = latest.stat().st_mtime if latest.is_file() else None
+        if mtime is not None and (not segment.saves or mtime != segment.saves[-1]):
+            segment.saves.append(mtime)
+        time.sleep(0.01)
     while kill is not None and proc.poll() is None:
         new, seen = segment.lines[seen:], len(segment.lines)
         under_way = under_way or any(re.search(stage.phase, line) for _, line in new)
@@ -382,16 +392,19 @@ def resume_report(name: str, stage: Stage, cwd: Path, segment: Segment, checkpoi
     return problems
 
 
-def intervals_lost(name: str, stage: Stage, segment: Segment, checkpoint: Path | None, payload: dict | None) -> float:
+def intervals_lost(
+    name: str, stage: Stage, segment: Segment, checkpoint: Path | None, payload: dict | None, interval_s: float
+) -> float:
     """The work the killed ``segment`` did past the checkpoint the next resume continues, in save intervals."""
-    if stage.progress is None:  # phase 0: seconds since the later of the last save and the phase's start
+    if stage.progress is None:  # phase 0: seconds since the later of the last save and the phase's start, in the
+        # reference run's spacing of saves
         started = segment.first(stage.phase)
         if started is None:
             return 0.0
         saved = (
             checkpoint.stat().st_mtime if checkpoint is not None and checkpoint.is_relative_to(segment.folder) else 0
         )
-        return (segment.killed_at - max(started[0], saved)) / stage.interval
+        return (segment.killed_at - max(started[0], saved)) / interval_s
     finished = segment.last_unit(stage.progress)
     if finished is None:
         return 0.0
@@ -449,8 +462,9 @@ def campaign(name: str, kills: int, rng: random.Random, work: Path, rerun: str, 
     if stage.progress is not None:
         units = reference.last_unit(stage.progress)
         interval_s = (span[1] - span[0]) / units * stage.interval
-    elif stage.resumable:
-        interval_s = stage.interval
+    elif stage.resumable:  # phase 0: the spacing of its saves, save_minutes plus the step under way when one fell due
+        spacing = [b - a for a, b in zip(reference.saves, reference.saves[1:])]
+        interval_s = sum(spacing) / len(spacing) if spacing else stage.interval
     else:
         interval_s = span[1] - span[0]  # evaluate: kills fall within its episodes
     plan = ["random"] * kills
@@ -489,7 +503,12 @@ def campaign(name: str, kills: int, rng: random.Random, work: Path, rerun: str, 
         if stage.resumable:
             checkpoint = newest_checkpoint(cwd)
             result["intervals_lost"].append(
-                round(intervals_lost(name, stage, segment, checkpoint, load(checkpoint) if checkpoint else None), 2)
+                round(
+                    intervals_lost(
+                        name, stage, segment, checkpoint, load(checkpoint) if checkpoint else None, interval_s
+                    ),
+                    2,
+                )
             )
         resume = True
     folder = runs / f"segment{index}" if stage.resumable else cwd / "evaluated"

@@ -90,7 +90,7 @@ def _phase_0_state(path) -> dict:
 
 
 def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_path):
-    """SIGKILL a phase 0 that saves every 0.1 s, leave a half-written file beside its checkpoint, and resume: the run
+    """SIGKILL a phase 0 that saves every 0.3 s, leave a half-written file beside its checkpoint, and resume: the run
     goes on from the counters, curve and optimisers it last saved (the depth target's head included), and finishes
     its frames."""
     run = tmp_path / "run"
@@ -106,7 +106,7 @@ def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_
         "distill.pretrain_ring=64",
         "distill.pretrain_holdout=16",
         "distill.pretrain_report_every=100",
-        "distill.pretrain_save_minutes=0.0017",
+        "distill.pretrain_save_minutes=0.005",
         "distill.pretrain_depth_weight=1",
         f"hydra.run.dir={run}",
     )

@@ -254,9 +254,9 @@ class StreamedPhase0:
                     milestone(m)
                 if c.frames >= s.frames:
                     break
-                if time.perf_counter() - last_save >= 60 * s.save_minutes:
-                    last_save = time.perf_counter()  # saves start every save_minutes: the write is inside the interval
-                    save()
+            if time.perf_counter() - last_save >= 60 * s.save_minutes:  # checked every step, not only at frames
+                last_save = time.perf_counter()  # saves start every save_minutes: the write is inside the interval
+                save()
             with torch.no_grad():
                 obs, _, _, extras = self.env.step(self.teacher(obs).clamp(-clip, clip))
             c.unstable_resets += int(extras["log"]["Episode/unstable_resets"])
