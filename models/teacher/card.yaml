@@ -8,28 +8,28 @@ rows:
     overrides: [evaluate.level=3]
     terrain_seed: 1000
     episodes: 32
-    figures: {flat: 100.0, gap: 100.0, hurdle: 100.0, parkour: 90.6, step: 100.0}
+    figures: {flat: 100.0, gap: 100.0, hurdle: 100.0, parkour: 93.8, step: 100.0}
     picked: false
-    measured: d1dff61, 2026-12-15
+    measured: 1cb86a6, 2026-12-24
   - label: "**this average**, 6"
     overrides: [evaluate.level=6]
     terrain_seed: 1000
     episodes: 32
-    figures: {flat: 100.0, gap: 56.2, hurdle: 96.9, parkour: 46.9, step: 100.0}
+    figures: {flat: 100.0, gap: 62.5, hurdle: 93.8, parkour: 53.1, step: 100.0}
     picked: true
     held_out_seed: 2000
-    measured: d1dff61, 2026-12-15
+    measured: 1cb86a6, 2026-12-24
   - label: "this average, 3, terrain 2000"
     overrides: [evaluate.level=3]
     terrain_seed: 2000
     episodes: 32
-    figures: {flat: 100.0, gap: 100.0, hurdle: 93.8, parkour: 90.6, step: 100.0}
+    figures: {flat: 100.0, gap: 100.0, hurdle: 90.6, parkour: 93.8, step: 100.0}
     picked: false
-    measured: d1dff61, 2026-12-15
+    measured: 1cb86a6, 2026-12-24
   - label: "this average, 6, terrain 2000"
     overrides: [evaluate.level=6]
     terrain_seed: 2000
     episodes: 32
-    figures: {flat: 100.0, gap: 68.8, hurdle: 93.8, parkour: 53.1, step: 87.5}
+    figures: {flat: 100.0, gap: 68.8, hurdle: 90.6, parkour: 40.6, step: 93.8}
     picked: false
-    measured: d1dff61, 2026-12-15
+    measured: 1cb86a6, 2026-12-24
