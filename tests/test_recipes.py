@@ -104,3 +104,20 @@ def test_a_recipe_of_another_stage_is_refused(capsys):
 def test_the_configuration_reference_lists_every_recipe():
     row = next(line for line in (ROOT / "docs" / "configuration.md").read_text().splitlines() if "| `recipe` |" in line)
     assert all(f"`{p.stem}`" in row for p in RECIPE_DIR.glob("*.yaml"))
+
+
+CAMPAIGN_RUNS = sorted(p.parent.relative_to(ROOT / "campaigns").as_posix() for p in ROOT.glob("campaigns/**/overrides"))
+
+
+@pytest.mark.parametrize("name", CAMPAIGN_RUNS)
+def test_every_background_run_that_campaigns_run_sh_resumes_composes(name: str):
+    """campaigns/run.sh NAME starts ``esparkour distill`` with these overrides (a checkpoint swapped for the newest):
+    they must compose, name their own run folder, and a checkpoint they start from must be committed."""
+    lines = [line for line in (ROOT / "campaigns" / name / "overrides").read_text().splitlines() if line.strip()]
+    keys = dict(line.split("=", 1) for line in lines)
+    assert keys.get("hydra.run.dir", "").startswith("runs/"), f"{name}: a hydra.run.dir under runs/"
+    assert "checkpoint" not in keys or (ROOT / keys["checkpoint"]).is_file(), f"{name}: {keys['checkpoint']} missing"
+    config = composed("distill", *(line for line in lines if not line.startswith("hydra.")))
+    assert config["stage"] == "distill"
+    if name == "event_snn":  # the campaign itself: the config it started with
+        assert config == composed("distill", "recipe=event_snn_campaign")

@@ -1,5 +1,5 @@
 # @package _global_
-# The event_snn distillation campaign of issue #43, as campaigns/event_snn/run.sh runs it: the shipped student's recipe
+# The event_snn distillation campaign of issue #43, as `campaigns/run.sh event_snn` runs it: the shipped student's recipe
 # from the shipped teacher, phase 0 streamed on 4 M fresh frames each seen once and kept at 0.4, 1, 2 and 4 M frames as
 # pretrained_<frames>.pt, then DAgger. About 13 h on 2 cores (phase 0 at 83-98 frames/s, then 45 min of DAgger). No
 # card yet (it may replace models/student/event_snn/); its page: docs/findings/distillation-campaign.md. From the
