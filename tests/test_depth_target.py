@@ -55,3 +55,14 @@ def test_a_ring_keeps_each_frames_depth_with_it_and_refuses_a_frame_without():
     assert torch.allclose(depth, (frames[:, 0] / 10)[:, None, None].expand(-1, 2, 3), atol=1e-3)
     with pytest.raises(ValueError, match="depth targets with every frame"):
         ring.add(torch.zeros(1, 8), torch.zeros(1, 1), torch.zeros(1, dtype=torch.long), 1.0, generator)
+
+
+def test_sizing_the_head_leaves_a_batch_norms_statistics_and_the_encoders_mode_alone():
+    from esparkour.policies.encoders import build_encoder
+
+    encoder = build_encoder("resnet18", 32, None)
+    encoder.train()
+    before = {k: v.clone() for k, v in encoder.state_dict().items()}
+    head = build_depth_head(encoder, 2, 1)
+    assert encoder.training and head.grid == (6, 9), "the 2 x 3 map of resnet18, 3 x 3 pixels a cell"
+    assert all(torch.equal(before[k], v) for k, v in encoder.state_dict().items())

@@ -64,9 +64,13 @@ class DepthHead(nn.Module):
 
 
 def build_depth_head(encoder: Encoder, in_channels: int, timesteps: int) -> DepthHead:
-    """A head sized to ``encoder``'s last map, found by one forward of a blank frame."""
+    """A head sized to ``encoder``'s last map, found by one forward of a blank frame (in eval mode, so that a batch
+    norm's running statistics do not see it)."""
+    training = encoder.training
+    encoder.eval()
     with spatial_map(encoder) as seen, torch.no_grad():
         encoder(torch.zeros(timesteps, 1, in_channels, *INPUT_SHAPE[1:]))
+    encoder.train(training)
     _, channels, h, w = seen["map"].shape
     return DepthHead(channels, (h, w))
 
