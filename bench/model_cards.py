@@ -210,6 +210,11 @@ def five(figures: dict[str, float]) -> str:
     return " / ".join(percent_cell(round(figures[t], 1)).removesuffix(" %") for t in TYPES)
 
 
+def table_cells(line: str) -> list[str] | None:
+    """A Markdown table line's cells, stripped (None for any other line)."""
+    return [c.strip() for c in line.strip().strip("|").split("|")] if line.startswith("|") else None
+
+
 def update_card(card: Card, compared: list[dict], measured: str) -> None:
     """Write the re-measured figures of ``card``'s rows (``compare``'s, held-out ones skipped) into its card.yaml and
     README tables, each row's ``measured`` set to ``measured``; comments and every other line stay as they are."""
@@ -228,7 +233,7 @@ def update_card(card: Card, compared: list[dict], measured: str) -> None:
     path.write_text("".join(lines))
     readme = card.readme.read_text().splitlines(keepends=True)
     for i, line in enumerate(readme):
-        cells = [c.strip() for c in line.strip().strip("|").split("|")] if line.startswith("|") else []
+        cells = table_cells(line)
         if cells and cells[0] in now and len(cells) in (6, 7):
             new = [percent_cell(now[cells[0]][t]) for t in TYPES]
             new += [str(points(now[cells[0]]))] if len(cells) == 7 else []

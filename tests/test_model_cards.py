@@ -34,10 +34,10 @@ def measured_rows(readme: str) -> dict[str, list[str]]:
     rows: dict[str, list[str]] = {}
     header: list[str] | None = None
     for line in readme.splitlines():
-        if not line.startswith("|"):
+        cells = model_cards.table_cells(line)
+        if cells is None:
             header = None
             continue
-        cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if header is None:
             header = cells
         elif set("".join(cells)) <= set("-: ") or header[1:6] != list(model_cards.TYPES):
