@@ -14,8 +14,10 @@ the camera's 58 x 87 pixels to the head's grid.
 
 from __future__ import annotations
 
+import math
 from contextlib import contextmanager
 
+import numpy as np
 import torch
 import torch.nn.functional as F
 from torch import nn
@@ -79,3 +81,61 @@ def depth_target(depth: torch.Tensor, grid: tuple[int, int], max_depth: float) -
     """Flat true depth images (B, 58 * 87) in metres -> (B, *grid) in [0, 1], average-pooled to the head's grid."""
     image = depth.reshape(len(depth), 1, *INPUT_SHAPE[1:]).clamp(0.0, max_depth) / max_depth
     return F.adaptive_avg_pool2d(image, grid)[:, 0]
+
+
+class DepthTarget:
+    """Phase 0's depth head with its own optimiser (a resumed phase 0 that had none starts one) and the mean of its
+    loss since it was last read."""
+
+    def __init__(
+        self, encoder: Encoder, in_channels: int, timesteps: int, weight: float, learning_rate: float, max_depth: float
+    ):
+        self.head = build_depth_head(encoder, in_channels, timesteps)
+        self.optimizer = torch.optim.Adam(self.head.parameters(), lr=learning_rate)
+        self.weight, self.max_depth = weight, max_depth
+        self.resumed = False  # loaded from a saved state (else it starts anew)
+        self._last, self._sum, self._steps = 0.0, 0.0, 0
+
+    @property
+    def grid(self) -> tuple[int, int]:
+        return self.head.grid
+
+    def __str__(self) -> str:
+        return (
+            f"depth target on a {self.grid[0]} x {self.grid[1]} grid at weight {self.weight:g}, its head "
+            f"{'resumed' if self.resumed else 'new'}"
+        )
+
+    def targets(self, depth: np.ndarray) -> torch.Tensor:
+        """A render's flat true depth (B, 58 * 87) in metres as the head's targets (B, *grid)."""
+        return depth_target(torch.from_numpy(depth), self.grid, self.max_depth)
+
+    def loss(self, feature_map: torch.Tensor, targets: torch.Tensor) -> torch.Tensor:
+        """The weighted squared error of the head's depth from ``feature_map`` (``spatial_map``'s) against
+        ``targets``."""
+        error = ((self.head(feature_map) - targets) ** 2).mean()
+        self._last = error.item()
+        return self.weight * error
+
+    def zero_grad(self) -> None:
+        self.optimizer.zero_grad(set_to_none=True)
+
+    def step(self) -> None:
+        self.optimizer.step()
+        self._sum, self._steps = self._sum + self._last, self._steps + 1
+
+    def mean_loss(self) -> float:
+        """The mean unweighted error of the steps since the last call (NaN without any)."""
+        mean = self._sum / self._steps if self._steps else math.nan
+        self._sum, self._steps = 0.0, 0
+        return mean
+
+    def state_dict(self) -> dict:
+        return {"depth_head": self.head.state_dict(), "depth_optimizer": self.optimizer.state_dict()}
+
+    def load_state_dict(self, state: dict) -> None:
+        """Go on from a phase-0 state that holds a head; one without keeps this new head."""
+        if "depth_head" in state:
+            self.head.load_state_dict(state["depth_head"])
+            self.optimizer.load_state_dict(state["depth_optimizer"])
+            self.resumed = True

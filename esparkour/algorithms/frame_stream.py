@@ -18,13 +18,14 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
+from contextlib import nullcontext
 from dataclasses import asdict, dataclass, field, fields
 
 import numpy as np
 import torch
 from torch import nn
 
-from esparkour.algorithms.depth_target import build_depth_head, depth_target, spatial_map
+from esparkour.algorithms.depth_target import DepthTarget, spatial_map
 from esparkour.algorithms.frame_store import FrameStore
 from esparkour.algorithms.raised_weight import raised_weighted_mse
 from esparkour.algorithms.vision_pretraining import (
@@ -187,23 +188,27 @@ class StreamedPhase0:
         )  # its bias is set to the first frames' mean as updates start: a constant guess
         self.params = list(student.encoder.parameters()) + list(self.probe.parameters())
         self.optimizer = torch.optim.Adam(self.params, lr=settings.learning_rate)
-        self.depth_head = self.depth_optimizer = None
+        self.depth = None
         if settings.depth_weight > 0:
-            self.depth_head = build_depth_head(student.encoder, student.in_channels, student.timesteps)
-            self.depth_optimizer = torch.optim.Adam(self.depth_head.parameters(), lr=settings.learning_rate)
-        self.max_depth = env.sensors.cfg.camera.max_depth
+            self.depth = DepthTarget(
+                student.encoder,
+                student.in_channels,
+                student.timesteps,
+                settings.depth_weight,
+                settings.learning_rate,
+                env.sensors.cfg.camera.max_depth,
+            )
         frame_size = int(env.get_observations()[group].shape[1])
         self.ring = FrameRing(
             settings.ring,
             frame_size,
             env.sensors.cfg.binary(group),
             int(self.view.sum()),
-            None if self.depth_head is None else self.depth_head.grid,
+            None if self.depth is None else self.depth.grid,
         )
         self.counters = StreamCounters()
         self.calibrated_rates: list[float] = []
-        self.depth_resumed = False  # the depth head was loaded from a saved state (else it starts anew)
-        self._train_loss, self._train_steps, self._depth_loss = 0.0, 0, 0.0
+        self._train_loss, self._train_steps = 0.0, 0
 
     # ---- the run -------------------------------------------------------------------------------------------------
     def run(
@@ -218,19 +223,13 @@ class StreamedPhase0:
             f"{s.batch}; ring of {s.ring} frames ({self.ring.nbytes / 2**20:.0f} MB), {s.reuse:g} draws a frame, a "
             "batch "
             f"taken once {s.window} draws wait; held-out fit on {len(self.holdout['target'])} frames every "
-            f"{s.report_every}"
-            + (
-                f"; depth target on a {self.depth_head.grid[0]} x {self.depth_head.grid[1]} grid at weight "
-                f"{s.depth_weight:g}, its head {'resumed' if self.depth_resumed else 'new'}"
-                if self.depth_head is not None
-                else ""
-            )
+            f"{s.report_every}" + ("" if self.depth is None else f"; {self.depth}")
         )
         obs = self.env.get_observations()
         clip = self.env.robot_cfg.action_clip
         started = last_save = time.perf_counter()
         seconds_before, frames_before = c.seconds, c.frames
-        fresh = self.depth_head is None or self.env.sensors.last_render is not None  # depth comes with a render
+        fresh = self.depth is None or self.env.sensors.last_render is not None  # depth comes with a render
         while c.frames < s.frames:
             if fresh:
                 take = min(n, s.frames - c.frames)
@@ -241,7 +240,7 @@ class StreamedPhase0:
                     torch.from_numpy(self.env.track_types()[:take]),
                     s.reuse,
                     self.generator,
-                    self._depth_of_frame(take),
+                    None if self.depth is None else self.depth.targets(self.env.sensors.last_render.depth[:take]),
                 )
                 passed = [m for m in s.milestones if c.frames < m <= c.frames + take]
                 reports = (c.frames + take) // s.report_every - c.frames // s.report_every
@@ -295,13 +294,6 @@ class StreamedPhase0:
             self._train_loss += self.update()
             self._train_steps += 1
 
-    def _depth_of_frame(self, take: int) -> torch.Tensor | None:
-        """The depth targets of the frame just made (its render's true depth), or None with the depth target off."""
-        if self.depth_head is None:
-            return None
-        depth = torch.from_numpy(self.env.sensors.last_render.depth[:take])
-        return depth_target(depth, self.depth_head.grid, self.max_depth)
-
     def update(self) -> float:
         """One step of the encoder and probe (and the depth head) on a batch drawn from the ring (half of it mirrored
         where ``mirror``); returns the scandots' loss."""
@@ -313,24 +305,19 @@ class StreamedPhase0:
             target = torch.where(flip[:, None], target[:, self.mirror], target)
             if depth is not None:
                 depth = torch.where(flip[:, None, None], depth.flip(-1), depth)
-        if self.depth_head is None:
+        with nullcontext({}) if self.depth is None else spatial_map(self.student.encoder) as seen:
             estimate = self.probe(encoder_features(self.student, frames))
-        else:
-            with spatial_map(self.student.encoder) as seen:
-                estimate = self.probe(encoder_features(self.student, frames))
-            depth_loss = ((self.depth_head(seen["map"]) - depth) ** 2).mean()
         loss = raised_weighted_mse((estimate - target) ** 2, target, self.s.raised_weight, self.s.raised_height).mean()
-        total = loss if self.depth_head is None else loss + self.s.depth_weight * depth_loss
+        total = loss if self.depth is None else loss + self.depth.loss(seen["map"], depth)
         self.optimizer.zero_grad(set_to_none=True)
-        if self.depth_optimizer is not None:
-            self.depth_optimizer.zero_grad(set_to_none=True)
+        if self.depth is not None:
+            self.depth.zero_grad()
         total.backward()
         nn.utils.clip_grad_norm_(self.params, 1.0)
         self.optimizer.step()
-        if self.depth_optimizer is not None:
-            self.depth_optimizer.step()
+        if self.depth is not None:
+            self.depth.step()
             self.counters.depth_updates += 1
-            self._depth_loss += depth_loss.item()
         self.counters.updates += 1
         return loss.item()
 
@@ -345,14 +332,10 @@ class StreamedPhase0:
             "wall_s": round(c.seconds, 1),
             "unstable_resets": c.unstable_resets,
             "train_mse": self._train_loss / self._train_steps if self._train_steps else math.nan,
-            **(
-                {}
-                if self.depth_head is None
-                else {"train_depth_mse": self._depth_loss / self._train_steps if self._train_steps else math.nan}
-            ),
+            **({} if self.depth is None else {"train_depth_mse": self.depth.mean_loss()}),
             **fit,
         }
-        self._train_loss, self._train_steps, self._depth_loss = 0.0, 0, 0.0
+        self._train_loss, self._train_steps = 0.0, 0
         c.rows.append(row)
         log(
             f"[distill] phase 0 frames {c.frames}/{self.s.frames}  updates {c.updates}  train mse "
@@ -368,15 +351,12 @@ class StreamedPhase0:
     def state_dict(self) -> dict:
         """The probe, optimiser, counters and curve; the RNGs it draws from are its caller's to save
         (``rng_states``)."""
-        depth = {}
-        if self.depth_head is not None:
-            depth = {"depth_head": self.depth_head.state_dict(), "depth_optimizer": self.depth_optimizer.state_dict()}
         return {
             "probe": self.probe.state_dict(),
             "optimizer": self.optimizer.state_dict(),
             "counters": asdict(self.counters),
             "calibrated_rates": self.calibrated_rates,
-            **depth,
+            **({} if self.depth is None else self.depth.state_dict()),
         }
 
     def load_state_dict(self, state: dict) -> None:
@@ -387,10 +367,8 @@ class StreamedPhase0:
         self.optimizer.load_state_dict(state["optimizer"])
         self.counters = StreamCounters(**state["counters"])
         self.calibrated_rates = list(state["calibrated_rates"])
-        if self.depth_head is not None and "depth_head" in state:  # a state without one (or the target off) starts anew
-            self.depth_head.load_state_dict(state["depth_head"])
-            self.depth_optimizer.load_state_dict(state["depth_optimizer"])
-            self.depth_resumed = True
+        if self.depth is not None:  # a saved head is ignored with the target off
+            self.depth.load_state_dict(state)
 
 
 STATE_KEYS = ("probe", "optimizer", "counters", "calibrated_rates")
