@@ -50,7 +50,7 @@ def test_a_ring_keeps_each_frames_depth_with_it_and_refuses_a_frame_without():
         generator,
         ids[:, None, None].repeat(1, 2, 3) / 10,
     )
-    frames, target, _, depth = ring.take(100, generator)
+    frames, target, _, depth, _ = ring.take(100, generator)
     assert sorted(target[:, 0].tolist()) == [4, 5, 6, 7, 8, 9], "the newest 6 held"
     assert torch.allclose(depth, (frames[:, 0] / 10)[:, None, None].expand(-1, 2, 3), atol=1e-3)
     with pytest.raises(ValueError, match="depth targets with every frame"):

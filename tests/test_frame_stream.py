@@ -34,12 +34,12 @@ def test_a_ring_never_holds_more_than_its_capacity_and_draws_every_frame_as_ofte
         ring.add(frames, torch.zeros(3, 1), torch.zeros(3, dtype=torch.long), 2.0, generator)
     assert len(ring) == 6 and ring.pending == 12
     while ring.pending:
-        frames, _, _, _ = ring.take(5, generator)
+        frames = ring.take(5, generator).frames
         drawn += _ids(frames)
     assert sorted(drawn) == sorted(list(range(6)) * 2), "each frame drawn exactly twice"
     ring.add(_frames(6, 20), torch.zeros(20, 1), torch.zeros(20, dtype=torch.long), 1.0, generator)
     assert len(ring) == 8 and ring.frames.shape == (8, 16), "the ring keeps its bound"
-    frames, _, _, _ = ring.take(100, generator)
+    frames = ring.take(100, generator).frames
     assert sorted(_ids(frames)) == list(range(18, 26)), "the newest 8 are held, each owed its one draw"
 
 
@@ -47,7 +47,7 @@ def test_a_ring_drops_the_draws_of_the_frames_it_overwrites():
     ring, generator = FrameRing(4, 16, binary=True, target_dim=1), torch.Generator().manual_seed(1)
     ring.add(_frames(0, 4), torch.zeros(4, 1), torch.zeros(4, dtype=torch.long), 3.0, generator)
     ring.add(_frames(4, 2), torch.zeros(2, 1), torch.zeros(2, dtype=torch.long), 1.0, generator)
-    frames, _, _, _ = ring.take(100, generator)
+    frames = ring.take(100, generator).frames
     assert sorted(_ids(frames)) == [2, 2, 2, 3, 3, 3, 4, 5], "frames 0 and 1 were overwritten before their draws"
 
 

@@ -22,18 +22,9 @@ import torch
 import torch.nn.functional as F
 from torch import nn
 
-from esparkour.policies.encoders import INPUT_SHAPE, Encoder
-from esparkour.snn.neurons import MultiStep
+from esparkour.policies.encoders import INPUT_SHAPE, Encoder, flatten_index
 
 UPSCALE = 3  # depth pixels per map cell along each axis (at most): the cnn's 8 x 13 map predicts 24 x 39 pixels
-
-
-def flatten_index(encoder: Encoder) -> int:
-    """The position in ``encoder.net`` of the layer that ends its spatial maps (a Flatten or a global pooling)."""
-    for i, module in enumerate(encoder.net):
-        if isinstance(module, MultiStep) and isinstance(module.layer, (nn.Flatten, nn.AdaptiveAvgPool2d)):
-            return i
-    raise ValueError("this encoder has no spatial map to predict depth from: its net holds no Flatten or global pool")
 
 
 @contextmanager
@@ -41,7 +32,7 @@ def spatial_map(encoder: Encoder):
     """While open, each forward of ``encoder`` leaves its last spatial map, averaged over time steps (B, C, H, W), in
     the yielded dict's ``"map"``."""
     seen: dict[str, torch.Tensor] = {}
-    hook = encoder.net[flatten_index(encoder)].register_forward_pre_hook(
+    hook = encoder.net[flatten_index(encoder.net)].register_forward_pre_hook(
         lambda _module, args: seen.__setitem__("map", args[0].mean(0))
     )
     try:

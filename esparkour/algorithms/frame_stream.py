@@ -20,6 +20,7 @@ import time
 from collections.abc import Callable, Sequence
 from contextlib import nullcontext
 from dataclasses import asdict, dataclass, field, fields
+from typing import NamedTuple
 
 import numpy as np
 import torch
@@ -28,19 +29,28 @@ from torch import nn
 from esparkour.algorithms.depth_target import DepthTarget, spatial_map
 from esparkour.algorithms.frame_store import FrameStore
 from esparkour.algorithms.raised_weight import raised_weighted_mse
-from esparkour.algorithms.vision_pretraining import (
-    encoder_features,
-    held_out_fit,
-    mirror_frames,
-)
+from esparkour.algorithms.vision_pretraining import held_out_fit, mirror_frames
 from esparkour.envs.observations import PROPRIO_DIM
+from esparkour.policies.checkpoint import grow_param_group
+from esparkour.policies.motion import MOTION_DIM, mirror_motion, motion_of
 from esparkour.policies.student import Student
 from esparkour.snn.calibration import calibrate_firing
 
 
+class RingBatch(NamedTuple):
+    """Frames drawn from a ``FrameRing`` (float32), with their targets, types, and depth targets and motion where the
+    ring holds them (else None)."""
+
+    frames: torch.Tensor
+    target: torch.Tensor
+    type: torch.Tensor
+    depth: torch.Tensor | None
+    motion: torch.Tensor | None
+
+
 class FrameRing:
-    """The last ``capacity`` flat frames with their targets, terrain types and (with a ``depth_grid``) depth
-    targets, and the draws still owed to them.
+    """The last ``capacity`` flat frames with their targets, terrain types, (with a ``depth_grid``) depth targets and
+    (with ``motion``) the motion each was seen with, and the draws still owed to them.
 
     Each frame added is owed ``draws`` draws (a fraction as a chance of one more), held as tickets; ``take`` draws a
     batch of tickets uniformly without replacement, so every frame is trained on as often as it is owed, at a random
@@ -48,7 +58,13 @@ class FrameRing:
     """
 
     def __init__(
-        self, capacity: int, frame_size: int, binary: bool, target_dim: int, depth_grid: tuple[int, int] | None = None
+        self,
+        capacity: int,
+        frame_size: int,
+        binary: bool,
+        target_dim: int,
+        depth_grid: tuple[int, int] | None = None,
+        motion: bool = False,
     ):
         if capacity < 1:
             raise ValueError(f"a frame ring needs a capacity of at least 1 frame, got {capacity}")
@@ -57,6 +73,7 @@ class FrameRing:
         self.target = torch.zeros(capacity, target_dim)
         self.type = torch.zeros(capacity, dtype=torch.long)
         self.depth = None if depth_grid is None else torch.zeros(capacity, *depth_grid, dtype=torch.float16)
+        self.motion = torch.zeros(capacity, MOTION_DIM) if motion else None
         self.tickets = torch.zeros(0, dtype=torch.long)  # ring slots owed a draw, one entry per draw
         self.next = 0  # where the next frame goes
         self.count = 0  # frames held
@@ -72,7 +89,8 @@ class FrameRing:
     @property
     def nbytes(self) -> int:
         depth = 0 if self.depth is None else self.depth.numel() * 2
-        return self.frames.nbytes + self.target.numel() * 4 + self.type.numel() * 8 + depth
+        motion = 0 if self.motion is None else self.motion.numel() * 4
+        return self.frames.nbytes + self.target.numel() * 4 + self.type.numel() * 8 + depth + motion
 
     def add(
         self,
@@ -82,11 +100,14 @@ class FrameRing:
         draws: float,
         generator: torch.Generator,
         depth: torch.Tensor | None = None,
+        motion: torch.Tensor | None = None,
     ) -> None:
         """Write frames (B, size), targets (B, K), types (B,) and, in a ring with a depth grid, depth targets (B, *grid)
-        over the oldest held, each owed ``draws`` draws."""
+        and, in one with motion, the motion (B, MOTION_DIM), over the oldest held, each owed ``draws`` draws."""
         if (depth is None) != (self.depth is None):
             raise ValueError("a ring with a depth grid takes depth targets with every frame, and one without none")
+        if (motion is None) != (self.motion is None):
+            raise ValueError("a ring with motion takes the motion of every frame, and one without none")
         frames, target, types = frames[-self.capacity :], target[-self.capacity :], types[-self.capacity :]
         slots = (self.next + torch.arange(len(frames))) % self.capacity
         if self.count == self.capacity:
@@ -96,23 +117,23 @@ class FrameRing:
         self.type[slots] = types
         if depth is not None:
             self.depth[slots] = depth[-self.capacity :].to(torch.float16)
+        if motion is not None:
+            self.motion[slots] = motion[-self.capacity :]
         whole = int(draws)
         extra = (torch.rand(len(slots), generator=generator) < draws - whole).long()
         self.tickets = torch.cat([self.tickets, slots.repeat_interleave(whole + extra)])
         self.next = (self.next + len(frames)) % self.capacity
         self.count = min(self.capacity, self.count + len(frames))
 
-    def take(
-        self, batch: int, generator: torch.Generator
-    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor | None]:
-        """Up to ``batch`` frames (float32), targets, types and depth targets (float32; None without a depth grid),
-        their tickets drawn uniformly and spent."""
+    def take(self, batch: int, generator: torch.Generator) -> RingBatch:
+        """Up to ``batch`` frames, their tickets drawn uniformly and spent."""
         if not self.pending:
             raise ValueError("no draws are owed to the frames in this ring")
         order = torch.randperm(self.pending, generator=generator)
         slots, self.tickets = self.tickets[order[:batch]], self.tickets[order[batch:]]
         depth = None if self.depth is None else self.depth[slots].float()
-        return self.frames[slots], self.target[slots], self.type[slots], depth
+        motion = None if self.motion is None else self.motion[slots]
+        return RingBatch(self.frames[slots], self.target[slots], self.type[slots], depth, motion)
 
 
 @dataclass
@@ -186,7 +207,9 @@ class StreamedPhase0:
         nn.init.zeros_(
             self.probe.weight
         )  # its bias is set to the first frames' mean as updates start: a constant guess
-        self.params = list(student.encoder.parameters()) + list(self.probe.parameters())
+        # the motion's layers last: a phase 0 saved without them goes on with them (``load_state_dict``)
+        motion = list(student.motion.parameters()) if student.cfg.encoder_motion else []
+        self.params = list(student.encoder.parameters()) + list(self.probe.parameters()) + motion
         self.optimizer = torch.optim.Adam(self.params, lr=settings.learning_rate)
         self.depth = None
         if settings.depth_weight > 0:
@@ -205,6 +228,7 @@ class StreamedPhase0:
             env.sensors.cfg.binary(group),
             int(self.view.sum()),
             None if self.depth is None else self.depth.grid,
+            motion=student.cfg.encoder_motion,
         )
         self.counters = StreamCounters()
         self.calibrated_rates: list[float] = []
@@ -241,6 +265,7 @@ class StreamedPhase0:
                     s.reuse,
                     self.generator,
                     None if self.depth is None else self.depth.targets(self.env.sensors.last_render.depth[:take]),
+                    motion_of(obs["policy"][:take, :PROPRIO_DIM]) if self.ring.motion is not None else None,
                 )
                 passed = [m for m in s.milestones if c.frames < m <= c.frames + take]
                 reports = (c.frames + take) // s.report_every - c.frames // s.report_every
@@ -298,15 +323,17 @@ class StreamedPhase0:
         """One step of the encoder and probe (and the depth head) on a batch drawn from the ring (half of it mirrored
         where ``mirror``); returns the scandots' loss."""
         self.student.encoder.train()
-        frames, target, _, depth = self.ring.take(self.s.batch, self.generator)
+        frames, target, _, depth, motion = self.ring.take(self.s.batch, self.generator)
         if self.mirror is not None:
             flip = torch.rand(len(frames), generator=self.generator) < 0.5
             frames = torch.where(flip[:, None], mirror_frames(frames), frames)
             target = torch.where(flip[:, None], target[:, self.mirror], target)
             if depth is not None:
                 depth = torch.where(flip[:, None, None], depth.flip(-1), depth)
+            if motion is not None:
+                motion = torch.where(flip[:, None], mirror_motion(motion), motion)
         with nullcontext({}) if self.depth is None else spatial_map(self.student.encoder) as seen:
-            estimate = self.probe(encoder_features(self.student, frames))
+            estimate = self.probe(self.student.encode(frames, motion))
         loss = raised_weighted_mse((estimate - target) ** 2, target, self.s.raised_weight, self.s.raised_height).mean()
         total = loss if self.depth is None else loss + self.depth.loss(seen["map"], depth)
         self.optimizer.zero_grad(set_to_none=True)
@@ -364,7 +391,7 @@ class StreamedPhase0:
         (``check_state``)."""
         check_state(state, self.probe.in_features, self.probe.out_features)
         self.probe.load_state_dict(state["probe"])
-        self.optimizer.load_state_dict(state["optimizer"])
+        self.optimizer.load_state_dict(grow_param_group(state["optimizer"], len(self.params)))
         self.counters = StreamCounters(**state["counters"])
         self.calibrated_rates = list(state["calibrated_rates"])
         if self.depth is not None:  # a saved head is ignored with the target off

@@ -36,6 +36,7 @@ from esparkour.algorithms.frame_store import FrameStore
 from esparkour.algorithms.raised_weight import raised_weighted_mse
 from esparkour.envs.observations import PROPRIO_DIM
 from esparkour.policies.encoders import INPUT_SHAPE
+from esparkour.policies.motion import MOTION_DIM, mirror_motion, motion_of
 from esparkour.policies.student import Student
 from esparkour.recording.progress import Progress
 from esparkour.snn.calibration import calibrate_firing
@@ -48,8 +49,8 @@ def collect_frames(
 ) -> tuple[dict[str, FrameStore | torch.Tensor], int]:
     """Roll the teacher out until ``frames`` camera frames of group ``group`` have arrived (all robots together):
     the encoder's inputs (a ``FrameStore``: bits for time-bin event maps, else float16), the true scandots in view at
-    each (float32) and its robot's terrain type (``track_types``), in time order; and the env steps that took.
-    ``log`` gets a progress line at each tenth of the frames."""
+    each (float32), its robot's terrain type (``track_types``) and motion (``policies.motion``), in time order; and the
+    env steps that took. ``log`` gets a progress line at each tenth of the frames."""
     obs = env.get_observations()
     view = torch.from_numpy(in_view)
     size = obs[group].shape[1]
@@ -57,6 +58,7 @@ def collect_frames(
         "frame": FrameStore(frames, size, env.sensors.cfg.binary(group)),  # 64000 time-binned event frames: 323 MB
         "target": torch.empty(frames, int(view.sum())),
         "type": torch.empty(frames, dtype=torch.long),
+        "motion": torch.empty(frames, MOTION_DIM),  # what a student with ``encoder_motion`` reads each frame with
     }
     fresh, held, steps = True, 0, 0
     progress = Progress("[distill] pretrain: frames", frames, log)
@@ -68,6 +70,7 @@ def collect_frames(
                 data["frame"][held : held + take] = obs[group][:take]
                 data["target"][held : held + take] = obs["policy"][:take, PROPRIO_DIM:][:, view]
                 data["type"][held : held + take] = torch.from_numpy(env.track_types()[:take])
+                data["motion"][held : held + take] = motion_of(obs["policy"][:take, :PROPRIO_DIM])
                 held += take
                 progress.update(held)
                 if held >= frames:
@@ -95,11 +98,6 @@ def mirror_frames(frames: torch.Tensor) -> torch.Tensor:
 
 def held_out_frames(frames: int, holdout: float) -> int:
     return max(1, int(round(holdout * frames)))
-
-
-def encoder_features(student: Student, frames: torch.Tensor) -> torch.Tensor:
-    """The encoder's features (B, feature_dim) of flat frames, coded as ``Student.see`` codes them."""
-    return student.encoder(student.code_frames(frames.float())).mean(0)
 
 
 def pretrain_encoder(
@@ -152,12 +150,13 @@ def pretrain_encoder(
         progress = Progress(f"[distill] pretrain epoch {epoch + 1}/{epochs}: step", steps, log)
         for s in range(steps):
             index = order[s * batch : (s + 1) * batch]
-            frames, target = data["frame"][index], data["target"][index]
+            frames, target, motion = data["frame"][index], data["target"][index], _motion(data, index)
             if mirror is not None:
                 flip = torch.rand(len(index), generator=generator) < 0.5
                 frames = torch.where(flip[:, None], mirror_frames(frames), frames)
                 target = torch.where(flip[:, None], target[:, mirror], target)
-            estimate = probe(encoder_features(student, frames))
+                motion = None if motion is None else torch.where(flip[:, None], mirror_motion(motion), motion)
+            estimate = probe(student.encode(frames, motion))
             loss = raised_weighted_mse((estimate - target) ** 2, target, raised_weight, raised_height).mean()
             optimizer.zero_grad(set_to_none=True)
             loss.backward()
@@ -200,8 +199,8 @@ def held_out_fit(
     with torch.no_grad():
         estimate = torch.cat(
             [
-                probe(encoder_features(student, data["frame"][i : min(i + batch, test.stop)]))
-                for i in range(test.start, test.stop, batch)
+                probe(student.encode(data["frame"][i:j], _motion(data, slice(i, j))))
+                for i, j in ((i, min(i + batch, test.stop)) for i in range(test.start, test.stop, batch))
             ]
         )
     fit = _fit(estimate, target, "held_out")
@@ -211,6 +210,11 @@ def held_out_fit(
         if of_type.any():
             fit.update(_fit(estimate[of_type], target[of_type], f"held_out_{name}"))
     return fit
+
+
+def _motion(data: dict, index) -> torch.Tensor | None:
+    """The motion of frames ``index`` of ``data``, where it holds them (``collect_frames`` does)."""
+    return data["motion"][index] if "motion" in data else None
 
 
 def _fit(estimate: torch.Tensor, target: torch.Tensor, prefix: str) -> dict[str, float]:

@@ -183,10 +183,22 @@ def grow_optimizer_state(state: dict, module: torch.nn.Module, new: tuple[str, .
     added = [i for i, name in enumerate(names) if name.startswith(new)]
     if not added:
         return state
-    if added != list(range(len(names) - len(added), len(names))) or len(state["param_groups"]) != 1:
+    if added != list(range(len(names) - len(added), len(names))):
         raise ValueError(f"new parameters {new} must follow every other, in one parameter group")
+    return grow_param_group(state, len(names))
+
+
+def grow_param_group(state: dict, count: int) -> dict:
+    """An optimiser state of one parameter group saved with its first parameters only, for all ``count``: the others
+    listed too, with no moments yet. The same state where it has them all."""
+    if len(state["param_groups"]) != 1:
+        raise ValueError("an optimiser state grows in one parameter group only")
     group = state["param_groups"][0]
-    return {**state, "param_groups": [{**group, "params": list(group["params"]) + added}]}
+    held = list(group["params"])
+    if len(held) > count:
+        raise ValueError(f"an optimiser state of {len(held)} parameters cannot serve {count}")
+    added = list(range(max(held, default=-1) + 1, max(held, default=-1) + 1 + count - len(held)))
+    return {**state, "param_groups": [{**group, "params": held + added}]} if added else state
 
 
 def _differences(saved: dict, current: dict, prefix: str = "") -> list[str]:

@@ -29,6 +29,12 @@ class StudentConfig:
     """`counts`: the 100 ms count frame repeated over T; `time_bins`: T binary event maps (spiking students)"""
     spiking: bool = True  # spiking encoder and actor (false: ANN with ELU)
     feature_dim: int = 32  # encoder output features
+    # Why: an event band's width tells an edge's distance only given the camera's speed and turn, which the encoder
+    # otherwise meets only in the GRU, after pooling. Its gains start at 1 and shifts at 0, so it may be added to a
+    # checkpoint saved without it
+    encoder_motion: bool = False
+    """the IMU's rates, roll, pitch and the commanded speed scale and shift each early map's channels
+    (`policies/motion.py`)"""
     hidden: int = 512  # GRU size
     latent_dim: int = 132  # latent size: 132, the teacher's scandot count, when `scan_weight` > 0
     actor_hidden: List[int] = field(default_factory=lambda: [512, 256, 128])  # actor MLP layer sizes

@@ -68,10 +68,26 @@ def conv_then_avgpool(conv: nn.Conv2d, k: int, x: torch.Tensor) -> torch.Tensor:
     return F.conv2d(x, kernel.reshape(out_c, in_c, kh + k - 1, kw + k - 1), conv.bias, stride=k)
 
 
+def is_activation(module: nn.Module) -> bool:
+    """A layer ``activation_factory`` makes: a spiking neuron layer or a multi-step ELU."""
+    return isinstance(module, SpikingNeuron) or (isinstance(module, MultiStep) and isinstance(module.layer, nn.ELU))
+
+
+def flatten_index(net: nn.Sequential) -> int:
+    """The position in an encoder's ``net`` of the layer that ends its spatial maps (a Flatten or a global pooling)."""
+    for i, module in enumerate(net):
+        if isinstance(module, MultiStep) and isinstance(module.layer, (nn.Flatten, nn.AdaptiveAvgPool2d)):
+            return i
+    raise ValueError("this encoder has no spatial map: its net holds no Flatten or global pool")
+
+
 class Encoder(nn.Module):
     """A vision encoder: a Sequential ``net`` over [T, B, C, H, W] (NIR export and the energy meter walk it) and its
     feature size. ``forward`` runs each convolution + average pooling pair of ``net`` as one strided convolution,
-    except where the convolution carries hooks (the energy meter), which then sees the layers as defined."""
+    except where the convolution carries hooks (the energy meter), which then sees the layers as defined.
+
+    ``map_activations`` are the positions in ``net`` of the activations on spatial maps (before the flatten, outside
+    residual blocks): where ``forward``'s ``modulation`` scales and shifts each channel's input."""
 
     def __init__(self, net: nn.Sequential, out_dim: int):
         super().__init__()
@@ -80,10 +96,18 @@ class Encoder(nn.Module):
             m.layer if isinstance(m, MultiStep) else None for m in net
         ]  # only MultiStep layers fold T into the batch
         self._fused = {i for i in range(len(layers) - 1) if _fusable(layers[i], layers[i + 1])}
+        self.map_activations = tuple(i for i in range(flatten_index(net)) if is_activation(net[i]))
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        i = 0
+    def forward(
+        self, x: torch.Tensor, modulation: list[tuple[torch.Tensor, torch.Tensor]] | None = None
+    ) -> torch.Tensor:
+        """[T, B, C, H, W] -> [T, B, out_dim]. ``modulation``, if given, holds a (gain, shift) pair (B, C) per
+        ``map_activations``, applied to that activation's input, channel by channel, at every step."""
+        i, modulated = 0, iter(modulation or ())
         while i < len(self.net):
+            if modulation is not None and i in self.map_activations:
+                gain, shift = next(modulated)
+                x = x * gain[None, :, :, None, None] + shift[None, :, :, None, None]
             conv = self.net[i].layer if i in self._fused else None
             if conv is not None and not (conv._forward_hooks or conv._forward_pre_hooks):
                 t, b = x.shape[:2]

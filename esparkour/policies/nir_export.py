@@ -232,6 +232,9 @@ def export_student(student, out_dir: Path) -> dict[str, str]:
         ("actor", student.actor, (student.actor[0].layer.in_features,)),
     ):
         path = out_dir / f"student_{name}.nir"
+        if name == "encoder" and student.cfg.encoder_motion:
+            files[name] = "not exported: its maps' motion gains and shifts (student.encoder_motion) have no NIR node"
+            continue
         try:
             nir.write(str(path), export(net, shape))
             files[name] = str(path)

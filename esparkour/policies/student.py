@@ -33,6 +33,7 @@ from esparkour.policies import scan_memory
 from esparkour.policies.checkpoint import load_checkpoint, load_weights
 from esparkour.policies.config import MEMORY_KEYS, StudentConfig
 from esparkour.policies.encoders import INPUT_SHAPE, build_encoder
+from esparkour.policies.motion import MotionModulation, map_channels, motion_of
 from esparkour.snn.config import NeuronConfig
 from esparkour.snn.neurons import MultiStep, SpikingNeuron
 
@@ -50,9 +51,9 @@ def memory_changes(saved: dict, current: dict) -> dict[str, tuple]:
     return {k: (saved.get(k), current[k]) for k in MEMORY_KEYS if saved.get(k) != current[k]}
 
 
-# student keys that add a head which starts where the student without it stands, each with its weights' prefix: DAgger
-# may turn one on over a checkpoint saved without it
-HEAD_KEYS = {"scan_raised_class": "raised_head."}
+# student keys that add weights which start where the student without them stands, each with its weights' prefix:
+# phase 0 and DAgger may turn one on over a checkpoint saved without it
+HEAD_KEYS = {"scan_raised_class": "raised_head.", "encoder_motion": "motion."}
 ANSWER_START = -3.0  # the answer head's first logit everywhere, against the ground's 0: "not raised" (p = 0.05)
 ANSWERS = ("ground", "raised")  # the scandot answers in their logits' order (``Student.answers``)
 
@@ -98,6 +99,8 @@ class Student(nn.Module):
             # [logit raised | raised value - latent | ground value - latent] per scandot, registered after every other
             # module, so its parameters follow every other's (``grow_optimizer_state``)
             self.raised_head = _answer_head(cfg.hidden, cfg.latent_dim)
+        if cfg.encoder_motion:  # after every other module too, for the same reason
+            self.motion = MotionModulation(map_channels(self.encoder, self.in_channels, self.timesteps))
         self.scan_points: torch.Tensor | None = None  # (K, 2) where the scandots lie, set by ``set_scan_geometry``
         self.scan_in_view: torch.Tensor | None = None  # (K,) those the camera sees
         self.scan_grid: scan_memory.ScanGrid | None = None  # their grid, which the memory reads into
@@ -142,6 +145,16 @@ class Student(nn.Module):
             return frame.reshape(b, self.timesteps, self.in_channels, *INPUT_SHAPE[1:]).transpose(0, 1)
         return self._repeat(frame.reshape(b, self.in_channels, *INPUT_SHAPE[1:]))
 
+    def encode(self, frame: torch.Tensor, motion: torch.Tensor | None = None) -> torch.Tensor:
+        """The encoder's features (B, feature_dim) of flat frames (``code_frames``); a student with ``encoder_motion``
+        needs the motion (B, MOTION_DIM, ``motion.motion_of``) each was seen with."""
+        modulation = None
+        if self.cfg.encoder_motion:
+            if motion is None:
+                raise ValueError("a student with student.encoder_motion=true needs the motion each frame was seen with")
+            modulation = self.motion(motion)
+        return self.encoder(self.code_frames(frame.float()), modulation).mean(0)
+
     def see(
         self,
         frame: torch.Tensor,
@@ -154,7 +167,7 @@ class Student(nn.Module):
         (B, 1) at that frame.
         ``stored`` (B, K), if given, is what the scan memory stores of the scandots in view instead of the network's
         estimates (an evaluation oracle that tells the memory's error from the estimate's)."""
-        features = self.encoder(self.code_frames(frame)).mean(0)
+        features = self.encode(frame, motion_of(proprio))
         blind = proprio.clone()
         blind[:, YAW_SLICE] = 0.0  # the student never sees the privileged yaw
         inputs = [features, blind, heading] if self.cfg.heading else [features, blind]
@@ -199,8 +212,8 @@ class Student(nn.Module):
     def heads(self) -> nn.ModuleDict:
         """The layers after the GRU that read its state (the energy report's fusion): the vision head, and the
         raised-ground head where the student has it."""
-        added = [prefix.rstrip(".") for key, prefix in HEAD_KEYS.items() if getattr(self.cfg, key)]
-        return nn.ModuleDict({"vision_head": self.vision_head, **{name: getattr(self, name) for name in added}})
+        raised = {"raised_head": self.raised_head} if self.cfg.scan_raised_class else {}
+        return nn.ModuleDict({"vision_head": self.vision_head, **raised})
 
     def move(self, state: dict, displacement: torch.Tensor, heading: torch.Tensor) -> dict:
         """The robot moved by ``displacement`` (B, 3) in its yaw-aligned frame since the last step and now has
@@ -271,6 +284,7 @@ LEGACY_DEFAULTS = {
     "memory_decay": 1.0,
     "scan_raised_class": False,
     "memory_answer_share": 0.0,
+    "encoder_motion": False,
 }
 # student keys of experiments measured and dropped, with the value that leaves the student as one without them: a
 # checkpoint holding one at that value loads as if it had none; at another it needs the code of its commit
