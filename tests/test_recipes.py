@@ -33,6 +33,13 @@ REPRODUCED = {
         "models/teacher_fitted_errors/README.md",
     ),
     "event_snn_campaign": ("distill", "campaigns/event_snn/config.yaml", {}, "docs/findings/distillation-campaign.md"),
+    # its last resume named the checkpoint it went on from
+    "depth_ann": (
+        "distill",
+        "models/student/depth_ann/config.yaml",
+        {"checkpoint": None},
+        "models/student/depth_ann/README.md",
+    ),
 }
 BASELINES = ("depth_ann", "event_ann")  # issue #43: the campaign's recipe at 400000 phase-0 frames
 
@@ -49,10 +56,10 @@ def composed(stage: str, *overrides: str) -> dict[str, object]:
 
 
 def test_every_recipe_is_tested_here():
-    assert sorted(p.stem for p in RECIPE_DIR.glob("*.yaml")) == sorted([*REPRODUCED, *BASELINES])
+    assert sorted(p.stem for p in RECIPE_DIR.glob("*.yaml")) == sorted({*REPRODUCED, *BASELINES})
 
 
-@pytest.mark.parametrize("name", sorted([*REPRODUCED, *BASELINES]))
+@pytest.mark.parametrize("name", sorted({*REPRODUCED, *BASELINES}))
 def test_a_recipe_file_says_what_it_makes_and_how_long(name: str):
     text = (RECIPE_DIR / f"{name}.yaml").read_text()
     assert text.startswith("# @package _global_\n# ")

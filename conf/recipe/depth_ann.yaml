@@ -1,9 +1,9 @@
 # @package _global_
-# The depth_ann baseline of issue #43 (depth frames, an ordinary network: Extreme Parkour's student), distilled by the
-# campaign's frozen recipe (event_snn_campaign.yaml) at the shipped student's scale: 400000 phase-0 frames each seen
-# once, kept as pretrained_400000.pt like the campaign's first milestone, then DAgger. About 2.5 h on 2 cores (phase A
-# 6 min, phase 0 1.2 h at the campaign's rate, DAgger 45 min); not yet run in full, so no card yet (its page:
-# docs/findings/distillation-campaign.md). From the repository root:
+# models/student/depth_ann/model.pt (its card: models/student/depth_ann/README.md), the depth_ann baseline of issue #43
+# (depth frames, an ordinary network: Extreme Parkour's student), distilled by the campaign's frozen recipe
+# (event_snn_campaign.yaml) at the shipped student's scale: 400000 phase-0 frames each seen once, kept as
+# pretrained_400000.pt like the campaign's first milestone, then DAgger; model.pt is the mean of iterations 400-499.
+# 3.2 h on 2 cores beside the campaign (phase A 16 min, phase 0 2.1 h, DAgger 1 h). From the repository root:
 #   esparkour distill recipe=depth_ann hydra.run.dir=runs/baselines/depth_ann
 defaults:
   - override /student: depth_ann
