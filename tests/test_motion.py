@@ -5,6 +5,7 @@ import pytest
 import torch
 
 from esparkour.algorithms.frame_stream import FrameRing
+from esparkour.diagnostics.motion_use import without_motion
 from esparkour.policies.checkpoint import grow_param_group
 from esparkour.policies.config import StudentConfig
 from esparkour.policies.encoders import build_encoder
@@ -83,3 +84,15 @@ def test_an_optimiser_saved_without_the_motions_weights_goes_on_with_them():
     assert grow_param_group(adam.state_dict(), 2) == adam.state_dict()
     with pytest.raises(ValueError, match="cannot serve"):
         grow_param_group(adam.state_dict(), 1)
+
+
+def test_the_motion_use_probes_still_student_reads_every_motion_alike():
+    torch.manual_seed(0)
+    student = _student(True, spiking=False)
+    with torch.no_grad():
+        for layer in student.motion.layers:
+            layer.weight.normal_()
+    still = without_motion(student)
+    frames, motion = torch.rand(2, 2 * 58 * 87), torch.randn(2, MOTION_DIM)
+    assert torch.equal(still.encode(frames, motion), still.encode(frames, torch.zeros_like(motion)))
+    assert not torch.allclose(student.encode(frames, motion), still.encode(frames, motion)), "the student is untouched"
