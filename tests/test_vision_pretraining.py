@@ -17,6 +17,7 @@ from esparkour.algorithms.vision_pretraining import (
 from esparkour.envs.config import EnvConfig
 from esparkour.envs.parkour_env import ParkourEnv
 from esparkour.policies.config import StudentConfig
+from esparkour.policies.motion import MOTION_DIM, MOTION_INDEX
 from esparkour.policies.student import Student, load_student
 from esparkour.policies.student_policy import scandots_in_view
 from esparkour.sensors.config import SensorConfig
@@ -114,13 +115,29 @@ def _shapes(n: int, generator: torch.Generator) -> dict[str, FrameStore | torch.
     return {"frame": store, "target": density * 5.0}
 
 
-def fit_small_encoder(make_data, spiking: bool = False, timesteps: int = 1, **pretrain) -> dict:
+def _seen_at_speed(n: int, generator: torch.Generator) -> dict[str, FrameStore | torch.Tensor]:
+    """``_shapes`` frames whose targets are their densities times the commanded speed they were seen at, 0.5-2.5,
+    which only the motion tells."""
+    data = _shapes(n, generator)
+    motion = torch.zeros(n, MOTION_DIM)
+    motion[:, MOTION_INDEX.index(10)] = 0.5 + 2.0 * torch.rand(n, generator=generator)
+    return {**data, "target": data["target"] * motion[:, -1:], "motion": motion}
+
+
+def fit_small_encoder(make_data, spiking: bool = False, timesteps: int = 1, motion: bool = False, **pretrain) -> dict:
     """Phase 0 (``pretrain_encoder``, batches of 32 at lr 3e-3, 20 % held out) of a small student, seeded, on
     ``make_data(480, generator)``: its result."""
     torch.manual_seed(0)
     generator = torch.Generator().manual_seed(0)
     student = Student(
-        StudentConfig(name="event_ann", spiking=spiking, input_coding="counts", hidden=16, actor_hidden=[16]),
+        StudentConfig(
+            name="event_ann",
+            spiking=spiking,
+            input_coding="counts",
+            hidden=16,
+            actor_hidden=[16],
+            encoder_motion=motion,
+        ),
         NeuronConfig(),
         timesteps=timesteps,
     )
@@ -140,6 +157,12 @@ def test_pretraining_fits_the_encoder_to_what_held_out_frames_show(spiking):
     assert sum("/12 (" in line for line in lines) == 4 * 9, "a progress line at each tenth of the 12 steps but the last"
     assert result["held_out_r2"] > 0.5, result
     assert len(result["calibrated_rates"]) == (3 if spiking else 0)
+
+
+def test_an_encoder_given_the_motion_reads_what_only_the_motion_tells():
+    blind = fit_small_encoder(_seen_at_speed, epochs=4, firing_rate=0.0)
+    moved = fit_small_encoder(_seen_at_speed, motion=True, epochs=4, firing_rate=0.0)
+    assert moved["held_out_r2"] > blind["held_out_r2"] + 0.2, (moved["held_out_r2"], blind["held_out_r2"])
 
 
 def test_mirror_swaps_each_scandot_in_view_with_its_image_across_the_trunks_axis():

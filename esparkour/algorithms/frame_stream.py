@@ -207,9 +207,9 @@ class StreamedPhase0:
         nn.init.zeros_(
             self.probe.weight
         )  # its bias is set to the first frames' mean as updates start: a constant guess
-        # the motion's layers last: a phase 0 saved without them goes on with them (``load_state_dict``)
-        motion = list(student.motion.parameters()) if student.cfg.encoder_motion else []
-        self.params = list(student.encoder.parameters()) + list(self.probe.parameters()) + motion
+        self.params = (
+            list(student.encoder.parameters()) + list(self.probe.parameters()) + student.motion_parameters()
+        )  # the motion's last: a phase 0 saved without them goes on with them (``load_state_dict``)
         self.optimizer = torch.optim.Adam(self.params, lr=settings.learning_rate)
         self.depth = None
         if settings.depth_weight > 0:

@@ -138,7 +138,7 @@ def pretrain_encoder(
     nn.init.zeros_(probe.weight)
     with torch.no_grad():
         probe.bias.copy_(target_mean)  # start from the constant guess
-    params = list(student.encoder.parameters()) + list(probe.parameters())
+    params = list(student.encoder.parameters()) + list(probe.parameters()) + student.motion_parameters()
     optimizer = torch.optim.Adam(params, lr=learning_rate)
     steps = (n - n_test) // batch
     started = time.perf_counter()

@@ -145,6 +145,11 @@ class Student(nn.Module):
             return frame.reshape(b, self.timesteps, self.in_channels, *INPUT_SHAPE[1:]).transpose(0, 1)
         return self._repeat(frame.reshape(b, self.in_channels, *INPUT_SHAPE[1:]))
 
+    def motion_parameters(self) -> list[nn.Parameter]:
+        """The motion's weights where the student has ``encoder_motion`` (else none): phase 0 fits them with the
+        encoder's, listed last so that a phase 0 saved without them goes on with them."""
+        return list(self.motion.parameters()) if self.cfg.encoder_motion else []
+
     def encode(self, frame: torch.Tensor, motion: torch.Tensor | None = None) -> torch.Tensor:
         """The encoder's features (B, feature_dim) of flat frames (``code_frames``); a student with ``encoder_motion``
         needs the motion (B, MOTION_DIM, ``motion.motion_of``) each was seen with."""
