@@ -199,8 +199,8 @@ def held_out_fit(
     with torch.no_grad():
         estimate = torch.cat(
             [
-                probe(student.encode(data["frame"][i:j], _motion(data, slice(i, j))))
-                for i, j in ((i, min(i + batch, test.stop)) for i in range(test.start, test.stop, batch))
+                probe(student.encode(data["frame"][part], _motion(data, part)))
+                for part in (slice(i, min(i + batch, test.stop)) for i in range(test.start, test.stop, batch))
             ]
         )
     fit = _fit(estimate, target, "held_out")

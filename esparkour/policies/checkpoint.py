@@ -197,8 +197,9 @@ def grow_param_group(state: dict, count: int) -> dict:
     held = list(group["params"])
     if len(held) > count:
         raise ValueError(f"an optimiser state of {len(held)} parameters cannot serve {count}")
-    added = list(range(max(held, default=-1) + 1, max(held, default=-1) + 1 + count - len(held)))
-    return {**state, "param_groups": [{**group, "params": held + added}]} if added else state
+    if len(held) == count:
+        return state
+    return {**state, "param_groups": [{**group, "params": held + list(range(len(held), count))}]}
 
 
 def _differences(saved: dict, current: dict, prefix: str = "") -> list[str]:
