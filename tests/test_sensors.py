@@ -231,6 +231,35 @@ def test_randomized_lighting_gives_each_robot_its_own_light_within_the_ranges():
     assert np.allclose(ratio, lit.light.illumination[:, None], rtol=1e-4)
 
 
+def test_coupled_lighting_raises_each_robots_noise_as_its_light_falls():
+    cfg = LightingConfig(
+        name="randomized_coupled",
+        illumination_range=[0.003, 30.0],
+        shot_noise_hz_range=[0.001, 5.0],
+        leak_hz_range=[0.01, 0.1],
+        noise_follows_light=True,
+    )
+    light = RobotLighting(cfg, 4000)
+    light.draw(np.arange(4000), np.random.default_rng(0))
+    bright = light.illumination >= 1.0
+    assert np.allclose(light.shot_noise_hz[bright], 0.001) and np.allclose(light.leak_hz[bright], 0.01), (
+        "at normal light or brighter the noise stays at its lowest"
+    )
+    dim = ~bright
+    assert np.all(np.diff(light.shot_noise_hz[dim][np.argsort(light.illumination[dim])]) <= 0), "darker, noisier"
+    # by hand at 0.03: log-linear between (1, 0.001 Hz) and the darkest, underexposed's (0.003, 5 Hz)
+    at = np.log(0.03) / np.log(0.003)
+    assert light.shot_noise_hz[np.argmin(np.abs(light.illumination - 0.03))] == pytest.approx(
+        np.exp(np.log(0.001) + at * (np.log(5.0) - np.log(0.001))), rel=0.05
+    )
+    dusk = lambda lit: ((lit.illumination < 0.01) & (lit.shot_noise_hz > 1.0)).mean()  # noqa: E731
+    independent = RobotLighting(LightingConfig(**{**cfg.__dict__, "noise_follows_light": False}), 4000)
+    independent.draw(np.arange(4000), np.random.default_rng(0))
+    assert dusk(light) == pytest.approx(0.12, abs=0.02) and dusk(independent) < 0.04, "dusk with dusk's noise"
+    with pytest.raises(ValueError, match="noise_follows_light"):
+        LightingConfig(noise_follows_light=True)
+
+
 def test_sensor_groups_join_the_env_only_when_enabled():
     plain = make_test_env(num_envs=2)
     assert set(plain.get_observations().keys()) == {"policy", "critic", "heading", "odometry"} and plain.sensors is None

@@ -131,9 +131,17 @@ class LightingConfig:
     """`randomized`: each robot draws its illumination log-uniformly in [low, high] at every reset"""
     shot_noise_hz_range: Optional[List[float]] = None  # `randomized`: per-robot range of the shot noise rate (Hz)
     leak_hz_range: Optional[List[float]] = None  # `randomized`: per-robot range of the leak rate (Hz)
+    noise_follows_light: bool = False
+    """a robot draws only its illumination; its shot noise and leak sit as far up their ranges (log scale) as its
+    light sits below 1.0 toward the illumination range's low end, as a real sensor's noise rises in the dark"""
 
     def __post_init__(self) -> None:
         for name in RANDOMIZED:
             bounds = getattr(self, f"{name}_range")
             if bounds is not None and (len(bounds) != 2 or not 0 < bounds[0] <= bounds[1]):
                 raise ValueError(f"lighting.{name}_range={list(bounds)}: give [low, high] with 0 < low <= high")
+        if self.noise_follows_light and not (self.illumination_range and self.illumination_range[0] < 1.0):
+            raise ValueError(
+                f"lighting.noise_follows_light needs an illumination_range reaching below 1.0 "
+                f"(got {self.illumination_range})"
+            )

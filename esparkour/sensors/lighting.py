@@ -21,6 +21,7 @@ class RobotLighting:
     """Each robot's illumination and event-noise rates (N,): the condition's fixed values, or per-robot draws."""
 
     def __init__(self, cfg: LightingConfig, num_envs: int):
+        self.noise_follows_light = cfg.noise_follows_light
         self.ranges = {}
         for name in RANDOMIZED:
             bounds = getattr(cfg, f"{name}_range")
@@ -30,8 +31,18 @@ class RobotLighting:
 
     def draw(self, ids: np.ndarray, rng: np.random.Generator) -> None:
         """New lighting for robots ``ids`` (their episode starts); fixed conditions stay as they are."""
-        for name, (low, high) in self.ranges.items():
-            self.values[name][ids] = np.exp(rng.uniform(low, high, len(ids)))
+        if not self.noise_follows_light:
+            for name, (low, high) in self.ranges.items():
+                self.values[name][ids] = np.exp(rng.uniform(low, high, len(ids)))
+            return
+        darkest, brightest = self.ranges["illumination"]
+        log_light = rng.uniform(darkest, brightest, len(ids))
+        self.values["illumination"][ids] = np.exp(log_light)
+        dark = np.clip(log_light / darkest, 0.0, 1.0)  # 0 at normal light (log 1 = 0) or brighter, 1 at the darkest
+        for name in RANDOMIZED[1:]:
+            if name in self.ranges:
+                low, high = self.ranges[name]
+                self.values[name][ids] = np.exp(low + dark * (high - low))
 
     @property
     def illumination(self) -> np.ndarray:
