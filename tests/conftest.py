@@ -45,6 +45,7 @@ TINY_DISTILL = {
     "distill.num_steps_per_env": "5",
     "student.hidden": "32",
     "student.actor_hidden": "[32]",
+    "distill.vision_batch": "8",  # the full profile's 64 frames take a quarter second a vision step
     "record.mcap": "false",
     "record.rerun": "false",
 }

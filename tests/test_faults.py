@@ -45,14 +45,12 @@ DAGGER = [
     "distill.warmup_iterations=1",
     "distill.dagger_iterations=2",
     "distill.save_interval=1",
-    "distill.vision_batch=8",  # the full profile's 128 frames take a second and a half a vision step
 ]
 # a streamed phase 0 of 24 frames that keeps a checkpoint half-way, then one warm-up iteration
 PHASE_0 = [
     "distill.actor_pretrain_iterations=0",
     "distill.warmup_iterations=1",
     "distill.dagger_iterations=0",
-    "distill.vision_batch=8",
     "distill.pretrain_frames=24",
     "distill.pretrain_milestones=[12]",
     "distill.pretrain_holdout=8",

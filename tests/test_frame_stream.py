@@ -100,7 +100,6 @@ def test_a_streamed_phase_0_killed_mid_run_resumes_from_its_last_checkpoint(tmp_
         "sim.nthread=1",
         "distill.warmup_iterations=1",
         "distill.dagger_iterations=0",
-        "distill.vision_batch=8",
         "distill.actor_pretrain_iterations=0",
         "distill.pretrain_frames=600",
         "distill.pretrain_ring=64",

@@ -39,7 +39,6 @@ DISTILL = [
     "distill.dagger_iterations=3",
     "distill.mixing_iterations=2",  # the student drives from iteration 2 on: its actions move the robots
     "distill.save_interval=1",
-    "distill.vision_batch=8",
 ]
 EVALUATE = [
     *ONE_THREAD,

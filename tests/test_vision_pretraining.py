@@ -212,7 +212,6 @@ def test_distill_streams_phase_0_once_a_resume_starts_warm_up_and_more_frames_ex
     common = [
         "distill.warmup_iterations=1",
         "distill.dagger_iterations=0",
-        "distill.vision_batch=8",
         "distill.pretrain_holdout=8",
         "distill.pretrain_report_every=12",
         "distill.pretrain_ring=16",

@@ -340,11 +340,15 @@ def _phase_0(
     def totals() -> tuple[int, float]:
         return env_steps + stream.counters.env_steps - before[0], wall + stream.counters.seconds - before[1]
 
+    plotted = 0  # the curve's rows already drawn: plotting takes 0.5 s, so a save with no new fit draws nothing
+
     def keep(name: str) -> None:
+        nonlocal plotted
         save(name, *totals(), extra={"pretrain_state": stream.state_dict()})
-        if stream.counters.rows:  # a save may come before the first held-out fit: no curve yet
+        if len(stream.counters.rows) > plotted:  # a save may come before the first held-out fit: no curve yet
             write_curve(stream.counters.rows, out / "pretrain.csv")
             plot_phase_0_curve(out / "pretrain.csv", out / "pretrain_curve.png", list(dagger.env.type_names))
+            plotted = len(stream.counters.rows)
 
     result = stream.run(lambda: keep("latest.pt"), lambda frames: keep(f"pretrained_{frames}.pt"))
     (out / "pretrain.json").write_text(json.dumps(result, indent=1))
