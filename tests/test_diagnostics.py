@@ -6,6 +6,7 @@ import pytest
 import torch
 
 from esparkour.diagnostics.crossings import PassageLog, nearest_front_edge, summarise
+from esparkour.diagnostics.encoder_probe import ridge_probe as linear_probe
 from esparkour.diagnostics.probe import markdown_table, write_report
 from esparkour.diagnostics.scan_errors import main as scan_errors
 from esparkour.diagnostics.scan_rows import (
@@ -187,3 +188,16 @@ def test_crossings_keep_a_passages_least_clearance_and_place_a_failure_against_t
         "+0.45..+inf": 0,
         "none within 1.5 m": 1,
     }
+
+
+def test_the_encoder_probe_recovers_a_linear_map_with_a_bias_per_scandot():
+    generator = torch.Generator().manual_seed(0)
+    features = 10.0 * torch.randn(2000, 6, generator=generator) + 3.0  # scaled and shifted: the ridge is relative
+    weight, bias = torch.randn(4, 6, generator=generator), torch.tensor([0.5, -1.0, 2.0, 0.0])
+    probe = linear_probe(features, features @ weight.T + bias, ridge=1e-9)
+    assert torch.allclose(probe.weight, weight, atol=1e-4) and torch.allclose(probe.bias, bias, atol=1e-3)
+    shrunk = linear_probe(features, features @ weight.T + bias, ridge=1.0)
+    assert shrunk.weight.norm() < 0.6 * weight.norm(), "a ridge as large as the features' variance halves the map"
+    assert torch.allclose(shrunk(features).mean(0), bias + features.mean(0) @ weight.T, atol=1e-3), (
+        "the bias keeps each scandot's mean whatever the ridge"
+    )
