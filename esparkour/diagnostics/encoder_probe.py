@@ -16,17 +16,12 @@ Writes ``encoder_probe.md`` and ``encoder_probe.json`` to ``--out``; the last li
 from __future__ import annotations
 
 import torch
-from omegaconf import open_dict
 from torch import nn
 
-from esparkour.algorithms.teacher import load_teacher_policy
-from esparkour.algorithms.vision_pretraining import collect_frames, held_out_fit
-from esparkour.config import compose_stage
-from esparkour.diagnostics.probe import markdown_table, pin_threads, probe_parser, write_report
-from esparkour.envs.factory import make_env
+from esparkour.algorithms.vision_pretraining import held_out_fit
+from esparkour.diagnostics.probe import held_out_teacher_frames, markdown_table, probe_parser, write_report
 from esparkour.errors import UserError
 from esparkour.policies.student import load_student
-from esparkour.policies.student_policy import scandots_in_view, student_sensors
 from esparkour.stages.common import DEFAULT_TEACHER
 
 
@@ -75,19 +70,12 @@ def main(argv: list[str] | None = None) -> dict:
     inputs = {student.cfg.input for student in students}
     if len(inputs) != 1:
         raise UserError(f"--checkpoint: the students read different inputs ({', '.join(sorted(inputs))})")
-    overrides = [*pin_threads(args.threads), f"student={students[0].cfg.name}", *args.overrides]
-    cfg = student_sensors(compose_stage("distill", overrides))
-    with open_dict(cfg):
-        cfg.terrain.seed = int(cfg.distill.pretrain_holdout_seed)
-    frames = args.frames or int(cfg.distill.pretrain_holdout)
-    if frames < 64:
-        raise UserError(f"--frames={frames}: give at least 64 (half fit the probe, half score it)")
-    env = make_env(cfg)
-    teacher, _ = load_teacher_policy(
-        args.teacher, {k: int(v.shape[1]) for k, v in env.get_observations().items()}, env.num_actions
+    if 0 < args.frames < 64:
+        raise UserError(f"--frames={args.frames}: give at least 64 (half fit the probe, half score it)")
+    data, cfg, env, _ = held_out_teacher_frames(
+        students[0].cfg.name, inputs.pop(), args.threads, args.overrides, args.frames, args.teacher
     )
-    in_view = scandots_in_view(env)
-    data = collect_frames(env, teacher, inputs.pop(), in_view, frames, log=lambda line: None)[0]
+    frames = len(data["target"])
     fit_part, test_part = slice(0, frames // 2), slice(frames // 2, frames)
     batch, types = int(cfg.distill.vision_batch), env.type_names
     fits = {}

@@ -19,18 +19,13 @@ from __future__ import annotations
 import copy
 
 import torch
-from omegaconf import open_dict
 from torch import nn
 
-from esparkour.algorithms.teacher import load_teacher_policy
-from esparkour.algorithms.vision_pretraining import collect_frames, held_out_fit
-from esparkour.config import compose_stage
-from esparkour.diagnostics.probe import markdown_table, pin_threads, probe_parser, write_report
-from esparkour.envs.factory import make_env
+from esparkour.algorithms.vision_pretraining import held_out_fit
+from esparkour.diagnostics.probe import held_out_teacher_frames, markdown_table, probe_parser, write_report
 from esparkour.errors import UserError
 from esparkour.policies.checkpoint import load_checkpoint
 from esparkour.policies.student import KIND, RESUME_REQUIRED, load_student
-from esparkour.policies.student_policy import scandots_in_view, student_sensors
 from esparkour.stages.common import DEFAULT_TEACHER
 
 WAYS = ("own motion", "motions shuffled among frames", "no motion (gain 1, shift 0)")
@@ -58,17 +53,10 @@ def main(argv: list[str] | None = None) -> dict:
     student, _ = load_student(args.checkpoint)
     if state is None or not student.cfg.encoder_motion:
         raise UserError(f"{args.checkpoint}: not a phase-0 checkpoint of a student with student.encoder_motion=true")
-    overrides = [*pin_threads(args.threads), f"student={student.cfg.name}", *args.overrides]
-    cfg = student_sensors(compose_stage("distill", overrides))
-    with open_dict(cfg):
-        cfg.terrain.seed = int(cfg.distill.pretrain_holdout_seed)
-    frames = args.frames or int(cfg.distill.pretrain_holdout)
-    env = make_env(cfg)
-    teacher, _ = load_teacher_policy(
-        args.teacher, {k: int(v.shape[1]) for k, v in env.get_observations().items()}, env.num_actions
+    data, cfg, env, in_view = held_out_teacher_frames(
+        student.cfg.name, student.cfg.input, args.threads, args.overrides, args.frames, args.teacher
     )
-    in_view = scandots_in_view(env)
-    data = collect_frames(env, teacher, student.cfg.input, in_view, frames, log=lambda line: None)[0]
+    frames = len(data["target"])
     probe = nn.Linear(student.cfg.feature_dim, int(in_view.sum()))
     probe.load_state_dict(state["probe"])
     order = torch.randperm(frames, generator=torch.Generator().manual_seed(args.seed))

@@ -12,9 +12,13 @@ import json
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
-from omegaconf import DictConfig
+from omegaconf import DictConfig, open_dict
 
+from esparkour.algorithms.teacher import load_teacher_policy
+from esparkour.algorithms.vision_pretraining import collect_frames
 from esparkour.config import compose_stage
+from esparkour.envs.factory import make_env
+from esparkour.policies.student_policy import scandots_in_view, student_sensors
 from esparkour.stages.common import use_threads
 
 
@@ -36,6 +40,22 @@ def pin_threads(threads: int) -> list[str]:
 def one_terrain_config(terrain: str, level: int, overrides: list[str]) -> DictConfig:
     """The evaluate config on one terrain type at one level: the world most probes drive."""
     return compose_stage("evaluate", [f"terrain.types=[{terrain}]", f"evaluate.level={level}", *overrides])
+
+
+def held_out_teacher_frames(student_name: str, group: str, threads: int, overrides: list[str], frames: int, teacher):
+    """``frames`` camera frames of ``group`` that the teacher (a checkpoint path) drives on the distill config's
+    held-out terrain (``distill.pretrain_holdout_seed``; 0 frames: ``distill.pretrain_holdout``), as phase 0 drives
+    them: ``collect_frames``' data, with the config, the env and the in-view mask of the scandots."""
+    cfg = student_sensors(compose_stage("distill", [*pin_threads(threads), f"student={student_name}", *overrides]))
+    with open_dict(cfg):
+        cfg.terrain.seed = int(cfg.distill.pretrain_holdout_seed)
+    env = make_env(cfg)
+    policy, _ = load_teacher_policy(
+        teacher, {k: int(v.shape[1]) for k, v in env.get_observations().items()}, env.num_actions
+    )
+    in_view = scandots_in_view(env)
+    count = frames or int(cfg.distill.pretrain_holdout)
+    return collect_frames(env, policy, group, in_view, count, log=lambda line: None)[0], cfg, env, in_view
 
 
 def markdown_table(columns: Sequence[str], rows: Iterable[Sequence]) -> list[str]:
