@@ -6,7 +6,7 @@ import pytest
 import torch
 
 from esparkour.diagnostics.crossings import PassageLog, nearest_front_edge, summarise
-from esparkour.diagnostics.encoder_probe import ridge_probe as linear_probe
+from esparkour.diagnostics.encoder_probe import linear_probe
 from esparkour.diagnostics.probe import markdown_table, write_report
 from esparkour.diagnostics.scan_errors import main as scan_errors
 from esparkour.diagnostics.scan_rows import (

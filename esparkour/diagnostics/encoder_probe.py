@@ -25,7 +25,7 @@ from esparkour.policies.student import load_student
 from esparkour.stages.common import DEFAULT_TEACHER
 
 
-def ridge_probe(features: torch.Tensor, target: torch.Tensor, ridge: float) -> nn.Linear:
+def linear_probe(features: torch.Tensor, target: torch.Tensor, ridge: float) -> nn.Linear:
     """The linear map (with bias) from ``features`` (N, F) to ``target`` (N, K) of least squared error plus ``ridge``
     times the mean feature variance times the weights' squared norm (so ``ridge`` does not depend on the features'
     scale)."""
@@ -80,7 +80,7 @@ def main(argv: list[str] | None = None) -> dict:
     batch, types = int(cfg.distill.vision_batch), env.type_names
     fits = {}
     for path, student in zip(args.checkpoint, students):
-        probe = ridge_probe(encoder_features(student, data, fit_part, batch), data["target"][fit_part], args.ridge)
+        probe = linear_probe(encoder_features(student, data, fit_part, batch), data["target"][fit_part], args.ridge)
         fits[path] = held_out_fit(student, probe, data, test_part, batch, types)
     shown = [t for t in types if t != "flat"]  # flat ground's scandots hardly vary: its R^2 divides by almost nothing
     lines = [
