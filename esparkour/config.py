@@ -123,7 +123,7 @@ class PipelineConfig:
         default_factory=lambda: list(CONDITIONS)
     )  # lighting conditions of the robustness table
     robustness: List[str] = field(
-        default_factory=lambda: ["event_snn", "depth_ann"]
+        default_factory=lambda: ["event_snn", "event_ann", "depth_ann"]
     )  # students evaluated under every lighting
     # 16 a type fit the default job in 15 minutes on 2 cores (README, "The main job"); 32 are `evaluate`'s
     episodes: int = 16  # episodes per terrain type of every evaluation (a multiple of `evaluate.layouts`)

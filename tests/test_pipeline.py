@@ -79,13 +79,13 @@ def test_a_missing_student_is_left_out_with_how_to_make_it(shipped_run):
 
 def test_the_default_plan_fits_two_cores():
     """16 episodes a type, two evaluations side by side on one thread each, at the full profile the shipped models
-    were measured at; event_snn and depth_ann under every lighting."""
+    were measured at; the three students under every lighting."""
     cfg = composed([])
     plan = pipeline.measurements(cfg, DEFAULT_TEACHER, {name: Path(name) for name in cfg.pipeline.students})
     assert [m.name for m in plan] == [
         "teacher",
         *(f"event_snn-{c}" for c in ("normal", "overexposed", "underexposed", "high_speed")),
-        "event_ann-normal",
+        *(f"event_ann-{c}" for c in ("normal", "overexposed", "underexposed", "high_speed")),
         *(f"depth_ann-{c}" for c in ("normal", "overexposed", "underexposed", "high_speed")),
         "energy",
     ]

@@ -40,6 +40,12 @@ REPRODUCED = {
         {"checkpoint": None},
         "models/student/depth_ann/README.md",
     ),
+    "event_ann": (
+        "distill",
+        "models/student/event_ann/config.yaml",
+        {"checkpoint": None},
+        "models/student/event_ann/README.md",
+    ),
 }
 BASELINES = ("depth_ann", "event_ann")  # issue #43: the campaign's recipe at 400000 phase-0 frames
 

@@ -1,9 +1,10 @@
 # @package _global_
-# The event_ann baseline of issue #43 (events, an ordinary network: ELU in place of spiking neurons), distilled by the
-# campaign's frozen recipe (event_snn_campaign.yaml) at the shipped student's scale: 400000 phase-0 frames each seen
-# once, kept as pretrained_400000.pt like the campaign's first milestone, then DAgger. About 2.5 h on 2 cores (phase A
-# 6 min, phase 0 1.2 h at the campaign's rate, DAgger 45 min); not yet run in full, so no card yet (its page:
-# docs/findings/distillation-campaign.md). From the repository root:
+# models/student/event_ann/model.pt (its card: models/student/event_ann/README.md), the event_ann baseline of issue #43
+# (events, an ordinary network: ELU in place of spiking neurons), distilled by the campaign's frozen recipe
+# (event_snn_campaign.yaml) at the shipped student's scale: 400000 phase-0 frames each seen once, kept as
+# pretrained_400000.pt like the campaign's first milestone, then DAgger; model.pt is the mean of iterations 400-499.
+# 2.1 h on 2 cores, niced beside other runs (phase A 27 min, phase 0 85 min, DAgger 12 min). From the repository
+# root:
 #   esparkour distill recipe=event_ann hydra.run.dir=runs/baselines/event_ann
 defaults:
   - override /student: event_ann
