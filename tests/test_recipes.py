@@ -48,6 +48,7 @@ REPRODUCED = {
     ),
 }
 BASELINES = ("depth_ann", "event_ann")  # issue #43: the campaign's recipe at 400000 phase-0 frames
+OTHER_STAGES_KEYS = ("pipeline.",)  # composed into every stage, read by `esparkour pipeline` alone
 
 
 def flat(tree: dict, prefix: str = "") -> dict[str, object]:
@@ -78,11 +79,12 @@ def test_a_recipe_file_says_what_it_makes_and_how_long(name: str):
 @pytest.mark.parametrize("name", sorted(REPRODUCED))
 def test_a_recipe_composes_the_config_that_made_its_model(name: str):
     """Every key the saved config and today's tree share has the saved value (keys added or dropped since are the
-    code's, not the recipe's), and the card gives the recipe's command."""
+    code's, not the recipe's; the pipeline's own keys shape no model), and the card gives the recipe's command."""
     stage, saved_path, on_purpose, card = REPRODUCED[name]
     saved, now = flat(yaml.safe_load((ROOT / saved_path).read_text())), composed(stage, f"recipe={name}")
     assert now["stage"] == stage
-    differ = {k: (saved[k], now[k]) for k in saved.keys() & now.keys() if saved[k] != now[k] and k not in on_purpose}
+    shared = {k for k in saved.keys() & now.keys() if not k.startswith(OTHER_STAGES_KEYS)}
+    differ = {k: (saved[k], now[k]) for k in shared if saved[k] != now[k] and k not in on_purpose}
     assert not differ, f"recipe={name} differs from {saved_path}: {differ}"
     assert all(now[k] == v for k, v in on_purpose.items())
     assert f"esparkour {stage} recipe={name}" in " ".join((ROOT / card).read_text().split())
