@@ -12,7 +12,7 @@ import torch
 from esparkour.policies.checkpoint_join import join, main
 from esparkour.policies.student import load_student
 
-SHIPPED = "models/student/event_snn/pretrained.pt"
+SHIPPED = "campaigns/student_9bca28c/pretrained.pt"
 CAMPAIGN = "campaigns/event_snn/pretrained_400000.pt"
 
 

@@ -19,7 +19,12 @@ RECIPE_DIR = ROOT / "conf" / "recipe"
 # recipe -> (its stage, the saved config of the run it reproduces, keys it sets otherwise on purpose, the card with its
 # command)
 REPRODUCED = {
-    "event_snn": ("distill", "models/student/event_snn/config.yaml", {}, "models/student/event_snn/README.md"),
+    "event_snn": (  # its run was resumed once, from its own latest.pt; it started from the campaign's 1 M milestone
+        "distill",
+        "models/student/event_snn/config.yaml",
+        {"checkpoint": "campaigns/event_snn/pretrained_1000000.pt"},
+        "models/student/event_snn/README.md",
+    ),
     "teacher_scan_noise": (
         "train-teacher",
         "models/teacher_scan_noise/config.yaml",

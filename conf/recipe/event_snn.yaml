@@ -1,8 +1,10 @@
 # @package _global_
 # models/student/event_snn/model.pt (its card: models/student/event_snn/README.md): the full profile's DAgger from the
-# shipped pretrained.pt (phases A and 0 done, the raised-ground weight 5) with the raised-ground answers, seed 2, under
-# randomised light. About 70 min on one core (500 iterations, 383000 env steps); model.pt is the mean of iterations
-# 400-499. Paths are read from the working directory: run it from the repository root:
+# campaign's 1 M-frame phase 0 (campaigns/event_snn/pretrained_1000000.pt: phases A and 0 of event_snn_campaign.yaml)
+# with the raised-ground answers, seed 2, under randomised light, and 9 of the 32 robots on hurdles and 9 on parkour
+# (5 / 5 / 9 / 9 / 4 over gap / step / hurdle / parkour / flat). About 35 min on one idle core, 45 min beside another
+# run (500 iterations, 384000 env steps); model.pt is the mean of iterations 400-499. Paths are read from the working
+# directory: run it from the repository root:
 #   esparkour distill recipe=event_snn
 defaults:
   - override /lighting: randomized
@@ -10,10 +12,12 @@ defaults:
 
 stage: distill  # the stage it is for: another stage refuses it
 teacher: models/teacher/model.pt
-checkpoint: models/student/event_snn/pretrained.pt
+checkpoint: campaigns/event_snn/pretrained_1000000.pt
 seed: 2
 threads: 1
 sim:
   nthread: 1
+terrain:
+  types: [gap, step, hurdle, hurdle, parkour, parkour, flat]  # the robots go to the list's entries in turn
 student:
   scan_raised_class: true

@@ -6,7 +6,7 @@ half of the frames and scored on the second, overall and per terrain type. Phase
 runs this finely: each run scores its own frames with its own probe, and a DAgger checkpoint or an older
 ``pretrained.pt`` has no phase-0 state at all. Here every encoder gets the same frames and the same kind of probe.
 
-    python -m esparkour.diagnostics.encoder_probe --checkpoint models/student/event_snn/pretrained.pt \
+    python -m esparkour.diagnostics.encoder_probe --checkpoint campaigns/student_9bca28c/pretrained.pt \
         --checkpoint campaigns/event_snn/pretrained_400000.pt [--frames 16384] [--threads 2] \
         [overrides of the distill config, e.g. lighting=randomized]
 

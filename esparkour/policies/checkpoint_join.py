@@ -5,7 +5,7 @@ of one loses a terrain type that the other's clears, either may be the cause. Jo
 running the same DAgger from each join splits the two. A researcher changing one part (an encoder trained another
 way) can keep a known actor the same way.
 
-    python -m esparkour.policies.checkpoint_join --base models/student/event_snn/pretrained.pt \
+    python -m esparkour.policies.checkpoint_join --base campaigns/student_9bca28c/pretrained.pt \
         --take campaigns/event_snn/pretrained_400000.pt --modules encoder --out runs/joined/pretrained.pt
 
 The base must be a checkpoint before DAgger (phases A and 0 done, no optimiser steps), so that no optimiser moments

@@ -4,13 +4,15 @@ seed: 2
 num_envs: 32
 timestep: 4
 threads: 1
-checkpoint: models/student/event_snn/pretrained.pt
+checkpoint: runs/variants/hurdle_parkour_robots_1000000/latest.pt
 resume: false
 terrain:
   types:
   - gap
   - step
   - hurdle
+  - hurdle
+  - parkour
   - parkour
   - flat
   columns_per_type: 4
@@ -269,6 +271,7 @@ lighting:
   leak_hz_range:
   - 0.01
   - 0.1
+  noise_follows_light: false
 record:
   mcap: true
   rerun: true
@@ -312,9 +315,9 @@ student:
   encoder: cnn
   input: events
   input_coding: time_bins
-  frame_stack: 1
   spiking: true
   feature_dim: 32
+  encoder_motion: false
   hidden: 512
   latent_dim: 132
   actor_hidden:
@@ -330,10 +333,7 @@ student:
   memory_radius: 0.05
   memory_prior: 0.1
   memory_decay: 1.0
-  memory_gain: 1.0
-  memory_gain_raised_only: false
-  scan_ceiling: 1.0
-  scan_confidence: false
+  memory_answer_share: 0.0
   scan_raised_class: true
 neuron:
   kind: if
@@ -356,27 +356,27 @@ distill:
   actor_buffer: 100
   actor_own_inputs: true
   actor_teacher_inputs: true
-  actor_obstacle_weight: 0.0
-  action_loss: mse
   vision_updates: 4
   vision_batch: 128
   vision_buffer: 300
-  vision_sequence: 1
   end_to_end: false
-  scan_balance_cap: 0.0
   scan_raised_weight: 5.0
   scan_raised_height: 0.08
-  scan_raised_on_estimate: false
   raised_class_weight: 0.02
   save_interval: 20
   average_fraction: 0.2
   pretrain_frames: 400000
-  pretrain_epochs: 2
+  pretrain_reuse: 2.0
+  pretrain_ring: 131072
+  pretrain_holdout: 16384
+  pretrain_holdout_seed: 3000
+  pretrain_report_every: 50000
+  pretrain_milestones: []
+  pretrain_save_minutes: 5.0
   pretrain_learning_rate: 0.003
   pretrain_firing_rate: 0.1
   pretrain_mirror: true
-  pretrain_cosine: false
-  pretrain_continue: false
+  pretrain_depth_weight: 0.0
   actor_pretrain_iterations: 200
   actor_pretrain_envs: 256
   actor_pretrain_mixing: 40
@@ -384,6 +384,7 @@ distill:
   actor_pretrain_batch: 2048
   actor_pretrain_buffer: 40
 pipeline:
+  train: none
   students:
   - event_snn
   - event_ann
@@ -395,7 +396,10 @@ pipeline:
   - high_speed
   robustness:
   - event_snn
+  - event_ann
   - depth_ann
+  episodes: 16
+  jobs: 2
   stage_overrides: []
 evaluate:
   policy: teacher
@@ -409,7 +413,6 @@ evaluate:
     memory_radius: null
     memory_prior: null
     memory_decay: null
-    memory_gain: null
-    memory_gain_raised_only: null
+    memory_answer_share: null
   student_oracle: none
   student_actor: student
