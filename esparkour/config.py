@@ -9,10 +9,10 @@ This module holds the root, the keys of ``evaluate`` and ``pipeline``, and the w
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, make_dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
-from typing import List, Optional, get_type_hints
+from typing import List, Optional
 
 from hydra import compose, initialize_config_dir
 from hydra.core.config_store import ConfigStore
@@ -20,29 +20,12 @@ from omegaconf import DictConfig
 
 from esparkour.algorithms.config import DistillConfig, TeacherConfig
 from esparkour.envs.config import EnvConfig
-from esparkour.policies.config import MEMORY_KEYS, ORACLES, StudentConfig
+from esparkour.policies.config import ORACLES, StudentConfig, StudentMemoryConfig, memory_overrides
 from esparkour.recording.config import RecordConfig
 from esparkour.sensors.config import LightingConfig, SensorConfig
 from esparkour.snn.config import NeuronConfig
 from esparkour.world.config import RobotConfig, SimConfig, TerrainConfig
 
-# a student's ``memory_*`` keys (``policies.config.StudentConfig``), each optional: None keeps the checkpoint's
-_STUDENT_TYPES = get_type_hints(StudentConfig)
-StudentMemoryConfig = make_dataclass(
-    "StudentMemoryConfig",
-    [
-        (
-            name,
-            Optional[_STUDENT_TYPES[name]],
-            field(
-                default=None,
-                metadata={"help": f"override the student's `{name}` for this evaluation (null: the checkpoint's)"},
-            ),
-        )
-        for name in MEMORY_KEYS
-    ],
-)
-StudentMemoryConfig.__doc__ = "A student's scan-memory keys for one evaluation; null keeps the checkpoint's."
 POLICIES = ("teacher", "student")
 STUDENT_ACTORS = ("student", "teacher")
 
@@ -101,7 +84,7 @@ class EvaluateConfig:
 
     def memory_overrides(self) -> dict:
         """The scan-memory keys ``student_memory`` sets (those left None keep the checkpoint's)."""
-        return {k: getattr(self.student_memory, k) for k in MEMORY_KEYS if getattr(self.student_memory, k) is not None}
+        return memory_overrides(self.student_memory)
 
 
 CONDITIONS = ["normal", "overexposed", "underexposed", "high_speed"]

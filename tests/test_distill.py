@@ -421,6 +421,27 @@ def test_model_pt_is_the_mean_of_the_last_checkpoints_and_a_resume_keeps_the_lea
     assert [g["lr"] for g in groups] == [0.0002] * len(groups), "the override holds, not the saved 1e-3"
 
 
+def test_model_pt_carries_the_memory_keys_distill_model_memory_names_and_evaluate_reads_them(tmp_path):
+    """The memory is geometry, not weights: the keys picked after DAgger go into model.pt alone, and a bad one is
+    refused in one line before any training."""
+    teacher = tiny_teacher(tmp_path)
+    common = ["distill.warmup_iterations=1", "distill.dagger_iterations=1", "distill.pretrain_frames=0"]
+    common += ["distill.actor_pretrain_iterations=0"]
+    run = tmp_path / "keys"
+    done = run_command(tiny_distill(teacher, *common, "distill.model_memory.memory_decay=0.8", f"hydra.run.dir={run}"))
+    assert done.returncode == 0, done.stderr
+    assert "model.pt reads its scan memory with {'memory_decay': 0.8}" in done.stdout
+    assert torch.load(run / "model.pt", weights_only=False)["infos"]["student"]["memory_decay"] == 0.8
+    assert torch.load(run / "latest.pt", weights_only=False)["infos"]["student"]["memory_decay"] == 1.0
+    student, _ = load_student(run / "model.pt")
+    assert student.cfg.memory_decay == 0.8 and student.cfg.memory_answer_share == 0.0
+    bad = run_command(
+        tiny_distill(teacher, *common, "distill.model_memory.memory_decay=1.5", f"hydra.run.dir={tmp_path / 'bad'}")
+    )
+    assert bad.returncode == 2 and "distill.model_memory.memory_decay=1.5: choose a share in (0, 1]" in bad.stderr
+    assert len(bad.stderr.strip().splitlines()) == 1 and not (tmp_path / "bad" / "model_0.pt").exists()
+
+
 def test_a_checkpoint_from_before_a_student_key_existed_matches_the_student_it_was_built_as():
     built = asdict(StudentConfig(**LEGACY_DEFAULTS))  # the student those checkpoints hold
     saved = {k: v for k, v in built.items() if k not in LEGACY_DEFAULTS}

@@ -11,7 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import List, Optional
 
-from esparkour.policies.config import StudentConfig
+from esparkour.policies.config import StudentConfig, StudentMemoryConfig
 
 RAISED_HEIGHT = (
     0.08  # m: above level-3 roughness (at most 0.035 m) and the base's bob, below the lowest hurdle and step
@@ -104,6 +104,10 @@ class DistillConfig:
     # level 3 (the five terrains' success %, summed) where the final checkpoints cleared 203, 181 and 159
     average_fraction: float = 0.0
     """`model.pt` is the mean of the checkpoints of this last fraction of iterations (0: the last)"""
+    # Why: the memory is geometry, not weights, so the validation terrain may pick its keys after DAgger; written into
+    # model.pt, `evaluate` reads them with no flags
+    model_memory: StudentMemoryConfig = field(default_factory=StudentMemoryConfig)
+    """the scan-memory keys `model.pt` carries (null: those DAgger trained with, `student.memory_*`)"""
     # A checkpoint saved during phase 0 continues it to this many frames; raised on a finished one (a
     # pretrained.pt), it extends the fit on new frames
     pretrain_frames: int = 0  # phase 0: camera frames the teacher drives for the encoder's fit (0: no phase 0)

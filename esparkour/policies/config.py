@@ -7,8 +7,8 @@ so it answers at once. Each field's trailing comment (or the string below it) is
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
-from typing import List
+from dataclasses import dataclass, field, fields, make_dataclass
+from typing import List, Optional, get_type_hints
 
 STUDENTS = ("event_snn", "event_ann", "depth_ann")
 # what ``evaluate.student_oracle`` may hand a student in place of its estimates (``student_policy.StudentPolicy``)
@@ -95,6 +95,25 @@ class StudentConfig:
             )
 
 
-# the scan memory's keys: geometry, not weights, so evaluate may change them (``evaluate.student_memory``) and DAgger
-# may go on from a checkpoint saved with others
+# the scan memory's keys: geometry, not weights, so evaluate may change them (``evaluate.student_memory``), distill may
+# write others into ``model.pt`` than it trained with (``distill.model_memory``), and DAgger may go on from a checkpoint
+# saved with others
 MEMORY_KEYS = tuple(f.name for f in fields(StudentConfig) if f.name.startswith("memory_"))
+_STUDENT_TYPES = get_type_hints(StudentConfig)
+StudentMemoryConfig = make_dataclass(
+    "StudentMemoryConfig",
+    [
+        (
+            name,
+            Optional[_STUDENT_TYPES[name]],
+            field(default=None, metadata={"help": f"the student's `{name}` (null: the checkpoint's)"}),
+        )
+        for name in MEMORY_KEYS
+    ],
+)
+StudentMemoryConfig.__doc__ = "A student's scan-memory keys, each optional; null keeps the checkpoint's."
+
+
+def memory_overrides(memory) -> dict:
+    """The keys a ``StudentMemoryConfig`` sets (those left None keep the checkpoint's)."""
+    return {k: getattr(memory, k) for k in MEMORY_KEYS if getattr(memory, k) is not None}

@@ -42,6 +42,7 @@ from esparkour.policies.checkpoint import (
     rng_states,
     save_atomic,
 )
+from esparkour.policies.config import StudentConfig, memory_overrides
 from esparkour.policies.student import (
     HEAD_KEYS,
     KIND,
@@ -173,6 +174,11 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
         dagger = DAgger(env, teacher, student, dcfg, int(cfg.seed))
     except ValueError as err:
         raise UserError(str(err)) from err
+    model_memory = memory_overrides(dcfg.model_memory)
+    try:  # refused now, not after training
+        StudentConfig(**{**asdict(student_cfg), **model_memory})
+    except ValueError as err:
+        raise UserError(str(err).replace("student.memory_", "distill.model_memory.memory_")) from err
     # a resume goes on in the phase its checkpoint was saved in: phase A (then phase 0 from its start), phase 0 short of
     # its frames, else DAgger
     actor_state = payload.get("actor_pretrain_state") if payload is not None else None
@@ -278,6 +284,9 @@ def run(cfg: DictConfig, out: Path | None = None) -> Path:
             f"[distill] model.pt: the mean of the last {len(sources)} checkpoints, {sources[0]} to {sources[-1]}",
             flush=True,
         )
+    if model_memory:
+        final["infos"]["student"] = {**final["infos"]["student"], **model_memory}
+        print(f"[distill] model.pt reads its scan memory with {model_memory} (distill.model_memory)", flush=True)
     save_atomic({k: v for k, v in final.items() if k != "optimizer_state_dict"}, out / "model.pt")
     metrics_json(out / "metrics.csv")
     plot_training_curves(out / "metrics.csv", out / "training_curves.png")

@@ -4,7 +4,7 @@ seed: 2
 num_envs: 32
 timestep: 4
 threads: 1
-checkpoint: runs/variants/hurdle_parkour_robots_1000000/latest.pt
+checkpoint: runs/ship_memory/latest.pt
 resume: false
 terrain:
   types:
@@ -365,6 +365,12 @@ distill:
   raised_class_weight: 0.02
   save_interval: 20
   average_fraction: 0.2
+  model_memory:
+    memory_frames: null
+    memory_radius: null
+    memory_prior: null
+    memory_decay: 0.8
+    memory_answer_share: 0.5
   pretrain_frames: 400000
   pretrain_reuse: 2.0
   pretrain_ring: 131072
