@@ -464,9 +464,10 @@ def test_a_dropped_experiments_key_loads_where_off_and_is_refused_in_one_line_wh
     assert not set(REMOVED_KEYS) & set(built), "a removed key is no key of the student any more"
 
 
-@pytest.mark.parametrize("name", ["model.pt", "pretrained.pt"])
+@pytest.mark.parametrize("name", ["models/student/event_snn/model.pt", "campaigns/event_snn/pretrained_1000000.pt"])
 def test_the_shipped_students_name_every_student_key_once_legacy_defaults_fill_the_newer(name):
-    infos = load_checkpoint(DEFAULT_STUDENT.parent / name, KIND, REQUIRED)["infos"]
+    """The shipped student and the phase 0 its recipe starts DAgger from."""
+    infos = load_checkpoint(DEFAULT_STUDENT.parents[3] / name, KIND, REQUIRED)["infos"]
     assert set(with_legacy_defaults(infos, name)["student"]) == set(asdict(StudentConfig())), (
         "a student key added since needs its LEGACY_DEFAULTS entry, or resuming from this checkpoint is refused"
     )
