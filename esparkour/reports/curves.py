@@ -67,14 +67,10 @@ def plot_training_curves(metrics_csv: Path, out_png: Path) -> None:
     plt.close(fig)
 
 
-def plot_phase_0_curve(pretrain_csv: Path, out_png: Path, type_names: list[str] | None = None) -> None:
-    """Phase 0's held-out fit against fresh frames (``pretrain.csv``): R^2 overall and per terrain type, log frames.
-    The worst type decides whether a student reaches its teacher, so each type gets its own line, except a type whose
-    scandots hardly vary (under 1 % of the overall variance: flat ground, 9e-5 m^2 against 0.030), where R^2 divides by
-    almost nothing and reads -10 for an error that costs nothing."""
-    rows = read_rows(pretrain_csv)
-    if not rows:
-        return
+def draw_phase_0_fit(ax, rows: list[dict], type_names: list[str] | None = None) -> None:
+    """Phase 0's held-out R^2 on ``ax`` against log frames: overall and per terrain type, except a type whose scandots
+    hardly vary (under 1 % of the overall variance: flat ground, 9e-5 m^2 against 0.030), where R^2 divides by almost
+    nothing and reads -10 for an error that costs nothing."""
     frames = [float(r["frames"]) for r in rows]
     types = type_names or sorted(
         {
@@ -83,7 +79,6 @@ def plot_phase_0_curve(pretrain_csv: Path, out_png: Path, type_names: list[str] 
             if k.startswith("held_out_") and k.endswith("_r2") and k != "held_out_r2"
         }
     )
-    fig, ax = plt.subplots(figsize=(7, 4.5))
     ax.semilogx(frames, _column(rows, "held_out_r2"), "k-o", lw=2, label="all in-view scandots")
     overall = float(rows[-1]["held_out_variance"])
     for name in types:
@@ -93,8 +88,18 @@ def plot_phase_0_curve(pretrain_csv: Path, out_png: Path, type_names: list[str] 
     ax.axhline(0.0, color="grey", lw=0.8, ls=":")
     ax.set_xlabel("fresh teacher-driven frames")
     ax.set_ylabel("held-out R^2 of the in-view scandots")
-    ax.set_title("phase 0: fit on held-out frames of a terrain it never trains on")
     ax.legend(fontsize=8)
+
+
+def plot_phase_0_curve(pretrain_csv: Path, out_png: Path, type_names: list[str] | None = None) -> None:
+    """Phase 0's held-out fit against fresh frames (``pretrain.csv``): R^2 overall and per terrain type, log frames.
+    The worst type decides whether a student reaches its teacher, so each type gets its own line."""
+    rows = read_rows(pretrain_csv)
+    if not rows:
+        return
+    fig, ax = plt.subplots(figsize=(7, 4.5))
+    draw_phase_0_fit(ax, rows, type_names)
+    ax.set_title("phase 0: fit on held-out frames of a terrain it never trains on")
     fig.tight_layout()
     fig.savefig(out_png, dpi=110)
     plt.close(fig)
