@@ -290,3 +290,31 @@ def test_time_bins_spread_a_windows_events_evenly_and_binary():
     assert bins.shape == (1, 4, 2, 1, 3) and set(np.unique(bins)) <= {0.0, 1.0}
     assert bins[0, :, 0, 0].sum(axis=0).tolist() == [0, 2, 4]
     assert bins[0, :, 1, 0].sum(axis=0).tolist() == [1, 0, 4]
+
+
+def test_the_fused_event_kernels_match_the_array_formulas_bit_for_bit():
+    """The linearized window (central differences, one-sided at the borders) and the time-bin rule, each against
+    its definition written with whole arrays on random images: the numba kernels must not move a single event."""
+    from esparkour.sensors.events import time_bins
+
+    rng = np.random.default_rng(3)
+    cfg = EventCameraConfig(threshold_sigma=0.05)
+    log_i = rng.normal(0.0, 1.0, (3, 7, 9)).astype(np.float32)
+    flow = rng.normal(0.0, 40.0, (3, 7, 9, 2)).astype(np.float32)
+    model = LinearizedEventModel(cfg, 3, 7, 9)
+    gy, gx = np.gradient(log_i, axis=(1, 2))
+    dl = -(gx * flow[..., 0] + gy * flow[..., 1]) * np.float32(0.1)
+    cap = model.max_per_interval(0.1)
+    expected = np.stack(
+        [
+            np.minimum(np.floor(np.maximum(dl, 0) / model.c_pos), cap),
+            np.minimum(np.floor(np.maximum(-dl, 0) / model.c_neg), cap),
+        ],
+        1,
+    )
+    counts = model.window(log_i, flow, 0.1)
+    assert counts.dtype == np.float32 and np.array_equal(counts, expected) and counts.sum() > 50
+    bins = time_bins(counts, 4)
+    n = np.minimum(counts, 4)[:, None]
+    k = np.arange(4).reshape(1, 4, 1, 1, 1)
+    assert np.array_equal(bins, (np.floor((k + 1) * n / 4) > np.floor(k * n / 4)).astype(np.float32))

@@ -15,6 +15,7 @@ frames into (x, y, t, p) lists for recording.
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from esparkour.sensors.config import EventCameraConfig
@@ -24,28 +25,6 @@ def log_intensity(cfg: EventCameraConfig, intensity: np.ndarray) -> np.ndarray:
     """Log brightness inside the sensor's dynamic range (clipped at full scale and at its dark floor)."""
     floor = cfg.full_scale * 10 ** (-cfg.dynamic_range_db / 20)
     return np.log(np.clip(intensity, floor, cfg.full_scale) + cfg.log_eps)
-
-
-def _diff(a: np.ndarray, axis: int) -> np.ndarray:
-    """Central differences along ``axis`` (one-sided at the borders; zero on a one-pixel axis)."""
-    out = np.zeros_like(a)
-    n = a.shape[axis]
-    if n < 2:
-        return out
-    take = lambda lo, hi: np.take(a, np.arange(lo, hi), axis=axis)  # noqa: E731
-    idx = [slice(None)] * a.ndim
-    idx[axis] = slice(1, n - 1)
-    out[tuple(idx)] = (take(2, n) - take(0, n - 2)) / 2
-    idx[axis] = slice(0, 1)
-    out[tuple(idx)] = take(1, 2) - take(0, 1)
-    idx[axis] = slice(n - 1, n)
-    out[tuple(idx)] = take(n - 1, n) - take(n - 2, n - 1)
-    return out
-
-
-def image_gradient(log_i: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Per-pixel brightness gradient (d/dcolumn, d/drow) of images (N, H, W)."""
-    return _diff(log_i, 2), _diff(log_i, 1)
 
 
 class _EventModel:
@@ -72,32 +51,48 @@ class _EventModel:
         (DESIGN section 5), scaled by each image's dark share so that its mean shot rate is ``shot_hz`` whatever
         that share is.
         """
-        n = counts.shape[0]
+        n, counts = counts.shape[0], np.ascontiguousarray(counts)  # the events are added through its flat view
         shot = np.broadcast_to(np.asarray(shot_hz, dtype=np.float64), (n,))
         leak = np.broadcast_to(np.asarray(leak_hz, dtype=np.float64), (n,))
         if not (shot > 0).any() and not (leak > 0).any():
             return counts
         dark = log_i < log_i.mean(axis=(1, 2), keepdims=True)
         bright_weight = 1 / (1 + (dark_boost - 1) * dark.mean(axis=(1, 2)))  # the bright pixels' share of shot_hz
+        groups = [(_MarkedPixels(m), w) for m, w in ((dark, dark_boost * bright_weight), (~dark, bright_weight))]
         for channel, channel_leak in ((0, leak), (1, np.zeros(n))):
-            flat = np.zeros(dark.size)
-            for mask, weight in ((dark, dark_boost * bright_weight), (~dark, bright_weight)):
-                flat += self._scatter_poisson(mask, (shot / 2 * weight + channel_leak) * window_s)
-            counts[:, channel] += flat.reshape(counts[:, channel].shape).astype(counts.dtype)
+            for pixels, weight in groups:
+                self._scatter_poisson(counts, channel, pixels, (shot / 2 * weight + channel_leak) * window_s)
         return counts
 
-    def _scatter_poisson(self, mask: np.ndarray, lam: np.ndarray) -> np.ndarray:
-        """Per-pixel Poisson counts of mean ``lam[robot]`` on the pixels ``mask`` (N, H, W) marks, flattened.
+    def _scatter_poisson(self, counts: np.ndarray, channel: int, pixels: _MarkedPixels, lam: np.ndarray) -> None:
+        """Add per-pixel Poisson counts of mean ``lam[robot]`` on ``pixels`` to ``counts[:, channel]``.
 
         The same in law as one draw per pixel, at the cost of the events: each robot's Poisson total over its
         marked pixels, scattered uniformly over them."""
-        pixels = np.flatnonzero(mask)  # grouped by robot, since the robot is the slowest axis
-        per_robot = mask.reshape(len(lam), -1).sum(1)
-        totals = self.rng.poisson(lam * per_robot)
+        totals = self.rng.poisson(lam * pixels.per_robot)
         robot = np.repeat(np.arange(len(lam)), totals)
-        start = np.concatenate([[0], np.cumsum(per_robot)[:-1]])
-        picks = start[robot] + (self.rng.random(len(robot)) * per_robot[robot]).astype(np.int64)
-        return np.bincount(pixels[picks], minlength=mask.size)
+        picks = pixels.start[robot] + (self.rng.random(len(robot)) * pixels.per_robot[robot]).astype(np.int64)
+        _add_events(counts.reshape(-1), pixels.index[picks], channel, pixels.index_size // counts.shape[0])
+
+
+@numba.njit(cache=True)
+def _add_events(counts, pixels, channel, size):
+    """One event at each of ``pixels`` (flat (robot, row, column) indices, ``size`` pixels an image) in channel
+    ``channel`` of the flat count frames (N, 2, H, W): a scatter-add at the cost of the events, not of the frame."""
+    for p in pixels:
+        counts[(p // size) * 2 * size + channel * size + p % size] += 1.0
+
+
+class _MarkedPixels:
+    """The flat indices of the pixels a mask (N, H, W) marks, grouped by robot (the slowest axis), and where each
+    robot's run starts: found once a frame for the four draws (two polarities, dark and bright pixels) that share
+    them."""
+
+    def __init__(self, mask: np.ndarray):
+        self.index = np.flatnonzero(mask)
+        self.index_size = mask.size
+        self.per_robot = mask.reshape(mask.shape[0], -1).sum(1)
+        self.start = np.concatenate([[0], np.cumsum(self.per_robot)[:-1]])
 
 
 class LinearizedEventModel(_EventModel):
@@ -105,13 +100,49 @@ class LinearizedEventModel(_EventModel):
 
     def window(self, log_i: np.ndarray, flow: np.ndarray, window_s: float) -> np.ndarray:
         """Count frames (N, 2, H, W) for log brightness (N, H, W) and flow (N, H, W, 2) in px/s."""
-        gx, gy = image_gradient(log_i)
-        dl = -(gx * flow[..., 0] + gy * flow[..., 1]) * window_s
         cap = self.max_per_interval(window_s)
-        counts = np.zeros((log_i.shape[0], 2) + log_i.shape[1:], dtype=np.float32)
-        counts[:, 0] = np.minimum(np.floor(np.maximum(dl, 0) / self.c_pos), cap)
-        counts[:, 1] = np.minimum(np.floor(np.maximum(-dl, 0) / self.c_neg), cap)
-        return counts
+        return _linearized_counts(
+            np.ascontiguousarray(log_i, dtype=np.float32),
+            np.ascontiguousarray(flow, dtype=np.float32),
+            np.float32(window_s),
+            self.c_pos,
+            self.c_neg,
+            np.float32(min(cap, np.finfo(np.float32).max)),
+        )
+
+
+@numba.njit(parallel=True, cache=True)
+def _linearized_counts(log_i, flow, window_s, c_pos, c_neg, cap):
+    """dL = -grad(L) . flow * window and the counts min(floor(|dL| / C), cap) in one pass over the pixels, in float32
+    throughout. grad(L) is the central difference along columns and rows, one-sided at the image's borders and zero
+    along an axis one pixel long. 3x faster than the same arithmetic on whole arrays (1.7 against 0.6 ms for 32
+    robots), whose temporaries it skips."""
+    n, h, w = log_i.shape
+    counts = np.zeros((n, 2, h, w), dtype=np.float32)
+    gx = np.zeros((n, w), dtype=np.float32)
+    for e in numba.prange(n):
+        row = gx[e]
+        for y in range(h):
+            line = log_i[e, y]
+            if w > 1:
+                row[0] = line[1] - line[0]
+                for x in range(1, w - 1):
+                    row[x] = (line[x + 1] - line[x - 1]) * np.float32(0.5)
+                row[w - 1] = line[w - 1] - line[w - 2]
+            if h < 2:
+                up, down, scale = 0, 0, np.float32(0.0)
+            elif y == 0:
+                up, down, scale = 1, 0, np.float32(1.0)
+            elif y == h - 1:
+                up, down, scale = h - 1, h - 2, np.float32(1.0)
+            else:
+                up, down, scale = y + 1, y - 1, np.float32(0.5)
+            for x in range(w):
+                gy = (log_i[e, up, x] - log_i[e, down, x]) * scale
+                dl = -(row[x] * flow[e, y, x, 0] + gy * flow[e, y, x, 1]) * window_s
+                counts[e, 0, y, x] = min(np.floor(max(dl, np.float32(0.0)) / c_pos[e, y, x]), cap)
+                counts[e, 1, y, x] = min(np.floor(max(-dl, np.float32(0.0)) / c_neg[e, y, x]), cap)
+    return counts
 
 
 class FrameDiffEventModel(_EventModel):
@@ -148,14 +179,25 @@ def time_bins(counts: np.ndarray, bins: int) -> np.ndarray:
     A count frame knows how many events a pixel emitted, not when; they are spread evenly over the
     window (the linearized model's constant rate), bin k getting floor((k+1) n / bins) - floor(k n / bins).
     """
-    # a pixel of n >= bins events fires in every bin, so bin k fires where min(n, bins) is one of the counts whose rule
-    # sets it: a few comparisons of small integers, 3x faster than the rule on every pixel (6.7 ms of a 22 ms frame for
-    # 32 robots at T = 4)
-    n = np.minimum(counts, bins).astype(np.uint8)
-    out = np.empty((counts.shape[0], bins) + counts.shape[1:], np.float32)
-    for k in range(bins):
-        firing = [m for m in range(1, bins + 1) if ((k + 1) * m) // bins > (k * m) // bins]
-        out[:, k] = n > 0 if len(firing) == bins else np.isin(n, firing)
+    fires = np.array(
+        [[((k + 1) * m) // bins > (k * m) // bins for k in range(bins)] for m in range(bins + 1)], dtype=np.float32
+    )  # fires[m, k]: whether bin k holds one of m events (m >= bins fires every bin)
+    return _spread_over_bins(np.ascontiguousarray(counts, dtype=np.float32), fires)
+
+
+@numba.njit(parallel=True, cache=True)
+def _spread_over_bins(counts, fires):
+    """``time_bins``'s rule by table, one pass over the count frames (2.0 against 0.6 ms for 32 robots at T = 4 with
+    whole-array comparisons)."""
+    n, channels, h, w = counts.shape
+    bins = fires.shape[1]
+    out = np.empty((n, bins, channels, h, w), dtype=np.float32)
+    for e in numba.prange(n):
+        for k in range(bins):
+            for c in range(channels):
+                for y in range(h):
+                    for x in range(w):
+                        out[e, k, c, y, x] = fires[min(int(counts[e, c, y, x]), bins), k]
     return out
 
 
