@@ -19,7 +19,9 @@ def _student(motion: bool, spiking: bool = True) -> Student:
     return Student(cfg, NeuronConfig(), 2)
 
 
-@pytest.mark.parametrize(("encoder", "channels"), [("cnn", [32, 64]), ("mlp", [32, 64]), ("resnet18", [64])])
+@pytest.mark.parametrize(
+    ("encoder", "channels"), [("cnn", [32, 64]), ("cnn_wide", [64, 128]), ("mlp", [32, 64]), ("resnet18", [64])]
+)
 def test_the_motion_reaches_every_activation_on_a_spatial_map(encoder, channels):
     assert map_channels(build_encoder(encoder, 32, None), 2, 1) == channels
 

@@ -132,6 +132,8 @@ def test_a_spike_fed_stem_is_sops_by_input_and_macs_by_the_papers_formula_by_han
         ("mlp", 8.01e6, 3.31e7, 7.17e6, 0.15),
         # cnn by hand: 7.17e6 (conv5x5) + 64*32*9*25*39 (conv3x3) + 64*8*13*128 + 128*32 = 2.600e7 MACs
         ("cnn", 0.876e6, 2.600e7, 7.17e6, 0.1196),
+        # cnn_wide by hand: 64*2*25*54*83 (1.434e7) + 128*64*9*25*39 + 128*8*13*256 + 256*32 = 8.964e7 MACs, 4.6 pJ each
+        ("cnn_wide", 3.493e6, 8.964e7, 1.434e7, 0.4124),
     ],
 )
 def test_encoders_reproduce_the_papers_operation_counts(name, params, macs, first, energy_mj):

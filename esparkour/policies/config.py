@@ -21,7 +21,7 @@ class StudentConfig:
     docs/students-and-distillation.md."""
 
     name: str = "event_snn"  # student name (`event_snn`, `event_ann`, `depth_ann`; set by the `student` group)
-    encoder: str = "cnn"  # vision encoder: `cnn`, `mlp` or `resnet18` (set by the `encoder` group)
+    encoder: str = "cnn"  # vision encoder: `cnn`, `cnn_wide`, `mlp` or `resnet18` (set by the `encoder` group)
     input: str = "events"  # camera input: `events` or `depth`
     # counts: the 100 ms count frame, repeated over T (the stem is an analog MAC layer);
     # time_bins: T binary event maps, one per time bin (spiking students only; the stem sees spikes)

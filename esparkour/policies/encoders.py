@@ -15,6 +15,8 @@ what the energy comparison needs.
   A convolution followed by an average pooling is one strided convolution, so ``Encoder`` runs each
   such pair as one (``conv_then_avgpool``): the same linear map. The pairs took 84 % of the spiking
   encoder's training step on this CPU; fused, it trains 2.7x faster (``bench/student_latency.py``).
+* ``cnn_wide``: the cnn at twice its channels and hidden units (conv5x5(64), conv3x3(128), FC 256; 3.49 M
+  parameters, 8.96e7 MACs), the wider cnn an encoder comparison sets against it.
 * ``resnet18``: ResNet-18 (7x7/2 stem, 4 stages of 2 basic blocks, global average pool); as an SNN
   a spiking ResNet whose blocks spike after the residual add, so every conv after the stem sees
   binary input. 2.035e8 MACs on 2 x 58 x 87, 8.00e6 of them in the stem.
@@ -136,23 +138,30 @@ def ep_backbone(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2
     )
 
 
-def pooled_backbone(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -> Encoder:
-    """``cnn``: the backbone's convolutions with average pooling before each nonlinearity."""
+def pooled_backbone(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2, width: int = 1) -> Encoder:
+    """``cnn``: the backbone's convolutions with average pooling before each nonlinearity; ``width`` multiplies its
+    channels and hidden units (``cnn_wide``: 2, 3.5 M parameters against 0.88 M)."""
+    c1, c2, hidden = 32 * width, 64 * width, 128 * width
     return Encoder(
         nn.Sequential(
-            MultiStep(nn.Conv2d(in_channels, 32, 5)),
+            MultiStep(nn.Conv2d(in_channels, c1, 5)),
             MultiStep(nn.AvgPool2d(2)),
             act(),  # 54 x 83 -> 27 x 41
-            MultiStep(nn.Conv2d(32, 64, 3)),
+            MultiStep(nn.Conv2d(c1, c2, 3)),
             MultiStep(nn.AvgPool2d(3)),
             act(),  # 25 x 39 -> 8 x 13
             MultiStep(nn.Flatten()),
-            MultiStep(nn.Linear(64 * 8 * 13, 128)),
+            MultiStep(nn.Linear(c2 * 8 * 13, hidden)),
             act(),
-            MultiStep(nn.Linear(128, out_dim)),
+            MultiStep(nn.Linear(hidden, out_dim)),
         ),
         out_dim,
     )
+
+
+def wide_pooled_backbone(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -> Encoder:
+    """``cnn_wide``: ``cnn`` at twice the channels and hidden units."""
+    return pooled_backbone(out_dim, act, in_channels, width=2)
 
 
 class BasicBlock(nn.Module):
@@ -191,7 +200,12 @@ def resnet18(out_dim: int, act: Callable[[], nn.Module], in_channels: int = 2) -
     return Encoder(nn.Sequential(*layers), out_dim)
 
 
-BUILDERS: dict[str, Callable[..., Encoder]] = {"mlp": ep_backbone, "cnn": pooled_backbone, "resnet18": resnet18}
+BUILDERS: dict[str, Callable[..., Encoder]] = {
+    "mlp": ep_backbone,
+    "cnn": pooled_backbone,
+    "cnn_wide": wide_pooled_backbone,
+    "resnet18": resnet18,
+}
 
 
 def build_encoder(name: str, out_dim: int, neuron: NeuronConfig | None, in_channels: int = 2) -> Encoder:
