@@ -72,7 +72,7 @@ class _EventModel:
         totals = self.rng.poisson(lam * pixels.per_robot)
         robot = np.repeat(np.arange(len(lam)), totals)
         picks = pixels.start[robot] + (self.rng.random(len(robot)) * pixels.per_robot[robot]).astype(np.int64)
-        _add_events(counts.reshape(-1), pixels.index[picks], channel, pixels.index_size // counts.shape[0])
+        _add_events(counts.reshape(-1), pixels.index[picks], channel, counts[0, 0].size)
 
 
 @numba.njit(cache=True)
@@ -90,7 +90,6 @@ class _MarkedPixels:
 
     def __init__(self, mask: np.ndarray):
         self.index = np.flatnonzero(mask)
-        self.index_size = mask.size
         self.per_robot = mask.reshape(mask.shape[0], -1).sum(1)
         self.start = np.concatenate([[0], np.cumsum(self.per_robot)[:-1]])
 
